@@ -1,0 +1,965 @@
+//! The footstep-planning MDP (Sec. IV) with Gymnasium semantics, reproducing the authors'
+//! environment (`footstepnet_envs`) transition for transition.
+//!
+//! * [`EnvConfig`] describes a scene distribution: robot, target foot and pose, obstacle,
+//!   reward, collision model, time limit. The reference's 15 registered variants are named
+//!   presets ([`EnvConfig::preset`]); everything else is free configuration.
+//! * [`FootstepEnv`] is one environment, built already reset. [`FootstepEnv::step`] never
+//!   truncates; [`TimeLimit`] does (as Gymnasium's wrapper).
+//! * [`VecEnv`] steps N environments at once with auto-reset (what training uses).
+//!
+//! # Example
+//! ```
+//! use footstepnet::env::{EnvConfig, FootstepEnv};
+//! use rand::SeedableRng;
+//! let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+//! let mut env = FootstepEnv::new(EnvConfig::preset("any").unwrap(), &mut rng).unwrap();
+//! let step = env.step([0.08, 0.0, 0.0]);
+//! assert!(step.reward < -1.0); // one step, plus shaping
+//! assert!(!step.terminated);
+//! ```
+
+pub mod obs;
+pub mod sim;
+pub mod space;
+mod vec;
+
+pub use obs::{Obs, ACTION_DIM, OBS_DIM};
+pub use vec::{VecEnv, VecStep};
+
+use crate::error::{check_finite, check_non_negative, check_positive, Error, Result};
+use crate::geom::{foot_collides, Circle, CollisionModel, Foot, Pose2, Real};
+use crate::robot::RobotConfig;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Which foot must end on the target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TargetFoot {
+    /// Always the left foot.
+    Left,
+    /// Always the right foot.
+    Right,
+    /// Left or right with probability ½ each, drawn at reset.
+    Any,
+}
+
+/// Where the target foot is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum TargetPose {
+    /// A fixed world pose (the reference's plain and withball variants: the origin).
+    Fixed {
+        /// x, m.
+        x: Real,
+        /// y, m.
+        y: Real,
+        /// Heading, rad.
+        theta: Real,
+    },
+    /// Uniform over the area `[-a, a]² × [-π, π)` (the multigoal variants).
+    Uniform,
+}
+
+/// Where the obstacle's centre is drawn at reset.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ObstaclePlacement {
+    /// A fixed world position (the reference: `(0.3, 0)`).
+    World {
+        /// x, m.
+        x: Real,
+        /// y, m.
+        y: Real,
+    },
+    /// Uniform in a world rectangle.
+    Uniform {
+        /// x range, m.
+        x: [Real; 2],
+        /// y range, m.
+        y: [Real; 2],
+    },
+    /// A fixed position in the target foot's frame (e.g. `(0.3, 0)`: a ball to face).
+    TargetRelative {
+        /// x in the target frame, m.
+        x: Real,
+        /// y in the target frame, m.
+        y: Real,
+    },
+    /// On the start–target segment at a uniform fraction in `t`, shifted sideways by a
+    /// uniform offset in `±lateral` (an obstacle to walk around).
+    Between {
+        /// Fraction range along the segment, in `[0, 1]`.
+        t: [Real; 2],
+        /// Largest sideways offset, m.
+        lateral: Real,
+    },
+}
+
+/// One weighted choice of [`ObstaclePlacement`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WeightedPlacement {
+    /// Relative probability (> 0).
+    pub weight: Real,
+    /// The placement.
+    pub placement: ObstaclePlacement,
+}
+
+/// The circular obstacle of a scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleConfig {
+    /// Radius range `[lo, hi]`, m, drawn uniformly at reset (`lo == hi`: fixed).
+    pub radius: [Real; 2],
+    /// Centre placements, one drawn per reset by weight.
+    pub placements: Vec<WeightedPlacement>,
+    /// Redraw the obstacle (up to 64 times) while it overlaps the start or target foot
+    /// (exact test). Off in the reference presets, on in the `general` training scene.
+    #[serde(default)]
+    pub keep_feet_clear: bool,
+}
+
+impl ObstacleConfig {
+    /// The reference's obstacle: centre fixed at world `(0.3, 0)`, radius `[lo, hi]`.
+    #[must_use]
+    pub fn reference(lo: Real, hi: Real) -> Self {
+        Self {
+            radius: [lo, hi],
+            placements: vec![WeightedPlacement {
+                weight: 1.0,
+                placement: ObstaclePlacement::World { x: 0.3, y: 0.0 },
+            }],
+            keep_feet_clear: false,
+        }
+    }
+}
+
+/// The reward of Sec. IV-3: `R = −1 − w1·δp − w2·δθ − w3·1[collision]`, 0 on reaching.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RewardConfig {
+    /// Cost of a step (1).
+    pub step_penalty: Real,
+    /// Cost of a step whose foot collides, replacing `step_penalty` (10, i.e. w3 = 9).
+    pub collision_penalty: Real,
+    /// Whether the shaping terms are applied (all registered variants: yes).
+    pub shaping: bool,
+    /// w1, per metre of distance to the target (0.1).
+    pub distance_weight: Real,
+    /// w2, per radian of heading error (0.05: the reference's 0.1 · error / 2).
+    pub angle_weight: Real,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        Self {
+            step_penalty: 1.0,
+            collision_penalty: 10.0,
+            shaping: true,
+            distance_weight: 0.1,
+            angle_weight: 0.05,
+        }
+    }
+}
+
+/// A scene distribution and the MDP's parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvConfig {
+    /// The robot.
+    #[serde(default)]
+    pub robot: RobotConfig,
+    /// Which foot must end on the target.
+    pub target_foot: TargetFoot,
+    /// The target distribution.
+    pub target: TargetPose,
+    /// Start poses (and uniform targets) are drawn in `[-a, a]²`, m (the paper's 4 × 4 m
+    /// area: 2).
+    #[serde(default = "default_area")]
+    pub area_half_size: Real,
+    /// The obstacle, if any.
+    #[serde(default)]
+    pub obstacle: Option<ObstacleConfig>,
+    /// The reward.
+    #[serde(default)]
+    pub reward: RewardConfig,
+    /// Foot–obstacle test.
+    #[serde(default)]
+    pub collision: CollisionModel,
+    /// TimeLimit truncation, steps (`None`: never truncate).
+    #[serde(default)]
+    pub max_episode_steps: Option<u32>,
+}
+
+fn default_area() -> Real {
+    2.0
+}
+
+/// Names of the reference's 15 variants (without `footsteps-planning-` and `-v0`) and of
+/// our own scenes.
+pub const PRESETS: [&str; 16] = [
+    "right",
+    "left",
+    "any",
+    "right-withball",
+    "left-withball",
+    "any-withball",
+    "right-multigoal",
+    "left-multigoal",
+    "any-multigoal",
+    "right-withball-multigoal",
+    "left-withball-multigoal",
+    "any-withball-multigoal",
+    "right-obstacle-multigoal",
+    "left-obstacle-multigoal",
+    "any-obstacle-multigoal",
+    "general",
+];
+
+impl EnvConfig {
+    /// A named preset: one of [`PRESETS`]. The 15 reference variants use the `corners`
+    /// collision model only if asked (the default is `exact`; set
+    /// [`EnvConfig::collision`] for parity). `general` is the default model's training
+    /// scene: any foot, random target, and an obstacle of radius uniform in [0, 0.25] m
+    /// placed a third of the time in front of the target (situation FO), a third between
+    /// start and target (AO), a third anywhere in the area, never on the start or target
+    /// foot; 90-step limit.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for an unknown name, listing the known ones.
+    pub fn preset(name: &str) -> Result<Self> {
+        let name = name
+            .trim()
+            .trim_start_matches("footsteps-planning-")
+            .trim_end_matches("-v0");
+        if name == "general" {
+            return Ok(Self::general());
+        }
+        let (foot, scene) = name
+            .split_once('-')
+            .map_or((name, ""), |(f, s)| (f, s));
+        let target_foot = match foot {
+            "right" => TargetFoot::Right,
+            "left" => TargetFoot::Left,
+            "any" => TargetFoot::Any,
+            _ => return Err(unknown_preset(name)),
+        };
+        let origin = TargetPose::Fixed {
+            x: 0.0,
+            y: 0.0,
+            theta: 0.0,
+        };
+        let (target, obstacle, limit) = match scene {
+            "" => (origin, None, 50),
+            "withball" => (origin, Some(ObstacleConfig::reference(0.15, 0.15)), 90),
+            "multigoal" => (TargetPose::Uniform, None, 70),
+            "withball-multigoal" => (
+                TargetPose::Uniform,
+                Some(ObstacleConfig::reference(0.15, 0.15)),
+                90,
+            ),
+            "obstacle-multigoal" => (
+                TargetPose::Uniform,
+                Some(ObstacleConfig::reference(0.0, 0.25)),
+                90,
+            ),
+            _ => return Err(unknown_preset(name)),
+        };
+        Ok(Self {
+            robot: RobotConfig::default(),
+            target_foot,
+            target,
+            area_half_size: 2.0,
+            obstacle,
+            reward: RewardConfig::default(),
+            collision: CollisionModel::Exact,
+            max_episode_steps: Some(limit),
+        })
+    }
+
+    fn general() -> Self {
+        let p = |weight, placement| WeightedPlacement { weight, placement };
+        Self {
+            robot: RobotConfig::default(),
+            target_foot: TargetFoot::Any,
+            target: TargetPose::Uniform,
+            area_half_size: 2.0,
+            obstacle: Some(ObstacleConfig {
+                radius: [0.0, 0.25],
+                placements: vec![
+                    p(1.0, ObstaclePlacement::TargetRelative { x: 0.3, y: 0.0 }),
+                    p(
+                        1.0,
+                        ObstaclePlacement::Between {
+                            t: [0.15, 0.85],
+                            lateral: 0.3,
+                        },
+                    ),
+                    p(
+                        1.0,
+                        ObstaclePlacement::Uniform {
+                            x: [-2.0, 2.0],
+                            y: [-2.0, 2.0],
+                        },
+                    ),
+                ],
+                keep_feet_clear: true,
+            }),
+            reward: RewardConfig::default(),
+            collision: CollisionModel::Exact,
+            max_episode_steps: Some(90),
+        }
+    }
+
+    /// Checks every field, naming the first bad one.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`].
+    pub fn validate(&self) -> Result<()> {
+        self.robot.validate()?;
+        check_positive("area_half_size", self.area_half_size)?;
+        if let TargetPose::Fixed { x, y, theta } = self.target {
+            check_finite("target.x", x)?;
+            check_finite("target.y", y)?;
+            check_finite("target.theta", theta)?;
+        }
+        if let Some(o) = &self.obstacle {
+            check_non_negative("obstacle.radius[0]", o.radius[0])?;
+            check_non_negative("obstacle.radius[1]", o.radius[1])?;
+            if o.radius[0] > o.radius[1] {
+                return Err(Error::config("obstacle.radius", "needs lo <= hi"));
+            }
+            if o.placements.is_empty() {
+                return Err(Error::config("obstacle.placements", "must not be empty"));
+            }
+            for (i, wp) in o.placements.iter().enumerate() {
+                let f = |n: &str| format!("obstacle.placements[{i}].{n}");
+                check_positive(&f("weight"), wp.weight)?;
+                match wp.placement {
+                    ObstaclePlacement::World { x, y }
+                    | ObstaclePlacement::TargetRelative { x, y } => {
+                        check_finite(&f("x"), x)?;
+                        check_finite(&f("y"), y)?;
+                    }
+                    ObstaclePlacement::Uniform { x, y } => {
+                        for (n, r) in [("x", x), ("y", y)] {
+                            check_finite(&f(n), r[0])?;
+                            check_finite(&f(n), r[1])?;
+                            if r[0] > r[1] {
+                                return Err(Error::config(f(n), "needs lo <= hi"));
+                            }
+                        }
+                    }
+                    ObstaclePlacement::Between { t, lateral } => {
+                        check_non_negative(&f("lateral"), lateral)?;
+                        if !(0.0..=1.0).contains(&t[0]) || !(0.0..=1.0).contains(&t[1]) || t[0] > t[1]
+                        {
+                            return Err(Error::config(f("t"), "needs 0 <= lo <= hi <= 1"));
+                        }
+                    }
+                }
+            }
+        }
+        let r = &self.reward;
+        check_non_negative("reward.step_penalty", r.step_penalty)?;
+        check_non_negative("reward.collision_penalty", r.collision_penalty)?;
+        check_non_negative("reward.distance_weight", r.distance_weight)?;
+        check_non_negative("reward.angle_weight", r.angle_weight)?;
+        if self.max_episode_steps == Some(0) {
+            return Err(Error::config("max_episode_steps", "must be >= 1"));
+        }
+        Ok(())
+    }
+}
+
+fn unknown_preset(name: &str) -> Error {
+    Error::InvalidInput(format!(
+        "unknown preset {name:?}; known presets: {}",
+        PRESETS.join(", ")
+    ))
+}
+
+/// Reset options, as the reference's `reset(options=...)`; a `None` means "the scene's
+/// distribution". Poses are `[x, y, θ]` (m, m, rad).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResetOptions {
+    /// Start support foot pose.
+    #[serde(default)]
+    pub start_foot_pose: Option<[Real; 3]>,
+    /// Start support foot.
+    #[serde(default)]
+    pub start_support_foot: Option<Foot>,
+    /// Target foot pose.
+    #[serde(default)]
+    pub target_foot_pose: Option<[Real; 3]>,
+    /// Which foot must end on the target.
+    #[serde(default)]
+    pub target_support_foot: Option<Foot>,
+    /// Obstacle radius (scenes with an obstacle only).
+    #[serde(default)]
+    pub obstacle_radius: Option<Real>,
+    /// Obstacle centre `[x, y]` in the world (scenes with an obstacle only; an extension
+    /// of the reference, which fixes it at (0.3, 0)).
+    #[serde(default)]
+    pub obstacle_position: Option<[Real; 2]>,
+}
+
+impl ResetOptions {
+    /// Checks numbers are finite and the radius non-negative.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the bad option.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("start_foot_pose", self.start_foot_pose),
+            ("target_foot_pose", self.target_foot_pose),
+        ] {
+            if let Some(p) = v {
+                if p.iter().any(|x| !x.is_finite()) {
+                    return Err(Error::InvalidInput(format!(
+                        "{name} must be finite, got {p:?}"
+                    )));
+                }
+            }
+        }
+        if let Some(r) = self.obstacle_radius {
+            if !r.is_finite() || r < 0.0 {
+                return Err(Error::InvalidInput(format!(
+                    "obstacle_radius must be finite and >= 0, got {r}"
+                )));
+            }
+        }
+        if let Some(p) = self.obstacle_position {
+            if p.iter().any(|x| !x.is_finite()) {
+                return Err(Error::InvalidInput(format!(
+                    "obstacle_position must be finite, got {p:?}"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Extra information of a transition.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepInfo {
+    /// Did the new support foot hit the obstacle?
+    pub collision: bool,
+    /// The support foot after the step.
+    pub support_foot: Foot,
+    /// Its world pose.
+    pub support_pose: Pose2,
+}
+
+/// The result of [`FootstepEnv::step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Step {
+    /// The next observation.
+    pub obs: Obs,
+    /// The reward.
+    pub reward: Real,
+    /// The MDP ended (target reached).
+    pub terminated: bool,
+    /// A time limit cut the episode (only set by [`TimeLimit`]).
+    pub truncated: bool,
+    /// Collision, support foot and pose.
+    pub info: StepInfo,
+}
+
+/// One footstep-planning environment. Built already reset.
+#[derive(Debug, Clone)]
+pub struct FootstepEnv {
+    config: EnvConfig,
+    support: Pose2,
+    sin: Real,
+    cos: Real,
+    support_foot: Foot,
+    target: Pose2,
+    target_sin: Real,
+    target_cos: Real,
+    target_foot: Foot,
+    obstacle: Option<Circle>,
+    angle_tol: Real,
+}
+
+impl FootstepEnv {
+    /// Validates `config` and builds a reset environment.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the bad field.
+    pub fn new(config: EnvConfig, rng: &mut impl Rng) -> Result<Self> {
+        config.validate()?;
+        let angle_tol = config.robot.angle_tolerance();
+        let mut env = Self {
+            config,
+            support: Pose2::default(),
+            sin: 0.0,
+            cos: 1.0,
+            support_foot: Foot::Right,
+            target: Pose2::default(),
+            target_sin: 0.0,
+            target_cos: 1.0,
+            target_foot: Foot::Right,
+            obstacle: None,
+            angle_tol,
+        };
+        env.reset(rng);
+        Ok(env)
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// Resets from the scene distribution and returns the first observation.
+    pub fn reset(&mut self, rng: &mut impl Rng) -> Obs {
+        // Default options never fail validation.
+        self.reset_with(rng, &ResetOptions::default())
+            .unwrap_or_else(|_| unreachable!("default reset options are valid"))
+    }
+
+    /// Resets with the reference's options (each `None` drawn from the scene).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a non-finite pose, a negative radius, or obstacle
+    /// options on a scene without obstacle.
+    pub fn reset_with(&mut self, rng: &mut impl Rng, opts: &ResetOptions) -> Result<Obs> {
+        opts.validate()?;
+        if self.config.obstacle.is_none()
+            && (opts.obstacle_radius.is_some() || opts.obstacle_position.is_some())
+        {
+            return Err(Error::InvalidInput(
+                "obstacle_radius/obstacle_position given, but this scene has no obstacle"
+                    .into(),
+            ));
+        }
+        let a = self.config.area_half_size;
+        let start = match opts.start_foot_pose {
+            Some(p) => Pose2::new(p[0], p[1], p[2]),
+            None => uniform_pose(rng, a),
+        };
+        let start_foot = match opts.start_support_foot {
+            Some(f) => f,
+            None => random_foot(rng),
+        };
+        let target_foot = match (opts.target_support_foot, self.config.target_foot) {
+            (Some(f), _) => f,
+            (None, TargetFoot::Left) => Foot::Left,
+            (None, TargetFoot::Right) => Foot::Right,
+            (None, TargetFoot::Any) => random_foot(rng),
+        };
+        let target = match (opts.target_foot_pose, self.config.target) {
+            (Some(p), _) => Pose2::new(p[0], p[1], p[2]),
+            (None, TargetPose::Fixed { x, y, theta }) => Pose2::new(x, y, theta),
+            (None, TargetPose::Uniform) => uniform_pose(rng, a),
+        };
+        self.obstacle = match &self.config.obstacle {
+            None => None,
+            Some(oc) => Some(draw_obstacle(
+                rng,
+                oc,
+                opts,
+                start,
+                target,
+                &self.config.robot,
+            )),
+        };
+        self.set_state(start, start_foot, target, target_foot);
+        Ok(self.observation())
+    }
+
+    /// Puts the environment in an explicit state (planner use). The obstacle is kept.
+    pub fn set_state(&mut self, support: Pose2, support_foot: Foot, target: Pose2, target_foot: Foot) {
+        self.support = support;
+        (self.sin, self.cos) = support.theta.sin_cos();
+        self.support_foot = support_foot;
+        self.target = target;
+        (self.target_sin, self.target_cos) = target.theta.sin_cos();
+        self.target_foot = target_foot;
+    }
+
+    /// Replaces the obstacle (planner use); `None` removes it.
+    pub fn set_obstacle(&mut self, obstacle: Option<Circle>) {
+        self.obstacle = obstacle;
+    }
+
+    /// The current observation.
+    #[inline]
+    #[must_use]
+    pub fn observation(&self) -> Obs {
+        obs::encode_with_trig(
+            self.support,
+            self.sin,
+            self.cos,
+            self.support_foot,
+            self.target,
+            self.target_sin,
+            self.target_cos,
+            self.target_foot,
+            self.obstacle.as_ref(),
+        )
+    }
+
+    /// The support foot's world pose.
+    #[must_use]
+    pub fn support_pose(&self) -> Pose2 {
+        self.support
+    }
+    /// The support foot.
+    #[must_use]
+    pub fn support_foot(&self) -> Foot {
+        self.support_foot
+    }
+    /// The target pose.
+    #[must_use]
+    pub fn target_pose(&self) -> Pose2 {
+        self.target
+    }
+    /// The target foot.
+    #[must_use]
+    pub fn target_foot(&self) -> Foot {
+        self.target_foot
+    }
+    /// The obstacle of this episode.
+    #[must_use]
+    pub fn obstacle(&self) -> Option<Circle> {
+        self.obstacle
+    }
+
+    /// Is the target reached in observation `o` (within the robot's tolerances, on the
+    /// target foot)?
+    #[inline]
+    #[must_use]
+    pub fn is_reached(&self, o: &Obs) -> bool {
+        o[4] == 1.0
+            && obs::target_distance(o) < self.config.robot.distance_tolerance
+            && obs::target_angle_error(o) < self.angle_tol
+    }
+
+    /// One footstep with a raw action `(dx, dy, dθ)` (m, m, rad) in the policy's mirrored
+    /// frame; it is clipped into the feasible set. Never truncates (see [`TimeLimit`]).
+    /// Non-finite action components are treated as 0 — use [`FootstepEnv::try_step`] to
+    /// reject them instead.
+    #[inline]
+    pub fn step(&mut self, action: [Real; 3]) -> Step {
+        let action = action.map(|v| if v.is_finite() { v } else { 0.0 });
+        let robot = &self.config.robot;
+        let d = sim::displacement(robot, self.support_foot, action);
+        self.support = sim::place_foot(robot, self.support, self.sin, self.cos, self.support_foot, d);
+        (self.sin, self.cos) = self.support.theta.sin_cos();
+        self.support_foot = self.support_foot.other();
+        let o = self.observation();
+        let collision = self.obstacle.as_ref().is_some_and(|c| {
+            foot_collides(
+                self.support,
+                robot.foot_length,
+                robot.foot_width,
+                c,
+                self.config.collision,
+            )
+        });
+        let info = StepInfo {
+            collision,
+            support_foot: self.support_foot,
+            support_pose: self.support,
+        };
+        let dist = obs::target_distance(&o);
+        let ang = obs::target_angle_error(&o);
+        let reached = o[4] == 1.0 && dist < robot.distance_tolerance && ang < self.angle_tol;
+        let reward = if reached {
+            0.0
+        } else {
+            let r = &self.config.reward;
+            let base = if collision {
+                r.collision_penalty
+            } else {
+                r.step_penalty
+            };
+            let shaping = if r.shaping {
+                r.distance_weight * dist + r.angle_weight * ang
+            } else {
+                0.0
+            };
+            -base - shaping
+        };
+        Step {
+            obs: o,
+            reward,
+            terminated: reached,
+            truncated: false,
+            info,
+        }
+    }
+
+    /// [`FootstepEnv::step`], rejecting non-finite actions.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when an action component is NaN or infinite.
+    pub fn try_step(&mut self, action: [Real; 3]) -> Result<Step> {
+        if action.iter().any(|v| !v.is_finite()) {
+            return Err(Error::InvalidInput(format!(
+                "action must be finite, got {action:?}"
+            )));
+        }
+        Ok(self.step(action))
+    }
+}
+
+fn uniform_pose(rng: &mut impl Rng, a: Real) -> Pose2 {
+    Pose2::new(
+        rng.random_range(-a..a),
+        rng.random_range(-a..a),
+        rng.random_range(-PI..PI),
+    )
+}
+
+fn random_foot(rng: &mut impl Rng) -> Foot {
+    if rng.random::<bool>() {
+        Foot::Left
+    } else {
+        Foot::Right
+    }
+}
+
+fn draw_range(rng: &mut impl Rng, r: [Real; 2]) -> Real {
+    if r[0] >= r[1] {
+        r[0]
+    } else {
+        rng.random_range(r[0]..r[1])
+    }
+}
+
+fn draw_obstacle(
+    rng: &mut impl Rng,
+    oc: &ObstacleConfig,
+    opts: &ResetOptions,
+    start: Pose2,
+    target: Pose2,
+    robot: &RobotConfig,
+) -> Circle {
+    let total: Real = oc.placements.iter().map(|p| p.weight).sum();
+    let mut circle = Circle::new(0.0, 0.0, 0.0);
+    for _ in 0..64 {
+        let radius = opts
+            .obstacle_radius
+            .unwrap_or_else(|| draw_range(rng, oc.radius));
+        let center = if let Some(p) = opts.obstacle_position {
+            crate::geom::Vec2::new(p[0], p[1])
+        } else {
+            let mut pick = rng.random::<Real>() * total;
+            let mut chosen = oc.placements[oc.placements.len() - 1].placement;
+            for wp in &oc.placements {
+                if pick < wp.weight {
+                    chosen = wp.placement;
+                    break;
+                }
+                pick -= wp.weight;
+            }
+            place(rng, chosen, start, target)
+        };
+        circle = Circle { center, radius };
+        if !oc.keep_feet_clear
+            || opts.obstacle_position.is_some()
+            || !(foot_collides(start, robot.foot_length, robot.foot_width, &circle, CollisionModel::Exact)
+                || foot_collides(target, robot.foot_length, robot.foot_width, &circle, CollisionModel::Exact))
+        {
+            break;
+        }
+    }
+    circle
+}
+
+fn place(rng: &mut impl Rng, p: ObstaclePlacement, start: Pose2, target: Pose2) -> crate::geom::Vec2 {
+    use crate::geom::Vec2;
+    match p {
+        ObstaclePlacement::World { x, y } => Vec2::new(x, y),
+        ObstaclePlacement::Uniform { x, y } => Vec2::new(draw_range(rng, x), draw_range(rng, y)),
+        ObstaclePlacement::TargetRelative { x, y } => target.transform_point(Vec2::new(x, y)),
+        ObstaclePlacement::Between { t, lateral } => {
+            let f = draw_range(rng, t);
+            let d = target.position().sub(start.position());
+            let n = d.norm();
+            let (ux, uy) = if n > 1e-9 { (d.x / n, d.y / n) } else { (1.0, 0.0) };
+            let off = draw_range(rng, [-lateral, lateral]);
+            Vec2::new(
+                start.x + f * d.x - uy * off,
+                start.y + f * d.y + ux * off,
+            )
+        }
+    }
+}
+
+/// Gymnasium's `TimeLimit`: sets `truncated` after `max_steps` steps.
+#[derive(Debug, Clone)]
+pub struct TimeLimit<E> {
+    /// The wrapped environment.
+    pub env: E,
+    max_steps: u32,
+    elapsed: u32,
+}
+
+impl TimeLimit<FootstepEnv> {
+    /// Wraps `env` with its config's `max_episode_steps` (or no limit).
+    #[must_use]
+    pub fn from_config(env: FootstepEnv) -> Self {
+        let max = env.config().max_episode_steps.unwrap_or(u32::MAX);
+        Self::new(env, max)
+    }
+
+    /// Resets the environment and the step counter.
+    pub fn reset(&mut self, rng: &mut impl Rng) -> Obs {
+        self.elapsed = 0;
+        self.env.reset(rng)
+    }
+
+    /// Resets with options.
+    ///
+    /// # Errors
+    /// As [`FootstepEnv::reset_with`].
+    pub fn reset_with(&mut self, rng: &mut impl Rng, opts: &ResetOptions) -> Result<Obs> {
+        let o = self.env.reset_with(rng, opts)?;
+        self.elapsed = 0;
+        Ok(o)
+    }
+
+    /// Steps, truncating at the limit.
+    #[inline]
+    pub fn step(&mut self, action: [Real; 3]) -> Step {
+        let mut s = self.env.step(action);
+        self.elapsed += 1;
+        if self.elapsed >= self.max_steps {
+            s.truncated = true;
+        }
+        s
+    }
+
+    /// Steps a validated action.
+    ///
+    /// # Errors
+    /// As [`FootstepEnv::try_step`].
+    pub fn try_step(&mut self, action: [Real; 3]) -> Result<Step> {
+        let mut s = self.env.try_step(action)?;
+        self.elapsed += 1;
+        if self.elapsed >= self.max_steps {
+            s.truncated = true;
+        }
+        Ok(s)
+    }
+}
+
+impl<E> TimeLimit<E> {
+    /// Wraps `env` with a limit of `max_steps` steps per episode.
+    pub fn new(env: E, max_steps: u32) -> Self {
+        Self {
+            env,
+            max_steps,
+            elapsed: 0,
+        }
+    }
+    /// Steps taken in this episode.
+    pub fn elapsed(&self) -> u32 {
+        self.elapsed
+    }
+    /// The limit.
+    pub fn max_steps(&self) -> u32 {
+        self.max_steps
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus as Rng64;
+
+    #[test]
+    fn all_presets_build() {
+        let mut rng = Rng64::seed_from_u64(0);
+        for p in PRESETS {
+            let c = EnvConfig::preset(p).unwrap();
+            FootstepEnv::new(c, &mut rng).unwrap();
+        }
+        assert!(EnvConfig::preset("footsteps-planning-any-withball-v0").is_ok());
+        let e = EnvConfig::preset("anywhere").unwrap_err().to_string();
+        assert!(e.contains("known presets"), "{e}");
+    }
+
+    #[test]
+    fn time_limits_match_reference() {
+        let l = |p: &str| EnvConfig::preset(p).unwrap().max_episode_steps;
+        assert_eq!(l("left"), Some(50));
+        assert_eq!(l("any-multigoal"), Some(70));
+        assert_eq!(l("right-withball"), Some(90));
+        assert_eq!(l("any-obstacle-multigoal"), Some(90));
+    }
+
+    #[test]
+    fn same_seed_same_episode() {
+        let run = || {
+            let mut rng = Rng64::seed_from_u64(42);
+            let mut env =
+                TimeLimit::from_config(FootstepEnv::new(EnvConfig::preset("general").unwrap(), &mut rng).unwrap());
+            let mut out = vec![];
+            for _ in 0..300 {
+                let a = [rng.random_range(-0.08..0.08), rng.random_range(-0.04..0.04), rng.random_range(-0.3..0.3)];
+                let s = env.step(a);
+                out.push((s.obs, s.reward.to_bits()));
+                if s.terminated || s.truncated {
+                    env.reset(&mut rng);
+                }
+            }
+            out
+        };
+        assert_eq!(run(), run());
+    }
+
+    #[test]
+    fn truncates_at_limit() {
+        let mut rng = Rng64::seed_from_u64(3);
+        let mut env = TimeLimit::from_config(FootstepEnv::new(EnvConfig::preset("left").unwrap(), &mut rng).unwrap());
+        let opts = ResetOptions {
+            start_foot_pose: Some([1.5, 1.5, 0.0]),
+            ..Default::default()
+        };
+        env.reset_with(&mut rng, &opts).unwrap();
+        for i in 1..=50 {
+            let s = env.step([0.0, 0.0, 0.0]);
+            assert_eq!(s.truncated, i == 50);
+            assert!(!s.terminated);
+        }
+    }
+
+    #[test]
+    fn general_keeps_feet_clear() {
+        let mut rng = Rng64::seed_from_u64(9);
+        let mut env = FootstepEnv::new(EnvConfig::preset("general").unwrap(), &mut rng).unwrap();
+        let r = RobotConfig::default();
+        for _ in 0..2000 {
+            env.reset(&mut rng);
+            let c = env.obstacle().unwrap();
+            assert!(!foot_collides(env.target_pose(), r.foot_length, r.foot_width, &c, CollisionModel::Exact));
+            assert!(!foot_collides(env.support_pose(), r.foot_length, r.foot_width, &c, CollisionModel::Exact));
+        }
+    }
+
+    #[test]
+    fn obstacle_option_on_plain_scene_is_an_error() {
+        let mut rng = Rng64::seed_from_u64(3);
+        let mut env = FootstepEnv::new(EnvConfig::preset("any").unwrap(), &mut rng).unwrap();
+        let opts = ResetOptions {
+            obstacle_radius: Some(0.1),
+            ..Default::default()
+        };
+        assert!(env.reset_with(&mut rng, &opts).is_err());
+        let opts = ResetOptions {
+            start_foot_pose: Some([f64::NAN, 0.0, 0.0]),
+            ..Default::default()
+        };
+        assert!(env.reset_with(&mut rng, &opts).unwrap_err().to_string().contains("start_foot_pose"));
+    }
+}

@@ -1,0 +1,21 @@
+//! # footstepnet
+//!
+//! Fast on-line bipedal footstep planning and forecasting with a TD3 actor-critic, after
+//! *FootstepNet* (Gaspard, Passault, Daniel, Ly — IROS 2024).
+//!
+//! Data flows one way: [`robot::RobotConfig`] → [`env`] (the footstep MDP) → policy →
+//! planner / forecast → output.
+#![warn(missing_docs)]
+
+pub mod bench;
+pub mod env;
+pub mod error;
+pub mod geom;
+pub mod nn;
+pub mod protocol;
+pub mod robot;
+pub mod search;
+
+pub use error::{Error, Result};
+pub use geom::{Circle, CollisionModel, Foot, Pose2, Real, Vec2};
+pub use robot::RobotConfig;

@@ -1,0 +1,219 @@
+//! Robot parameters: foot size, feet spacing, the feasible step set of Eq. (1), goal
+//! tolerances. `Default` is the paper's Sigmaban (Sec. V-A-1).
+//!
+//! # Example
+//! ```
+//! use footstepnet::robot::RobotConfig;
+//! let robot: RobotConfig = toml::from_str("foot_length = 0.16\nmax_forward = 0.1").unwrap();
+//! assert_eq!(robot.foot_width, 0.08); // unspecified fields keep Sigmaban's values
+//! robot.validate().unwrap();
+//! ```
+
+use crate::error::{check_positive, Error, Result};
+use crate::geom::Real;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A biped's geometry and step limits. Distances in metres, angles in degrees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Foot length (along the foot's x axis), m. Sigmaban: 0.14.
+    pub foot_length: Real,
+    /// Foot width, m. Sigmaban: 0.08.
+    pub foot_width: Real,
+    /// Lateral distance between the feet centres in the neutral stance, m. Sigmaban: 0.15.
+    pub feet_spacing: Real,
+    /// Largest forward displacement Δx_max (Eq. 1), m. Sigmaban: 0.08.
+    pub max_forward: Real,
+    /// Largest backward displacement, m (the ellipsoid is asymmetric in x). Sigmaban: 0.03.
+    pub max_backward: Real,
+    /// Largest lateral displacement Δy_max, either side, m. Sigmaban: 0.04.
+    pub max_lateral: Real,
+    /// Largest rotation Δθ_max, either side, degrees. Sigmaban: 20.
+    pub max_rotation_deg: Real,
+    /// Target reached when the foot is closer than this, m. Paper: 0.05.
+    pub distance_tolerance: Real,
+    /// ...and its heading is within this, degrees. Paper: 5.
+    pub angle_tolerance_deg: Real,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        Self {
+            foot_length: 0.14,
+            foot_width: 0.08,
+            feet_spacing: 0.15,
+            max_forward: 0.08,
+            max_backward: 0.03,
+            max_lateral: 0.04,
+            max_rotation_deg: 20.0,
+            distance_tolerance: 0.05,
+            angle_tolerance_deg: 5.0,
+        }
+    }
+}
+
+impl RobotConfig {
+    /// Checks every field, naming the first bad one.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] for a non-finite, zero or negative size or limit, or a
+    /// rotation limit of 180° or more.
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("foot_length", self.foot_length),
+            ("foot_width", self.foot_width),
+            ("feet_spacing", self.feet_spacing),
+            ("max_forward", self.max_forward),
+            ("max_backward", self.max_backward),
+            ("max_lateral", self.max_lateral),
+            ("max_rotation_deg", self.max_rotation_deg),
+            ("distance_tolerance", self.distance_tolerance),
+            ("angle_tolerance_deg", self.angle_tolerance_deg),
+        ] {
+            check_positive(&format!("robot.{name}"), v)?;
+        }
+        if self.max_rotation_deg >= 180.0 {
+            return Err(Error::config(
+                "robot.max_rotation_deg",
+                format!("must be < 180, got {}", self.max_rotation_deg),
+            ));
+        }
+        if self.angle_tolerance_deg >= 180.0 {
+            return Err(Error::config(
+                "robot.angle_tolerance_deg",
+                format!("must be < 180, got {}", self.angle_tolerance_deg),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reads and validates a TOML robot file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if unreadable, [`Error::Format`] if malformed or with unknown keys,
+    /// [`Error::InvalidConfig`] if a value is out of range.
+    pub fn from_toml_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let robot: RobotConfig = toml::from_str(&text).map_err(|e| Error::Format {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })?;
+        robot.validate()?;
+        Ok(robot)
+    }
+
+    /// Δθ_max in radians.
+    #[must_use]
+    pub fn max_rotation(&self) -> Real {
+        self.max_rotation_deg.to_radians()
+    }
+
+    /// The goal angle tolerance in radians.
+    #[must_use]
+    pub fn angle_tolerance(&self) -> Real {
+        self.angle_tolerance_deg.to_radians()
+    }
+
+    /// The symmetric action box `(low, high)`: `±(max_forward, max_lateral, max_rotation)`.
+    /// Symmetric on purpose (0 = "do not move"); backward steps are bounded by the ellipsoid.
+    #[must_use]
+    pub fn action_box(&self) -> ([Real; 3], [Real; 3]) {
+        let h = [self.max_forward, self.max_lateral, self.max_rotation()];
+        ([-h[0], -h[1], -h[2]], h)
+    }
+
+    /// The ellipsoid norm of Eq. (1) of a displacement (≤ 1 means feasible), with the
+    /// forward or backward x limit by the sign of `dx`.
+    #[inline]
+    #[must_use]
+    pub fn ellipsoid_norm(&self, d: [Real; 3]) -> Real {
+        let fx = if d[0] >= 0.0 {
+            self.max_forward
+        } else {
+            self.max_backward
+        };
+        let u = [
+            d[0] / fx,
+            d[1] / self.max_lateral,
+            d[2] / self.max_rotation(),
+        ];
+        (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt()
+    }
+
+    /// Is the displacement inside the feasible set (Eq. 1), with a relative slack `tol`?
+    #[must_use]
+    pub fn is_feasible(&self, d: [Real; 3], tol: Real) -> bool {
+        d.iter().all(|v| v.is_finite()) && self.ellipsoid_norm(d) <= 1.0 + tol
+    }
+
+    /// The reference environment's step clip: clip to the action box, then into the
+    /// ellipsoid (divide by the limits, divide by the norm if it exceeds 1, multiply back).
+    /// The result is always feasible, and feasible steps are returned unchanged.
+    #[inline]
+    #[must_use]
+    pub fn clip_step(&self, d: [Real; 3]) -> [Real; 3] {
+        let rot = self.max_rotation();
+        let mut c = [
+            d[0].clamp(-self.max_forward, self.max_forward),
+            d[1].clamp(-self.max_lateral, self.max_lateral),
+            d[2].clamp(-rot, rot),
+        ];
+        let fx = if c[0] >= 0.0 {
+            self.max_forward
+        } else {
+            self.max_backward
+        };
+        let u = [c[0] / fx, c[1] / self.max_lateral, c[2] / rot];
+        let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+        if n > 1.0 {
+            c = [u[0] / n * fx, u[1] / n * self.max_lateral, u[2] / n * rot];
+        }
+        c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_sigmaban_and_valid() {
+        let r = RobotConfig::default();
+        r.validate().unwrap();
+        assert!((r.max_rotation() - 20f64.to_radians()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn validate_names_the_field() {
+        let r = RobotConfig {
+            max_lateral: f64::NAN,
+            ..RobotConfig::default()
+        };
+        let e = r.validate().unwrap_err().to_string();
+        assert!(e.contains("robot.max_lateral"), "{e}");
+        let r = RobotConfig {
+            foot_width: 0.0,
+            ..RobotConfig::default()
+        };
+        assert!(r.validate().unwrap_err().to_string().contains("foot_width"));
+        let r = RobotConfig {
+            max_rotation_deg: 200.0,
+            ..RobotConfig::default()
+        };
+        assert!(r.validate().is_err());
+    }
+
+    #[test]
+    fn backward_clip_uses_backward_limit() {
+        let r = RobotConfig::default();
+        let c = r.clip_step([-0.08, 0.0, 0.0]);
+        assert!((c[0] + 0.03).abs() < 1e-12, "{c:?}");
+    }
+
+    #[test]
+    fn unknown_toml_key_rejected() {
+        assert!(toml::from_str::<RobotConfig>("foot_lenght = 0.1").is_err());
+    }
+}

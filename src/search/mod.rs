@@ -1,0 +1,3 @@
+//! Search-based footstep planning: the ARA* baseline.
+
+pub mod ara;
