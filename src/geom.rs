@@ -332,7 +332,24 @@ pub fn rect_corners(pose: Pose2, length: Real, width: Real) -> [Vec2; 4] {
 #[inline]
 #[must_use]
 pub fn rect_circle_intersect(pose: Pose2, length: Real, width: Real, circle: &Circle) -> bool {
-    let local = pose.inverse_transform_point(circle.center);
+    let (s, c) = pose.theta.sin_cos();
+    rect_circle_intersect_trig(pose, s, c, length, width, circle)
+}
+
+/// [`rect_circle_intersect`] with the pose heading's sine and cosine given.
+#[inline]
+#[must_use]
+pub fn rect_circle_intersect_trig(
+    pose: Pose2,
+    sin: Real,
+    cos: Real,
+    length: Real,
+    width: Real,
+    circle: &Circle,
+) -> bool {
+    let dx = circle.center.x - pose.x;
+    let dy = circle.center.y - pose.y;
+    let local = Vec2::new(cos * dx + sin * dy, -sin * dx + cos * dy);
     let qx = local.x.abs() - length / 2.0;
     let qy = local.y.abs() - width / 2.0;
     let dx = qx.max(0.0);
@@ -345,10 +362,51 @@ pub fn rect_circle_intersect(pose: Pose2, length: Real, width: Real, circle: &Ci
 #[inline]
 #[must_use]
 pub fn rect_corners_in_circle(pose: Pose2, length: Real, width: Real, circle: &Circle) -> bool {
+    let (s, c) = pose.theta.sin_cos();
+    rect_corners_in_circle_trig(pose, s, c, length, width, circle)
+}
+
+/// [`rect_corners_in_circle`] with the pose heading's sine and cosine given.
+#[inline]
+#[must_use]
+pub fn rect_corners_in_circle_trig(
+    pose: Pose2,
+    sin: Real,
+    cos: Real,
+    length: Real,
+    width: Real,
+    circle: &Circle,
+) -> bool {
     let r2 = circle.radius * circle.radius;
-    rect_corners(pose, length, width)
-        .iter()
-        .any(|c| c.sub(circle.center).norm_squared() < r2)
+    let (hl, hw) = (length / 2.0, width / 2.0);
+    // Corner offsets from the centre, in the world frame, relative to the circle centre.
+    let cx = pose.x - circle.center.x;
+    let cy = pose.y - circle.center.y;
+    [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)].iter().any(|&(u, v)| {
+        let x = cx + cos * u - sin * v;
+        let y = cy + sin * u + cos * v;
+        x * x + y * y < r2
+    })
+}
+
+/// [`foot_collides`] with the pose heading's sine and cosine given.
+#[inline]
+#[must_use]
+pub fn foot_collides_trig(
+    pose: Pose2,
+    sin: Real,
+    cos: Real,
+    length: Real,
+    width: Real,
+    circle: &Circle,
+    model: CollisionModel,
+) -> bool {
+    match model {
+        CollisionModel::Exact => rect_circle_intersect_trig(pose, sin, cos, length, width, circle),
+        CollisionModel::Corners => {
+            rect_corners_in_circle_trig(pose, sin, cos, length, width, circle)
+        }
+    }
 }
 
 /// Foot-versus-obstacle test under `model`.

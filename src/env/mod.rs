@@ -483,6 +483,7 @@ pub struct FootstepEnv {
     target_foot: Foot,
     obstacle: Option<Circle>,
     angle_tol: Real,
+    clip: sim::StepClip,
 }
 
 impl FootstepEnv {
@@ -493,7 +494,9 @@ impl FootstepEnv {
     pub fn new(config: EnvConfig, rng: &mut impl Rng) -> Result<Self> {
         config.validate()?;
         let angle_tol = config.robot.angle_tolerance();
+        let clip = sim::StepClip::new(&config.robot);
         let mut env = Self {
+            clip,
             config,
             support: Pose2::default(),
             sin: 0.0,
@@ -648,15 +651,23 @@ impl FootstepEnv {
     #[inline]
     pub fn step(&mut self, action: [Real; 3]) -> Step {
         let action = action.map(|v| if v.is_finite() { v } else { 0.0 });
+        let d = self.clip.clip(self.support_foot, action);
         let robot = &self.config.robot;
-        let d = sim::displacement(robot, self.support_foot, action);
-        self.support = sim::place_foot(robot, self.support, self.sin, self.cos, self.support_foot, d);
-        (self.sin, self.cos) = self.support.theta.sin_cos();
+        let off = self.support_foot.sigma() * robot.feet_spacing;
+        let (s, c) = (self.sin, self.cos);
+        // neutral = support ∘ (0, off, 0), then the displacement d (Fig. 4).
+        let nx = self.support.x - s * off;
+        let ny = self.support.y + c * off;
+        let theta = crate::geom::wrap_angle(self.support.theta + d[2]);
+        self.support = Pose2::new(nx + c * d[0] - s * d[1], ny + s * d[0] + c * d[1], theta);
+        (self.sin, self.cos) = rotate_trig(s, c, d[2], theta);
         self.support_foot = self.support_foot.other();
         let o = self.observation();
         let collision = self.obstacle.as_ref().is_some_and(|c| {
-            foot_collides(
+            crate::geom::foot_collides_trig(
                 self.support,
+                self.sin,
+                self.cos,
                 robot.foot_length,
                 robot.foot_width,
                 c,
@@ -669,7 +680,8 @@ impl FootstepEnv {
             support_pose: self.support,
         };
         let dist = obs::target_distance(&o);
-        let ang = obs::target_angle_error(&o);
+        // The reference's arccos(clip(obs[2])) is |wrap(θt − θs)|: no trigonometric call.
+        let ang = crate::geom::wrap_angle(self.target.theta - theta).abs();
         let reached = o[4] == 1.0 && dist < robot.distance_tolerance && ang < self.angle_tol;
         let reward = if reached {
             0.0
@@ -708,6 +720,33 @@ impl FootstepEnv {
         }
         Ok(self.step(action))
     }
+}
+
+/// sin and cos of `θ + dθ` from those of `θ`: a rotation by `dθ`, whose sine and cosine
+/// are short Taylor series for the small `dθ` of a footstep (|dθ| ≤ 0.5 rad: error below
+/// 1e-15); larger rotations fall back to `sin_cos` of the new heading.
+#[inline]
+fn rotate_trig(s: Real, c: Real, dtheta: Real, theta: Real) -> (Real, Real) {
+    if dtheta.abs() > 0.5 {
+        return theta.sin_cos();
+    }
+    let x2 = dtheta * dtheta;
+    // sin x = x(1 − x²/6 + x⁴/120 − x⁶/5040 + x⁸/362880 − x¹⁰/39916800 + x¹²/6227020800)
+    let sd = dtheta
+        * (1.0
+            + x2 * (-1.0 / 6.0
+                + x2 * (1.0 / 120.0
+                    + x2 * (-1.0 / 5040.0
+                        + x2 * (1.0 / 362_880.0
+                            + x2 * (-1.0 / 39_916_800.0 + x2 * (1.0 / 6_227_020_800.0)))))));
+    // cos x = 1 − x²/2 + x⁴/24 − x⁶/720 + x⁸/40320 − x¹⁰/3628800 + x¹²/479001600
+    let cd = 1.0
+        + x2 * (-0.5
+            + x2 * (1.0 / 24.0
+                + x2 * (-1.0 / 720.0
+                    + x2 * (1.0 / 40_320.0
+                        + x2 * (-1.0 / 3_628_800.0 + x2 * (1.0 / 479_001_600.0))))));
+    (s * cd + c * sd, c * cd - s * sd)
 }
 
 fn uniform_pose(rng: &mut impl Rng, a: Real) -> Pose2 {
@@ -876,6 +915,19 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus as Rng64;
+
+    #[test]
+    fn rotate_trig_matches_sin_cos() {
+        for i in -50..=50 {
+            let d = f64::from(i) * 0.01;
+            for t in [-3.0_f64, -1.0, 0.2, 2.9] {
+                let (s, c) = t.sin_cos();
+                let (s2, c2) = rotate_trig(s, c, d, t + d);
+                let (s3, c3) = (t + d).sin_cos();
+                assert!((s2 - s3).abs() < 1e-14 && (c2 - c3).abs() < 1e-14, "{t} {d}");
+            }
+        }
+    }
 
     #[test]
     fn all_presets_build() {

@@ -115,7 +115,8 @@ pub fn encode(
 #[inline]
 #[must_use]
 pub fn target_distance(obs: &Obs) -> Real {
-    Real::from(obs[0]).hypot(Real::from(obs[1]))
+    let (x, y) = (Real::from(obs[0]), Real::from(obs[1]));
+    (x * x + y * y).sqrt()
 }
 
 /// Heading error to the target read from an observation: `arccos(clip(obs[2], −1, 1))`.

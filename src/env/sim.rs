@@ -15,6 +15,62 @@ pub fn displacement(robot: &RobotConfig, support_foot: Foot, action: [Real; 3]) 
     robot.clip_step([action[0], s * action[1], s * action[2]])
 }
 
+/// [`displacement`] with the limits' reciprocals precomputed (the environment's hot path).
+#[derive(Debug, Clone, Copy)]
+pub struct StepClip {
+    fwd: Real,
+    bwd: Real,
+    lat: Real,
+    rot: Real,
+    inv_fwd: Real,
+    inv_bwd: Real,
+    inv_lat: Real,
+    inv_rot: Real,
+}
+
+impl StepClip {
+    /// Precomputes the limits of `robot`.
+    #[must_use]
+    pub fn new(robot: &RobotConfig) -> Self {
+        let rot = robot.max_rotation();
+        Self {
+            fwd: robot.max_forward,
+            bwd: robot.max_backward,
+            lat: robot.max_lateral,
+            rot,
+            inv_fwd: 1.0 / robot.max_forward,
+            inv_bwd: 1.0 / robot.max_backward,
+            inv_lat: 1.0 / robot.max_lateral,
+            inv_rot: 1.0 / rot,
+        }
+    }
+
+    /// Same result as [`displacement`] (to rounding).
+    #[inline]
+    #[must_use]
+    pub fn clip(&self, support_foot: Foot, action: [Real; 3]) -> [Real; 3] {
+        let sg = support_foot.sigma();
+        let c = [
+            action[0].clamp(-self.fwd, self.fwd),
+            (sg * action[1]).clamp(-self.lat, self.lat),
+            (sg * action[2]).clamp(-self.rot, self.rot),
+        ];
+        let (fx, ifx) = if c[0] >= 0.0 {
+            (self.fwd, self.inv_fwd)
+        } else {
+            (self.bwd, self.inv_bwd)
+        };
+        let u = [c[0] * ifx, c[1] * self.inv_lat, c[2] * self.inv_rot];
+        let n2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+        if n2 > 1.0 {
+            let k = 1.0 / n2.sqrt();
+            [u[0] * k * fx, u[1] * k * self.lat, u[2] * k * self.rot]
+        } else {
+            c
+        }
+    }
+}
+
 /// Where the swing foot lands for a displacement `d` (already in the real support frame):
 /// `neutral ∘ d`. `sin`/`cos` are those of `support.theta`.
 #[inline]
@@ -83,6 +139,25 @@ mod tests {
             let want = displacement(&robot, foot, a);
             for i in 0..3 {
                 assert_abs_diff_eq!(d[i], want[i], epsilon = 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn step_clip_matches_displacement() {
+        let robot = RobotConfig::default();
+        let clip = StepClip::new(&robot);
+        for (i, a) in [[0.1, 0.05, 0.5], [-0.08, 0.01, -0.1], [0.0, 0.0, 0.0], [0.02, -0.03, 0.2]]
+            .into_iter()
+            .enumerate()
+        {
+            for foot in [Foot::Left, Foot::Right] {
+                let x = clip.clip(foot, a);
+                let y = displacement(&robot, foot, a);
+                for k in 0..3 {
+                    assert_abs_diff_eq!(x[k], y[k], epsilon = 1e-15);
+                }
+                assert!(robot.ellipsoid_norm(x) <= 1.0 + 1e-12, "case {i}");
             }
         }
     }
