@@ -10,11 +10,18 @@
 pub mod bench;
 pub mod env;
 pub mod error;
+pub mod eval;
+pub mod forecast;
 pub mod geom;
+pub mod model;
 pub mod nn;
+pub mod planner;
 pub mod protocol;
+pub mod render;
+pub mod rl;
 pub mod robot;
 pub mod search;
+pub mod tensors;
 
 pub use error::{Error, Result};
 pub use geom::{Circle, CollisionModel, Foot, Pose2, Real, Vec2};

@@ -34,6 +34,76 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         seed: u64,
     },
+    /// Train a TD3 model (checkpoints and resumes).
+    Train {
+        /// Training config TOML (see configs/).
+        #[arg(long)]
+        config: PathBuf,
+        /// Run folder (checkpoint, CSV log, curves, models).
+        #[arg(long)]
+        out: PathBuf,
+        /// Continue the run in --out from its last checkpoint.
+        #[arg(long)]
+        resume: bool,
+        /// Override the config's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Override the config's total steps.
+        #[arg(long)]
+        steps: Option<u64>,
+    },
+    /// Evaluate a model: success, collision and truncation rates, steps.
+    Eval {
+        /// Model folder (default: the embedded model).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Scene preset.
+        #[arg(long, default_value = "any")]
+        preset: String,
+        /// Fix the obstacle radius, m (scenes with an obstacle).
+        #[arg(long)]
+        obstacle_radius: Option<f64>,
+        /// Foot-obstacle test: exact (default) or corners.
+        #[arg(long, default_value = "exact")]
+        collision: String,
+        /// Episodes.
+        #[arg(long, default_value_t = 1000)]
+        episodes: usize,
+        /// First episode seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Plan footsteps with the actor (no arguments: a demo scene).
+    Plan {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Plan only H footsteps (the on-line horizon); default: until the target.
+        #[arg(long)]
+        horizon: Option<usize>,
+        /// Step cap of a full roll-out.
+        #[arg(long, default_value_t = 200)]
+        max_steps: usize,
+        /// Write an SVG picture of the plan.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+        /// Print step numbers in the SVG.
+        #[arg(long)]
+        numbers: bool,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Forecast the steps to one or several candidate targets with the critic.
+    Forecast {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
     /// Measure the hot paths on this machine.
     Bench {
         /// Print one JSON object instead of a table.
@@ -43,6 +113,105 @@ enum Command {
         #[arg(long, default_value_t = 1.0)]
         seconds: f64,
     },
+}
+
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// Start support foot: X,Y,DEG[,left|right] (m, m, degrees; default foot left).
+    #[arg(long, allow_hyphen_values = true)]
+    start: Option<String>,
+    /// Target foot: X,Y,DEG[,left|right] (default foot right). Repeat for candidates.
+    #[arg(long, allow_hyphen_values = true)]
+    target: Vec<String>,
+    /// Obstacle circle X,Y,R (m). Repeatable.
+    #[arg(long, allow_hyphen_values = true)]
+    obstacle: Vec<String>,
+    /// Model folder (default: the embedded model).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Robot TOML file: the model must have been trained for it.
+    #[arg(long)]
+    robot: Option<PathBuf>,
+}
+
+fn parse_numbers(what: &str, s: &str, n: usize) -> Result<(Vec<f64>, Option<String>)> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != n && parts.len() != n + 1 {
+        anyhow::bail!("{what} {s:?}: expected {n} comma-separated numbers{}", if n == 3 { " and an optional foot" } else { "" });
+    }
+    let mut v = Vec::with_capacity(n);
+    for p in &parts[..n] {
+        let x: f64 = p.parse().with_context(|| format!("{what} {s:?}: {p:?} is not a number"))?;
+        if !x.is_finite() {
+            anyhow::bail!("{what} {s:?}: {p:?} is not finite");
+        }
+        v.push(x);
+    }
+    Ok((v, parts.get(n).map(|x| (*x).to_string())))
+}
+
+fn parse_foot_pose(what: &str, s: &str, default: footstepnet::Foot) -> Result<(footstepnet::Foot, footstepnet::Pose2)> {
+    let (v, foot) = parse_numbers(what, s, 3)?;
+    let foot = match foot {
+        Some(f) => f.parse::<footstepnet::Foot>().with_context(|| format!("{what} {s:?}"))?,
+        None => default,
+    };
+    Ok((foot, footstepnet::Pose2::new(v[0], v[1], v[2].to_radians())))
+}
+
+struct ParsedScene {
+    start: (footstepnet::Foot, footstepnet::Pose2),
+    targets: Vec<(footstepnet::Foot, footstepnet::Pose2)>,
+    obstacles: Vec<footstepnet::Circle>,
+    model: footstepnet::model::Model,
+}
+
+/// The demo scene: start 1.2 m behind and left of the target, a ball on the way.
+const DEMO_START: &str = "-1.2,0.6,-30,left";
+const DEMO_TARGET: &str = "0,0,0,right";
+const DEMO_OBSTACLE: &str = "-0.55,0.25,0.15";
+
+fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
+    use footstepnet::Foot;
+    let demo = demo && a.start.is_none() && a.target.is_empty() && a.obstacle.is_empty();
+    let start = match (&a.start, demo) {
+        (Some(s), _) => parse_foot_pose("--start", s, Foot::Left)?,
+        (None, true) => parse_foot_pose("--start", DEMO_START, Foot::Left)?,
+        (None, false) => anyhow::bail!("--start X,Y,DEG[,left|right] is required"),
+    };
+    let mut targets = Vec::new();
+    for t in &a.target {
+        targets.push(parse_foot_pose("--target", t, Foot::Right)?);
+    }
+    if targets.is_empty() {
+        if demo {
+            targets.push(parse_foot_pose("--target", DEMO_TARGET, Foot::Right)?);
+        } else {
+            anyhow::bail!("--target X,Y,DEG[,left|right] is required");
+        }
+    }
+    let mut obstacles = Vec::new();
+    let obs_args: Vec<String> = if demo { vec![DEMO_OBSTACLE.to_string()] } else { a.obstacle.clone() };
+    for o in &obs_args {
+        let (v, extra) = parse_numbers("--obstacle", o, 3)?;
+        if extra.is_some() {
+            anyhow::bail!("--obstacle {o:?}: expected X,Y,R");
+        }
+        if v[2] < 0.0 {
+            anyhow::bail!("--obstacle {o:?}: the radius must be >= 0");
+        }
+        obstacles.push(footstepnet::Circle::new(v[0], v[1], v[2]));
+    }
+    let model = load_model(a.model.as_ref())?;
+    if let Some(r) = &a.robot {
+        let robot = RobotConfig::from_toml_file(r).context("reading the robot file")?;
+        model.check_robot(&robot)?;
+    }
+    Ok(ParsedScene { start, targets, obstacles, model })
+}
+
+fn pose_json(p: footstepnet::Pose2) -> serde_json::Value {
+    serde_json::json!([p.x, p.y, p.theta])
 }
 
 fn scene(preset: &str, collision: &str, robot: Option<&PathBuf>) -> Result<EnvConfig> {
@@ -87,6 +256,160 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Train {
+            config,
+            out,
+            resume,
+            seed,
+            steps,
+        } => {
+            let mut cfg = footstepnet::rl::train::TrainConfig::from_toml_file(&config)?;
+            if let Some(s) = seed {
+                cfg.seed = s;
+            }
+            if let Some(s) = steps {
+                cfg.n_timesteps = s;
+            }
+            cfg.validate()?;
+            let mut obs = BarObserver::new(cfg.n_timesteps);
+            let model = footstepnet::rl::train::train(&cfg, &out, resume, &mut obs)?;
+            obs.bar.finish();
+            if let Some(e) = &model.meta.last_evaluation {
+                println!(
+                    "done: {} steps; last evaluation: success {:.1}%, mean steps {:.2}; models in {}",
+                    model.meta.training_steps,
+                    e.success_rate * 100.0,
+                    e.mean_steps,
+                    out.display()
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Eval {
+            model,
+            preset,
+            obstacle_radius,
+            collision,
+            episodes,
+            seed,
+            json,
+        } => {
+            let m = load_model(model.as_ref())?;
+            let mut cfg = scene(&preset, &collision, None)?;
+            cfg.robot = m.meta.robot.clone();
+            if episodes == 0 {
+                anyhow::bail!("--episodes must be >= 1");
+            }
+            let opts = footstepnet::env::ResetOptions {
+                obstacle_radius,
+                ..Default::default()
+            };
+            let scale = m.meta.action_scale;
+            let mut scratch = Vec::new();
+            let mut out = [0.0f32; 3];
+            let (r, _) = footstepnet::eval::evaluate(&cfg, &opts, episodes, seed, |o| {
+                m.actor.forward_one(o, &mut out, &mut scratch);
+                std::array::from_fn(|k| f64::from(out[k]) * scale[k])
+            })?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("episodes         {}", r.episodes);
+                println!("success rate     {:.2} %", r.success_rate * 100.0);
+                println!("collision rate   {:.2} %", r.collision_rate * 100.0);
+                println!("truncation rate  {:.2} %", r.truncation_rate * 100.0);
+                println!("steps (success)  {:.2} mean, {:.2} SD", r.mean_steps, r.sd_steps);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Plan { scene, horizon, max_steps, svg, numbers, json } => {
+            let sc = parse_scene(&scene, true)?;
+            if sc.targets.len() != 1 {
+                anyhow::bail!("plan takes one --target (use `forecast` to choose among candidates)");
+            }
+            let target = sc.targets[0];
+            let mut planner = footstepnet::planner::Planner::new(&sc.model);
+            let req = footstepnet::planner::PlanRequest {
+                start: sc.start,
+                target,
+                obstacles: sc.obstacles.clone(),
+                horizon,
+                max_steps,
+            };
+            let plan = planner.plan(&req)?;
+            let fc = planner.forecast(sc.start, target, &sc.obstacles);
+            if let Some(path) = &svg {
+                let text = footstepnet::render::plan_svg(planner.robot(), &plan.footsteps, Some(target), &sc.obstacles, &[], numbers, Some("FootstepNet plan".into()));
+                footstepnet::error::write_atomic(path, text.as_bytes())?;
+            }
+            if json {
+                let v = serde_json::json!({
+                    "reached": plan.reached,
+                    "steps": plan.steps,
+                    "forecast_steps": fc.steps,
+                    "footsteps": plan.footsteps.iter().map(|f| serde_json::json!({"foot": f.foot, "pose": pose_json(f.pose)})).collect::<Vec<_>>(),
+                    "valid": plan.valid,
+                    "problems": plan.problems,
+                });
+                println!("{v}");
+            } else {
+                println!("{:>4}  {:<5}  {:>8} {:>8} {:>8}", "step", "foot", "x [m]", "y [m]", "θ [deg]");
+                for (i, f) in plan.footsteps.iter().enumerate() {
+                    println!("{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}", f.foot.as_str(), f.pose.x, f.pose.y, f.pose.theta.to_degrees());
+                }
+                println!(
+                    "{} steps, target {}, plan {}; the critic forecast {:.1} steps",
+                    plan.steps,
+                    if plan.reached { "reached" } else { "not reached" },
+                    if plan.valid { "valid" } else { "INVALID" },
+                    fc.steps
+                );
+                for p in &plan.problems {
+                    println!("problem: {p}");
+                }
+                if let Some(p) = &svg {
+                    println!("wrote {}", p.display());
+                }
+            }
+            Ok(if plan.valid { ExitCode::SUCCESS } else { ExitCode::from(1) })
+        }
+        Command::Forecast { scene, json } => {
+            let sc = parse_scene(&scene, false)?;
+            let mut planner = footstepnet::planner::Planner::new(&sc.model);
+            let robot = planner.robot().clone();
+            for (i, t) in sc.targets.iter().enumerate() {
+                for o in &sc.obstacles {
+                    if footstepnet::geom::foot_collides(t.1, robot.foot_length, robot.foot_width, o, footstepnet::CollisionModel::Exact) {
+                        anyhow::bail!("--target {i} overlaps an obstacle");
+                    }
+                }
+            }
+            for o in &sc.obstacles {
+                if footstepnet::geom::foot_collides(sc.start.1, robot.foot_length, robot.foot_width, o, footstepnet::CollisionModel::Exact) {
+                    anyhow::bail!("the start foot overlaps an obstacle");
+                }
+            }
+            let (fcs, best) = planner.forecast_candidates(sc.start, &sc.targets, &sc.obstacles);
+            if json {
+                let v = serde_json::json!({
+                    "candidates": sc.targets.iter().zip(&fcs).map(|(t, f)| serde_json::json!({"foot": t.0, "pose": pose_json(t.1), "forecast_steps": f.steps, "q": f.q})).collect::<Vec<_>>(),
+                    "best": best,
+                });
+                println!("{v}");
+            } else {
+                for (i, (t, f)) in sc.targets.iter().zip(&fcs).enumerate() {
+                    println!(
+                        "{}{i}: {} foot at ({:.3}, {:.3}, {:.1}°): {:.1} steps",
+                        if Some(i) == best { "*" } else { " " },
+                        t.0, t.1.x, t.1.y, t.1.theta.to_degrees(), f.steps
+                    );
+                }
+                if let Some(b) = best {
+                    println!("best: candidate {b}");
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bench { json, seconds } => {
             if !(seconds.is_finite() && seconds > 0.0 && seconds <= 600.0) {
                 anyhow::bail!("--seconds must be in (0, 600], got {seconds}");
@@ -112,6 +435,59 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+    }
+}
+
+fn load_model(path: Option<&PathBuf>) -> Result<footstepnet::model::Model> {
+    match path {
+        Some(p) => footstepnet::model::Model::load(p)
+            .with_context(|| format!("loading the model {}", p.display())),
+        None => footstepnet::model::Model::embedded().context("loading the embedded model"),
+    }
+}
+
+struct BarObserver {
+    bar: indicatif::ProgressBar,
+}
+
+impl BarObserver {
+    fn new(total: u64) -> Self {
+        let bar = indicatif::ProgressBar::new(total);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:30} {pos}/{len} steps [{elapsed_precise} < {eta_precise}] {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Self { bar }
+    }
+}
+
+impl footstepnet::rl::train::TrainObserver for BarObserver {
+    fn on_progress(&mut self, p: &footstepnet::rl::train::Progress) {
+        self.bar.set_position(p.steps);
+        self.bar.set_message(format!(
+            "{:.0} steps/s, {} episodes, success {:.0}%, mean length {:.1}",
+            p.steps_per_s,
+            p.episodes,
+            p.recent_success * 100.0,
+            p.recent_length
+        ));
+    }
+    fn on_eval(&mut self, r: &footstepnet::rl::train::EvalRecord) {
+        self.bar.println(format!(
+            "eval @ {} steps: success {:.1}%, collisions {:.1}%, mean steps {:.2} (SD {:.2}), critic loss {:.4}",
+            r.steps,
+            r.report.success_rate * 100.0,
+            r.report.collision_rate * 100.0,
+            r.report.mean_steps,
+            r.report.sd_steps,
+            r.critic_loss
+        ));
+    }
+    fn on_resume(&mut self, steps: u64) {
+        self.bar.println(format!("resuming from the checkpoint at {steps} steps"));
+        self.bar.set_position(steps);
     }
 }
 

@@ -2,4 +2,5 @@
 //! `matrixmultiply`'s sgemm) and Adam. Chosen by measurement: see `docs/decisions.md`.
 
 pub mod adam;
+pub mod infer;
 pub mod mlp;

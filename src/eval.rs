@@ -1,0 +1,147 @@
+//! Policy evaluation: success, collision and truncation rates and step statistics over a
+//! fixed, seeded set of episodes.
+
+use crate::env::{EnvConfig, FootstepEnv, Obs, ResetOptions, TimeLimit};
+use crate::error::Result;
+use crate::geom::Real;
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+
+/// Aggregate results of an evaluation (the `eval --json` keys).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalReport {
+    /// Episodes run.
+    pub episodes: usize,
+    /// Fraction of episodes that reached the target without any collision.
+    pub success_rate: Real,
+    /// Fraction of episodes with at least one colliding footstep.
+    pub collision_rate: Real,
+    /// Fraction of episodes cut by the time limit.
+    pub truncation_rate: Real,
+    /// Mean steps over successful episodes (NaN serialises as null when none).
+    pub mean_steps: Real,
+    /// Sample standard deviation of steps over successful episodes.
+    pub sd_steps: Real,
+}
+
+/// One evaluated episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeOutcome {
+    /// Steps taken.
+    pub steps: u32,
+    /// Reached the target.
+    pub reached: bool,
+    /// Some footstep collided.
+    pub collided: bool,
+    /// Cut by the time limit.
+    pub truncated: bool,
+}
+
+/// Runs one episode of `env` (already reset) with a deterministic `policy`, which maps an
+/// observation to a raw action in physical units.
+pub fn run_episode(
+    env: &mut TimeLimit<FootstepEnv>,
+    policy: &mut impl FnMut(&Obs) -> [Real; 3],
+) -> EpisodeOutcome {
+    let mut obs = env.env.observation();
+    let mut collided = false;
+    loop {
+        let a = policy(&obs);
+        let s = env.step(a);
+        collided |= s.info.collision;
+        obs = s.obs;
+        if s.terminated || s.truncated {
+            return EpisodeOutcome {
+                steps: env.elapsed(),
+                reached: s.terminated,
+                collided,
+                truncated: s.truncated && !s.terminated,
+            };
+        }
+    }
+}
+
+/// Evaluates `policy` on `episodes` episodes of `config`; episode `i` is reset from seed
+/// `seed + i` with `options`, so the set is the same for every policy.
+///
+/// # Errors
+/// [`crate::Error::InvalidConfig`] or [`crate::Error::InvalidInput`] for a bad scene or
+/// options.
+pub fn evaluate(
+    config: &EnvConfig,
+    options: &ResetOptions,
+    episodes: usize,
+    seed: u64,
+    mut policy: impl FnMut(&Obs) -> [Real; 3],
+) -> Result<(EvalReport, Vec<EpisodeOutcome>)> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut env = TimeLimit::from_config(FootstepEnv::new(config.clone(), &mut rng)?);
+    let mut outcomes = Vec::with_capacity(episodes);
+    for i in 0..episodes {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed.wrapping_add(i as u64));
+        env.reset_with(&mut rng, options)?;
+        outcomes.push(run_episode(&mut env, &mut policy));
+    }
+    Ok((summarize(&outcomes), outcomes))
+}
+
+/// Aggregates outcomes. Success means reached without collision.
+#[must_use]
+pub fn summarize(outcomes: &[EpisodeOutcome]) -> EvalReport {
+    let n = outcomes.len().max(1) as Real;
+    let ok: Vec<Real> = outcomes
+        .iter()
+        .filter(|o| o.reached && !o.collided)
+        .map(|o| Real::from(o.steps))
+        .collect();
+    let (mean, sd) = mean_sd(&ok);
+    EvalReport {
+        episodes: outcomes.len(),
+        success_rate: ok.len() as Real / n,
+        collision_rate: outcomes.iter().filter(|o| o.collided).count() as Real / n,
+        truncation_rate: outcomes.iter().filter(|o| o.truncated).count() as Real / n,
+        mean_steps: mean,
+        sd_steps: sd,
+    }
+}
+
+/// Mean and sample standard deviation (NaN for empty input; SD 0 for one value).
+#[must_use]
+pub fn mean_sd(v: &[Real]) -> (Real, Real) {
+    if v.is_empty() {
+        return (Real::NAN, Real::NAN);
+    }
+    let n = v.len() as Real;
+    let mean = v.iter().sum::<Real>() / n;
+    if v.len() == 1 {
+        return (mean, 0.0);
+    }
+    let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<Real>() / (n - 1.0);
+    (mean, var.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn standing_still_truncates_everything() {
+        let cfg = EnvConfig::preset("any").unwrap();
+        let opts = ResetOptions {
+            start_foot_pose: Some([1.0, 1.0, 0.0]),
+            ..Default::default()
+        };
+        let (r, _) = evaluate(&cfg, &opts, 5, 0, |_| [0.0; 3]).unwrap();
+        assert_eq!(r.episodes, 5);
+        assert_eq!(r.success_rate, 0.0);
+        assert_eq!(r.truncation_rate, 1.0);
+        assert!(r.mean_steps.is_nan());
+    }
+
+    #[test]
+    fn mean_sd_values() {
+        let (m, s) = mean_sd(&[1.0, 2.0, 3.0]);
+        assert!((m - 2.0).abs() < 1e-12 && (s - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,170 @@
+//! FootstepNet forecasting (paper Sec. IV and V-D): the critic's `Q(s, π(s))` turned into a
+//! number of steps, for one target or a batch of candidates, and the best candidate.
+//!
+//! # From Q to steps
+//! If reaching the target takes `T` steps, the rewards are `r_t = −1 − σ_t` for
+//! `t = 0 … T−2` and 0 for the last step, where `σ_t = w1·d + w2·δθ` is the shaping
+//! after step `t`. Modelling the distance and heading error as shrinking linearly from their
+//! current values `d0`, `δθ0` to 0 over the `T` steps, `σ_t = S0·(T−1−t)/T` with
+//! `S0 = w1·d0 + w2·δθ0`, so
+//!
+//! `−Q = Σ_{t<n} γ^t + S0/T · Σ_{t<n} (n−t)·γ^t`,  `n = T − 1`,
+//!
+//! which increases with `T`. [`StepsFromQ`] tabulates both sums for integer `T` and inverts
+//! by binary search plus linear interpolation. With γ = 0.98, 25 steps of −1 discount to
+//! ≈ 19.7; the raw `−Q` would undercount by 5 steps.
+
+use crate::geom::{Circle, Foot, Pose2, Real};
+use crate::planner::Planner;
+use serde::Serialize;
+
+/// The Q → steps inversion for one γ and reward (see the module docs).
+#[derive(Debug, Clone)]
+pub struct StepsFromQ {
+    a: Vec<Real>,
+    b: Vec<Real>,
+}
+
+const MAX_T: usize = 1000;
+
+impl StepsFromQ {
+    /// Tabulates for discount `gamma` (0 < γ < 1).
+    #[must_use]
+    pub fn new(gamma: Real) -> Self {
+        let mut a = Vec::with_capacity(MAX_T + 1);
+        let mut b = Vec::with_capacity(MAX_T + 1);
+        a.push(0.0); // T = 0 (unused)
+        b.push(0.0);
+        for t in 1..=MAX_T {
+            let n = t - 1;
+            let (mut g0, mut g) = (0.0, 1.0);
+            let mut s = 0.0;
+            for k in 0..n {
+                g0 += g;
+                s += (n - k) as Real * g;
+                g *= gamma;
+            }
+            a.push(g0);
+            b.push(s / t as Real);
+        }
+        Self { a, b }
+    }
+
+    /// Steps `T ≥ 1` whose predicted return matches `neg_q = −Q`, for initial shaping `s0`.
+    /// Returns 1 for `neg_q ≤ 0`, and saturates at 1000 steps.
+    #[must_use]
+    pub fn steps(&self, neg_q: Real, s0: Real) -> Real {
+        let f = |t: usize| self.a[t] + s0 * self.b[t];
+        if !(neg_q > 0.0) {
+            return 1.0;
+        }
+        if neg_q >= f(MAX_T) {
+            return MAX_T as Real;
+        }
+        let (mut lo, mut hi) = (1usize, MAX_T);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if f(mid) <= neg_q {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let (flo, fhi) = (f(lo), f(hi));
+        lo as Real + (neg_q - flo) / (fhi - flo).max(1e-12)
+    }
+}
+
+/// The forecast for one candidate target.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Forecast {
+    /// Estimated steps to place the target foot on the target.
+    pub steps: Real,
+    /// The critic's raw value `Q(s, π(s))`.
+    pub q: Real,
+}
+
+impl Planner {
+    /// Shaping weight sum `S0` of an observation.
+    fn initial_shaping(&self, obs: &crate::env::Obs) -> Real {
+        if !self.reward.shaping {
+            return 0.0;
+        }
+        self.reward.distance_weight * crate::env::obs::target_distance(obs)
+            + self.reward.angle_weight * crate::env::obs::target_angle_error(obs)
+    }
+
+    fn q_of(&mut self, obs: &crate::env::Obs) -> Real {
+        let mut a = [0.0f32; 3];
+        self.actor.forward(obs, &mut a, &mut self.scratch);
+        let mut x = [0.0f32; 11];
+        x[..8].copy_from_slice(obs);
+        x[8..].copy_from_slice(&a);
+        let mut q = [0.0f32; 1];
+        self.critic.forward(&x, &mut q, &mut self.scratch);
+        Real::from(q[0])
+    }
+
+    /// Forecasts the steps from `support` to `target` (0 if already reached). Uses the
+    /// nearest obstacle, as the planner.
+    pub fn forecast(&mut self, support: (Foot, Pose2), target: (Foot, Pose2), obstacles: &[Circle]) -> Forecast {
+        let obs = Self::observe(support, target, obstacles);
+        if self.is_reached(&obs) {
+            return Forecast { steps: 0.0, q: 0.0 };
+        }
+        let q = self.q_of(&obs);
+        let s0 = self.initial_shaping(&obs);
+        Forecast {
+            steps: self.steps_inv.steps(-q, s0),
+            q,
+        }
+    }
+
+    /// Forecasts every candidate target and returns them with the index of the best
+    /// (fewest steps; `None` for an empty list).
+    pub fn forecast_candidates(
+        &mut self,
+        support: (Foot, Pose2),
+        targets: &[(Foot, Pose2)],
+        obstacles: &[Circle],
+    ) -> (Vec<Forecast>, Option<usize>) {
+        let out: Vec<Forecast> = targets
+            .iter()
+            .map(|&t| self.forecast(support, t, obstacles))
+            .collect();
+        let best = out
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
+            .map(|(i, _)| i);
+        (out, best)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inversion_recovers_exact_returns() {
+        let inv = StepsFromQ::new(0.98);
+        for t in [1usize, 2, 5, 25, 60] {
+            for s0 in [0.0, 0.2, 0.5] {
+                // Sum the modelled rewards directly.
+                let n = t - 1;
+                let mut ret = 0.0;
+                let mut g = 1.0;
+                for k in 0..n {
+                    ret += g * (1.0 + s0 * (n - k) as f64 / t as f64);
+                    g *= 0.98;
+                }
+                let est = inv.steps(ret, s0);
+                assert!((est - t as f64).abs() < 1e-6, "T {t} s0 {s0}: {est}");
+            }
+        }
+        // 25 plain steps discount to about 19.7 (the module doc's figure).
+        let r25: f64 = (0..24).map(|k| 0.98f64.powi(k)).sum();
+        assert!((r25 - 19.2).abs() < 0.6, "{r25}");
+        assert_eq!(inv.steps(-1.0, 0.0), 1.0);
+    }
+}

@@ -1,0 +1,323 @@
+//! The model file: the trained actor and critics (safetensors) plus JSON metadata (format
+//! version, robot, scene, observation layout, γ, reward, network sizes, training steps,
+//! last evaluation). Loading validates all of it.
+//!
+//! On disk a model is a folder with `model.safetensors` and `model.json`. Tensors are named
+//! `actor.{i}.weight` (PyTorch `[out][in]` order), `actor.{i}.bias`, and likewise
+//! `critic1.*`, `critic2.*`.
+
+use crate::env::{EnvConfig, RewardConfig, ACTION_DIM, OBS_DIM};
+use crate::error::{write_atomic, Error, Result};
+use crate::eval::EvalReport;
+use crate::nn::mlp::{Activation, Mlp, MlpConfig};
+use crate::robot::RobotConfig;
+use crate::tensors::{NamedTensor, TensorFile};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The model format this build reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+const FORMAT_NAME: &str = "footstepnet-model";
+
+/// Everything about a model except its weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelMeta {
+    /// Always `footstepnet-model`.
+    pub format: String,
+    /// [`FORMAT_VERSION`] at writing.
+    pub format_version: u32,
+    /// The robot the model was trained for.
+    pub robot: RobotConfig,
+    /// The training scene's preset name.
+    pub env_preset: String,
+    /// The full training scene.
+    pub env: EnvConfig,
+    /// Observation entries, in order (must equal [`crate::env::obs::OBS_LAYOUT`]).
+    pub observation_layout: Vec<String>,
+    /// Physical action = actor output (in `[-1, 1]`) × this (m, m, rad).
+    pub action_scale: [f64; ACTION_DIM],
+    /// Discount factor γ the critics were trained with.
+    pub gamma: f64,
+    /// Reward the critics were trained on.
+    pub reward: RewardConfig,
+    /// Actor network shape.
+    pub actor: MlpConfig,
+    /// Critic network shape (both critics).
+    pub critic: MlpConfig,
+    /// Environment steps of training.
+    pub training_steps: u64,
+    /// The last evaluation during training, if any.
+    pub last_evaluation: Option<EvalReport>,
+    /// Version of footstepnet that wrote the file.
+    pub created_by: String,
+}
+
+/// A trained model.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Metadata.
+    pub meta: ModelMeta,
+    /// The actor π: obs → action in `[-1, 1]³`.
+    pub actor: Mlp,
+    /// The first critic (forecasting reads this one, as the paper).
+    pub critic1: Mlp,
+    /// The second critic.
+    pub critic2: Mlp,
+}
+
+/// The embedded default model's files.
+const DEFAULT_TENSORS: &[u8] = include_bytes!("../models/default/model.safetensors");
+const DEFAULT_JSON: &str = include_str!("../models/default/model.json");
+
+fn bad(msg: impl Into<String>) -> Error {
+    Error::Model(msg.into())
+}
+
+impl ModelMeta {
+    /// Checks consistency: format, version, robot, scene, layout, shapes.
+    ///
+    /// # Errors
+    /// [`Error::Model`] naming what is wrong.
+    pub fn validate(&self) -> Result<()> {
+        if self.format != FORMAT_NAME {
+            return Err(bad(format!("format is {:?}, expected {FORMAT_NAME:?}", self.format)));
+        }
+        if self.format_version != FORMAT_VERSION {
+            return Err(bad(format!(
+                "format version {} is not supported (this build reads {FORMAT_VERSION})",
+                self.format_version
+            )));
+        }
+        self.robot
+            .validate()
+            .map_err(|e| bad(format!("metadata robot: {e}")))?;
+        self.env
+            .validate()
+            .map_err(|e| bad(format!("metadata env: {e}")))?;
+        if self.env.robot != self.robot {
+            return Err(bad("metadata env.robot differs from robot"));
+        }
+        let layout: Vec<&str> = self.observation_layout.iter().map(String::as_str).collect();
+        if layout != crate::env::obs::OBS_LAYOUT {
+            return Err(bad(format!(
+                "observation layout {layout:?} differs from this build's {:?}",
+                crate::env::obs::OBS_LAYOUT
+            )));
+        }
+        let (_, hi) = self.robot.action_box();
+        for i in 0..ACTION_DIM {
+            if (self.action_scale[i] - hi[i]).abs() > 1e-9 {
+                return Err(bad(format!(
+                    "action_scale {:?} does not match the robot's action box {hi:?}",
+                    self.action_scale
+                )));
+            }
+        }
+        if !(self.gamma > 0.0 && self.gamma < 1.0) {
+            return Err(bad(format!("gamma must be in (0, 1), got {}", self.gamma)));
+        }
+        let check = |name: &str, c: &MlpConfig, input: usize, output: usize, act: Activation| {
+            c.validate().map_err(|e| bad(format!("{name}: {e}")))?;
+            if c.input != input || c.output != output || c.output_activation != act {
+                return Err(bad(format!(
+                    "{name} must map {input} inputs to {output} outputs with {act:?} output, got {} -> {} ({:?})",
+                    c.input, c.output, c.output_activation
+                )));
+            }
+            if c.hidden.iter().any(|&w| w > 4096) || c.hidden.len() > 8 {
+                return Err(bad(format!("{name}: hidden layers {:?} are implausible", c.hidden)));
+            }
+            Ok(())
+        };
+        check("actor", &self.actor, OBS_DIM, ACTION_DIM, Activation::Tanh)?;
+        check(
+            "critic",
+            &self.critic,
+            OBS_DIM + ACTION_DIM,
+            1,
+            Activation::Identity,
+        )?;
+        Ok(())
+    }
+}
+
+impl Model {
+    /// The model embedded in the binary (trained on the `general` scene for Sigmaban).
+    ///
+    /// # Errors
+    /// Only if the embedded files are corrupt (a build defect).
+    pub fn embedded() -> Result<Model> {
+        Self::from_bytes(DEFAULT_TENSORS, DEFAULT_JSON)
+    }
+
+    /// Parses a model from its two files' contents.
+    ///
+    /// # Errors
+    /// [`Error::Model`] for malformed JSON, corrupt or truncated tensors, a missing or
+    /// misshapen tensor, non-finite weights, or metadata that does not validate.
+    pub fn from_bytes(tensors: &[u8], json: &str) -> Result<Model> {
+        let meta: ModelMeta =
+            serde_json::from_str(json).map_err(|e| bad(format!("model.json: {e}")))?;
+        meta.validate()?;
+        let file = TensorFile::parse(tensors).map_err(|e| bad(format!("model.safetensors: {e}")))?;
+        let actor = read_mlp(&file, "actor", &meta.actor)?;
+        let critic1 = read_mlp(&file, "critic1", &meta.critic)?;
+        let critic2 = read_mlp(&file, "critic2", &meta.critic)?;
+        let expected = 2 * (meta.actor.hidden.len() + 1) + 4 * (meta.critic.hidden.len() + 1);
+        let names = file.names();
+        if names.len() != expected {
+            return Err(bad(format!(
+                "model.safetensors holds {} tensors, expected {expected}",
+                names.len()
+            )));
+        }
+        Ok(Model {
+            meta,
+            actor,
+            critic1,
+            critic2,
+        })
+    }
+
+    /// Loads a model folder (or either of its two files' paths).
+    ///
+    /// # Errors
+    /// [`Error::Io`] when a file is unreadable, else as [`Model::from_bytes`].
+    pub fn load(path: &Path) -> Result<Model> {
+        let dir = if path.is_dir() {
+            path.to_path_buf()
+        } else {
+            path.parent().unwrap_or(Path::new(".")).to_path_buf()
+        };
+        let tp = dir.join("model.safetensors");
+        let jp = dir.join("model.json");
+        let tensors = std::fs::read(&tp).map_err(|e| Error::io(&tp, e))?;
+        let json = std::fs::read_to_string(&jp).map_err(|e| Error::io(&jp, e))?;
+        Self::from_bytes(&tensors, &json).map_err(|e| match e {
+            Error::Model(m) => Error::Model(format!("{}: {m}", dir.display())),
+            other => other,
+        })
+    }
+
+    /// Writes `model.safetensors` and `model.json` into `dir` (created if needed), each
+    /// atomically.
+    ///
+    /// # Errors
+    /// [`Error::Io`].
+    pub fn save(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let (tensors, json) = self.to_bytes()?;
+        write_atomic(&dir.join("model.safetensors"), &tensors)?;
+        write_atomic(&dir.join("model.json"), json.as_bytes())
+    }
+
+    /// The two files' contents.
+    ///
+    /// # Errors
+    /// [`Error::Model`] if serialisation fails (a shape bug).
+    pub fn to_bytes(&self) -> Result<(Vec<u8>, String)> {
+        let mut owned: Vec<(String, Vec<usize>, Vec<f32>)> = Vec::new();
+        for (name, net) in [
+            ("actor", &self.actor),
+            ("critic1", &self.critic1),
+            ("critic2", &self.critic2),
+        ] {
+            push_mlp(&mut owned, name, net);
+        }
+        let tensors: Vec<NamedTensor<'_>> = owned
+            .iter()
+            .map(|(n, s, d)| NamedTensor {
+                name: n.clone(),
+                shape: s.clone(),
+                data: d,
+            })
+            .collect();
+        let bytes = crate::tensors::to_bytes(&tensors, None).map_err(bad)?;
+        let json = serde_json::to_string_pretty(&self.meta).map_err(|e| bad(e.to_string()))?;
+        Ok((bytes, json))
+    }
+
+    /// Metadata for a model trained on `env` with `gamma`.
+    #[must_use]
+    pub fn make_meta(
+        env_preset: &str,
+        env: &EnvConfig,
+        gamma: f64,
+        actor: &MlpConfig,
+        critic: &MlpConfig,
+        training_steps: u64,
+        last_evaluation: Option<EvalReport>,
+    ) -> ModelMeta {
+        let (_, hi) = env.robot.action_box();
+        ModelMeta {
+            format: FORMAT_NAME.into(),
+            format_version: FORMAT_VERSION,
+            robot: env.robot.clone(),
+            env_preset: env_preset.into(),
+            env: env.clone(),
+            observation_layout: crate::env::obs::OBS_LAYOUT
+                .iter()
+                .map(|s| (*s).to_string())
+                .collect(),
+            action_scale: hi,
+            gamma,
+            reward: env.reward.clone(),
+            actor: actor.clone(),
+            critic: critic.clone(),
+            training_steps,
+            last_evaluation,
+            created_by: format!("footstepnet {}", env!("CARGO_PKG_VERSION")),
+        }
+    }
+
+    /// Checks that this model was trained for `robot` (same geometry and limits).
+    ///
+    /// # Errors
+    /// [`Error::Model`] describing the mismatch.
+    pub fn check_robot(&self, robot: &RobotConfig) -> Result<()> {
+        if &self.meta.robot == robot {
+            Ok(())
+        } else {
+            Err(bad(format!(
+                "the model was trained for another robot ({:?}), not {:?}; train one for this robot with `footstepnet train`",
+                self.meta.robot, robot
+            )))
+        }
+    }
+}
+
+/// Appends an MLP's tensors (PyTorch layout) under `prefix`.
+pub(crate) fn push_mlp(out: &mut Vec<(String, Vec<usize>, Vec<f32>)>, prefix: &str, net: &Mlp) {
+    for (i, l) in net.layout().iter().enumerate() {
+        out.push((
+            format!("{prefix}.{i}.weight"),
+            vec![l.output, l.input],
+            net.layer_weights(i),
+        ));
+        out.push((
+            format!("{prefix}.{i}.bias"),
+            vec![l.output],
+            net.layer_bias(i).to_vec(),
+        ));
+    }
+}
+
+/// Reads an MLP of shape `config` stored under `prefix`, rejecting non-finite weights.
+pub(crate) fn read_mlp(file: &TensorFile<'_>, prefix: &str, config: &MlpConfig) -> Result<Mlp> {
+    let mut net = Mlp::zeros(config.clone()).map_err(bad)?;
+    let widths = config.widths();
+    for i in 0..widths.len() - 1 {
+        let w = file
+            .f32(&format!("{prefix}.{i}.weight"), &[widths[i + 1], widths[i]])
+            .map_err(bad)?;
+        let b = file
+            .f32(&format!("{prefix}.{i}.bias"), &[widths[i + 1]])
+            .map_err(bad)?;
+        if w.iter().chain(&b).any(|v| !v.is_finite()) {
+            return Err(bad(format!("{prefix}.{i}: non-finite weights")));
+        }
+        net.set_layer(i, &w, &b).map_err(bad)?;
+    }
+    Ok(net)
+}

@@ -1,0 +1,218 @@
+//! Inference-only MLP for the on-line hot path (one footstep, one forecast).
+//!
+//! Hidden layers are stored `[in][out]` and evaluated as contiguous AXPYs (vectorised
+//! across outputs); the last layer, with only 1–3 outputs, is stored `[out][in]` and
+//! evaluated as dot products. On x86-64 CPUs with AVX2 and FMA (detected once at
+//! construction) the kernels are compiled for those instructions; elsewhere a portable
+//! version runs. Results match [`Mlp::forward`] within 1e-5 (FMA changes rounding only).
+
+use super::mlp::{Activation, Mlp};
+
+/// A frozen network laid out for single-sample inference.
+#[derive(Debug, Clone)]
+pub struct InferenceMlp {
+    hidden: Vec<Layer>,
+    last: Layer,
+    slope: f32,
+    tanh: bool,
+    max_width: usize,
+    input: usize,
+    fast: bool,
+}
+
+#[derive(Debug, Clone)]
+struct Layer {
+    input: usize,
+    output: usize,
+    w: Vec<f32>,
+    b: Vec<f32>,
+}
+
+/// Reusable buffers for [`InferenceMlp::forward`] (no allocation per call).
+#[derive(Debug, Clone, Default)]
+pub struct InferScratch {
+    a: Vec<f32>,
+    b: Vec<f32>,
+}
+
+impl InferenceMlp {
+    /// Copies `net`'s weights into the inference layout.
+    #[must_use]
+    pub fn from_mlp(net: &Mlp) -> Self {
+        let cfg = net.config();
+        let views = net.layers();
+        let n = views.len();
+        let mut hidden = Vec::with_capacity(n - 1);
+        for v in &views[..n - 1] {
+            hidden.push(Layer {
+                input: v.input,
+                output: v.output,
+                w: v.weights.to_vec(),
+                b: v.bias.to_vec(),
+            });
+        }
+        let lv = &views[n - 1];
+        let last = Layer {
+            input: lv.input,
+            output: lv.output,
+            w: net.layer_weights(n - 1),
+            b: lv.bias.to_vec(),
+        };
+        let max_width = cfg.hidden.iter().copied().max().unwrap_or(0).max(cfg.input);
+        Self {
+            hidden,
+            last,
+            slope: cfg.leaky_slope,
+            tanh: cfg.output_activation == Activation::Tanh,
+            max_width,
+            input: cfg.input,
+            fast: fast_available(),
+        }
+    }
+
+    /// Input size.
+    #[must_use]
+    pub fn input_dim(&self) -> usize {
+        self.input
+    }
+
+    /// Output size.
+    #[must_use]
+    pub fn output_dim(&self) -> usize {
+        self.last.output
+    }
+
+    /// Evaluates one sample: `out = net(x)`.
+    ///
+    /// # Panics
+    /// If `x` or `out` have the wrong length (a caller bug).
+    #[inline]
+    pub fn forward(&self, x: &[f32], out: &mut [f32], scratch: &mut InferScratch) {
+        assert_eq!(x.len(), self.input, "input length");
+        assert_eq!(out.len(), self.last.output, "output length");
+        if scratch.a.len() < self.max_width {
+            scratch.a.resize(self.max_width, 0.0);
+            scratch.b.resize(self.max_width, 0.0);
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            if self.fast {
+                // SAFETY: `fast` is true only when AVX2 and FMA were detected at runtime.
+                unsafe { forward_avx2(self, x, out, scratch) };
+                return;
+            }
+        }
+        forward_generic::<false>(self, x, out, scratch);
+    }
+}
+
+fn fast_available() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn forward_avx2(net: &InferenceMlp, x: &[f32], out: &mut [f32], s: &mut InferScratch) {
+    forward_generic::<true>(net, x, out, s);
+}
+
+#[inline(always)]
+fn fmadd<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+#[inline(always)]
+fn forward_generic<const FMA: bool>(
+    net: &InferenceMlp,
+    x: &[f32],
+    out: &mut [f32],
+    s: &mut InferScratch,
+) {
+    let InferScratch { a, b } = s;
+    let mut cur: &mut Vec<f32> = a;
+    let mut nxt: &mut Vec<f32> = b;
+    cur[..x.len()].copy_from_slice(x);
+    let slope = net.slope;
+    for l in &net.hidden {
+        let y = &mut nxt[..l.output];
+        y.copy_from_slice(&l.b);
+        for (k, &xk) in cur[..l.input].iter().enumerate() {
+            let row = &l.w[k * l.output..(k + 1) * l.output];
+            for (yj, &wj) in y.iter_mut().zip(row) {
+                *yj = fmadd::<FMA>(xk, wj, *yj);
+            }
+        }
+        for v in y.iter_mut() {
+            *v = if *v > 0.0 { *v } else { *v * slope };
+        }
+        std::mem::swap(&mut cur, &mut nxt);
+    }
+    let l = &net.last;
+    let xin = &cur[..l.input];
+    for (j, o) in out.iter_mut().enumerate() {
+        let row = &l.w[j * l.input..(j + 1) * l.input];
+        // 8 partial sums so the dot product vectorises.
+        let mut acc = [0.0f32; 8];
+        let chunks = l.input / 8;
+        for c in 0..chunks {
+            for t in 0..8 {
+                acc[t] = fmadd::<FMA>(xin[c * 8 + t], row[c * 8 + t], acc[t]);
+            }
+        }
+        let mut sum = l.b[j];
+        for (xv, wv) in xin[chunks * 8..].iter().zip(&row[chunks * 8..]) {
+            sum = fmadd::<FMA>(*xv, *wv, sum);
+        }
+        sum += ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+        *o = if net.tanh { sum.tanh() } else { sum };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nn::mlp::{MlpCache, MlpConfig};
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn matches_training_forward() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        for (hidden, out, act) in [
+            (vec![64, 64], 3, Activation::Tanh),
+            (vec![37, 20], 1, Activation::Identity),
+            (vec![400, 300], 3, Activation::Tanh),
+        ] {
+            let cfg = MlpConfig::new(11, hidden, out, act);
+            let net = cfg.init(&mut rng);
+            let inf = InferenceMlp::from_mlp(&net);
+            let mut scratch = InferScratch::default();
+            let mut cache = MlpCache::new();
+            for _ in 0..50 {
+                let x: Vec<f32> = (0..11).map(|_| rng.random_range(-3.0..3.0)).collect();
+                let want = net.forward(&x, 1, &mut cache).to_vec();
+                let mut got = vec![0.0; out];
+                inf.forward(&x, &mut got, &mut scratch);
+                for (a, b) in got.iter().zip(&want) {
+                    assert!((a - b).abs() <= 1e-5, "{a} vs {b}");
+                }
+                // The portable path agrees too.
+                let mut g2 = vec![0.0; out];
+                forward_generic::<false>(&inf, &x, &mut g2, &mut scratch);
+                for (a, b) in g2.iter().zip(&want) {
+                    assert!((a - b).abs() <= 1e-5, "{a} vs {b}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,296 @@
+//! The FootstepNet planner: roll out the actor from the support foot to the target foot
+//! (paper Sec. IV "roll-out"), then check the plan.
+//!
+//! The policy sees one obstacle (the paper's MDP). With several obstacles, each step
+//! observes the one nearest to the current support foot (distance to its edge); the check
+//! covers all of them.
+//!
+//! # Example
+//! ```
+//! use footstepnet::planner::{Planner, PlanRequest};
+//! use footstepnet::{Foot, Pose2, model::Model};
+//! let mut planner = Planner::new(&Model::embedded().unwrap());
+//! let req = PlanRequest::new((Foot::Left, Pose2::new(-1.0, 0.3, 0.0)), (Foot::Right, Pose2::new(0.0, 0.0, 0.0)));
+//! let plan = planner.plan(&req).unwrap();
+//! assert_eq!(plan.footsteps[0].pose, Pose2::new(-1.0, 0.3, 0.0));
+//! if plan.valid { assert!(plan.reached); }
+//! ```
+
+use crate::env::obs::{encode_with_trig, target_angle_error, target_distance, Obs};
+use crate::env::{sim, RewardConfig};
+use crate::error::{Error, Result};
+use crate::geom::{foot_collides, Circle, CollisionModel, Foot, Pose2, Real};
+use crate::model::Model;
+use crate::nn::infer::{InferScratch, InferenceMlp};
+use crate::robot::RobotConfig;
+use serde::Serialize;
+
+/// A footstep: which foot, where.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Footstep {
+    /// The foot.
+    pub foot: Foot,
+    /// Its world pose.
+    pub pose: Pose2,
+}
+
+/// What to plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanRequest {
+    /// The current support foot.
+    pub start: (Foot, Pose2),
+    /// The foot to place and where.
+    pub target: (Foot, Pose2),
+    /// Circular obstacles.
+    pub obstacles: Vec<Circle>,
+    /// Plan only this many footsteps (the paper's on-line horizon H); `None`: until the
+    /// target is reached or `max_steps`.
+    pub horizon: Option<usize>,
+    /// Step cap of a full roll-out (default 200).
+    pub max_steps: usize,
+}
+
+impl PlanRequest {
+    /// A full roll-out request without obstacles.
+    #[must_use]
+    pub fn new(start: (Foot, Pose2), target: (Foot, Pose2)) -> Self {
+        Self {
+            start,
+            target,
+            obstacles: Vec::new(),
+            horizon: None,
+            max_steps: 200,
+        }
+    }
+
+    /// Checks numbers are finite, radii non-negative, and neither the start nor the target
+    /// foot overlaps an obstacle (exact test).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the problem.
+    pub fn validate(&self, robot: &RobotConfig) -> Result<()> {
+        if !self.start.1.is_finite() {
+            return Err(Error::InvalidInput(format!("start pose must be finite, got {:?}", self.start.1)));
+        }
+        if !self.target.1.is_finite() {
+            return Err(Error::InvalidInput(format!("target pose must be finite, got {:?}", self.target.1)));
+        }
+        for (i, o) in self.obstacles.iter().enumerate() {
+            o.validate().map_err(|e| Error::InvalidInput(format!("obstacle {i}: {e}")))?;
+            for (what, (_, p)) in [("start", self.start), ("target", self.target)] {
+                if foot_collides(p, robot.foot_length, robot.foot_width, o, CollisionModel::Exact) {
+                    return Err(Error::InvalidInput(format!(
+                        "the {what} foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
+                        p.x, p.y, o.center.x, o.center.y, o.radius
+                    )));
+                }
+            }
+        }
+        if self.max_steps == 0 || self.max_steps > 100_000 {
+            return Err(Error::InvalidInput(format!("max_steps must be in 1..=100000, got {}", self.max_steps)));
+        }
+        if self.horizon == Some(0) {
+            return Err(Error::InvalidInput("horizon must be >= 1".into()));
+        }
+        Ok(())
+    }
+}
+
+/// A planned footstep sequence and its check.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Plan {
+    /// The footsteps; the first is the start support foot.
+    pub footsteps: Vec<Footstep>,
+    /// The target foot is on the target (within the robot's tolerances).
+    pub reached: bool,
+    /// Number of steps (`footsteps.len() − 1`).
+    pub steps: usize,
+    /// Every displacement is feasible and every footstep collision-free; for a full
+    /// roll-out also that the target was reached.
+    pub valid: bool,
+    /// What failed the check, if anything.
+    pub problems: Vec<String>,
+}
+
+/// The actor (and critic) ready for on-line use; reuse one per thread.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    pub(crate) actor: InferenceMlp,
+    pub(crate) critic: InferenceMlp,
+    pub(crate) scale: [Real; 3],
+    pub(crate) robot: RobotConfig,
+    pub(crate) gamma: Real,
+    pub(crate) reward: RewardConfig,
+    pub(crate) scratch: InferScratch,
+    pub(crate) steps_inv: crate::forecast::StepsFromQ,
+    clip: sim::StepClip,
+}
+
+impl Planner {
+    /// Prepares a model for inference.
+    #[must_use]
+    pub fn new(model: &Model) -> Self {
+        Self {
+            actor: InferenceMlp::from_mlp(&model.actor),
+            critic: InferenceMlp::from_mlp(&model.critic1),
+            scale: model.meta.action_scale,
+            robot: model.meta.robot.clone(),
+            gamma: model.meta.gamma,
+            reward: model.meta.reward.clone(),
+            scratch: InferScratch::default(),
+            steps_inv: crate::forecast::StepsFromQ::new(model.meta.gamma),
+            clip: sim::StepClip::new(&model.meta.robot),
+        }
+    }
+
+    /// The robot the model was trained for.
+    #[must_use]
+    pub fn robot(&self) -> &RobotConfig {
+        &self.robot
+    }
+
+    /// The observation of a support foot for a target and the obstacle nearest to it.
+    #[inline]
+    #[must_use]
+    pub fn observe(support: (Foot, Pose2), target: (Foot, Pose2), obstacles: &[Circle]) -> Obs {
+        let (s, c) = support.1.theta.sin_cos();
+        let (ts, tc) = target.1.theta.sin_cos();
+        let near = nearest(support.1, obstacles);
+        encode_with_trig(support.1, s, c, support.0, target.1, ts, tc, target.0, near)
+    }
+
+    /// The actor's raw action for an observation (physical units, mirrored frame).
+    #[inline]
+    pub fn act(&mut self, obs: &Obs) -> [Real; 3] {
+        let mut a = [0.0f32; 3];
+        self.actor.forward(obs, &mut a, &mut self.scratch);
+        [
+            Real::from(a[0]) * self.scale[0],
+            Real::from(a[1]) * self.scale[1],
+            Real::from(a[2]) * self.scale[2],
+        ]
+    }
+
+    /// Is the target reached from this observation?
+    #[inline]
+    #[must_use]
+    pub fn is_reached(&self, obs: &Obs) -> bool {
+        obs[4] == 1.0
+            && target_distance(obs) < self.robot.distance_tolerance
+            && target_angle_error(obs) < self.robot.angle_tolerance()
+    }
+
+    /// The next footstep from `support` (one actor inference).
+    #[inline]
+    pub fn next_footstep(&mut self, support: (Foot, Pose2), target: (Foot, Pose2), obstacles: &[Circle]) -> Footstep {
+        let obs = Self::observe(support, target, obstacles);
+        let a = self.act(&obs);
+        let d = self.clip.clip(support.0, a);
+        let (s, c) = support.1.theta.sin_cos();
+        Footstep {
+            foot: support.0.other(),
+            pose: sim::place_foot(&self.robot, support.1, s, c, support.0, d),
+        }
+    }
+
+    /// Rolls the actor out for `req` and checks the result.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for non-finite numbers or a start/target inside an
+    /// obstacle. Failing to reach is not an error: the plan says `valid: false`.
+    pub fn plan(&mut self, req: &PlanRequest) -> Result<Plan> {
+        req.validate(&self.robot)?;
+        let cap = req.horizon.unwrap_or(req.max_steps);
+        let mut footsteps = Vec::with_capacity(cap.min(256) + 1);
+        let mut cur = req.start;
+        footsteps.push(Footstep {
+            foot: cur.0,
+            pose: cur.1,
+        });
+        let mut reached = self.is_reached(&Self::observe(cur, req.target, &req.obstacles));
+        while !reached && footsteps.len() <= cap {
+            let f = self.next_footstep(cur, req.target, &req.obstacles);
+            footsteps.push(f);
+            cur = (f.foot, f.pose);
+            reached = self.is_reached(&Self::observe(cur, req.target, &req.obstacles));
+        }
+        let mut problems = check_plan(&self.robot, &footsteps, &req.obstacles);
+        if !reached && req.horizon.is_none() {
+            problems.push(format!("target not reached within {} steps", req.max_steps));
+        }
+        Ok(Plan {
+            steps: footsteps.len() - 1,
+            footsteps,
+            reached,
+            valid: problems.is_empty(),
+            problems,
+        })
+    }
+}
+
+/// The obstacle nearest to a foot (by distance to its edge).
+#[must_use]
+pub fn nearest(pose: Pose2, obstacles: &[Circle]) -> Option<&Circle> {
+    obstacles.iter().min_by(|a, b| {
+        let da = a.center.sub(pose.position()).norm() - a.radius;
+        let db = b.center.sub(pose.position()).norm() - b.radius;
+        da.total_cmp(&db)
+    })
+}
+
+/// Checks a footstep sequence: sides alternate, each displacement lies inside the robot's
+/// feasible set (Eq. 1, relative slack 1e-9), no footstep overlaps an obstacle (exact).
+/// Returns the problems found (empty: the plan is sound). Any planner's output can be
+/// checked with it.
+#[must_use]
+pub fn check_plan(robot: &RobotConfig, footsteps: &[Footstep], obstacles: &[Circle]) -> Vec<String> {
+    let mut problems = Vec::new();
+    for (i, f) in footsteps.iter().enumerate() {
+        if !f.pose.is_finite() {
+            problems.push(format!("footstep {i}: non-finite pose"));
+            continue;
+        }
+        if i > 0 {
+            for (k, o) in obstacles.iter().enumerate() {
+                if foot_collides(f.pose, robot.foot_length, robot.foot_width, o, CollisionModel::Exact) {
+                    problems.push(format!("footstep {i} ({}) collides with obstacle {k}", f.foot));
+                }
+            }
+            let prev = footsteps[i - 1];
+            if prev.foot == f.foot {
+                problems.push(format!("footstep {i}: the same foot ({}) twice in a row", f.foot));
+                continue;
+            }
+            let d = sim::displacement_between(robot, prev.pose, prev.foot, f.pose);
+            if !robot.is_feasible(d, 1e-9) {
+                problems.push(format!(
+                    "footstep {i}: displacement ({:.4}, {:.4}, {:.4}) is outside the feasible set (norm {:.4})",
+                    d[0],
+                    d[1],
+                    d[2],
+                    robot.ellipsoid_norm(d)
+                ));
+            }
+        }
+    }
+    problems
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_plan_catches_bad_steps() {
+        let r = RobotConfig::default();
+        let s = Footstep { foot: Foot::Right, pose: Pose2::new(0.0, 0.0, 0.0) };
+        let ok = Footstep { foot: Foot::Left, pose: Pose2::new(0.05, 0.15, 0.0) };
+        assert!(check_plan(&r, &[s, ok], &[]).is_empty());
+        let far = Footstep { foot: Foot::Left, pose: Pose2::new(0.2, 0.15, 0.0) };
+        assert!(check_plan(&r, &[s, far], &[])[0].contains("feasible"));
+        let same = Footstep { foot: Foot::Right, pose: Pose2::new(0.05, 0.0, 0.0) };
+        assert!(check_plan(&r, &[s, same], &[])[0].contains("same foot"));
+        let o = Circle::new(0.05, 0.2, 0.05);
+        assert!(check_plan(&r, &[s, ok], &[o])[0].contains("collides"));
+    }
+}

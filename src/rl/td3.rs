@@ -1,0 +1,503 @@
+//! TD3 (Fujimoto et al. 2018) as in Stable-Baselines3: a deterministic tanh actor, twin
+//! critics, target networks with Polyak averaging, target policy smoothing and delayed
+//! policy updates. The two critics are updated in parallel (rayon).
+
+use super::replay::Batch;
+use crate::env::{ACTION_DIM, OBS_DIM};
+use crate::error::{check_non_negative, check_positive, Error, Result};
+use crate::nn::adam::{Adam, AdamConfig};
+use crate::nn::mlp::{Activation, Mlp, MlpCache, MlpConfig};
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+/// TD3's hyperparameters. Names follow RL Baselines3 Zoo's `td3.yml`; defaults are the
+/// paper's (Sec. V-B-1) and the published `hyperparams/td3.yml`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Td3Config {
+    /// Hidden layer sizes of the actor (`policy_kwargs.net_arch`). Paper: [400, 300].
+    pub net_arch: Vec<usize>,
+    /// Hidden layer sizes of each critic; `None`: same as `net_arch`.
+    pub qf_net_arch: Option<Vec<usize>>,
+    /// LeakyReLU negative slope (PyTorch's default 0.01).
+    pub leaky_slope: f32,
+    /// Initial Adam learning rate. Paper: 1e-3.
+    pub learning_rate: f32,
+    /// `linear` (annealed to 0 at `n_timesteps`, as the paper) or `constant`.
+    pub lr_schedule: Schedule,
+    /// Replay capacity. 200 000.
+    pub buffer_size: usize,
+    /// Uniform random actions before this many steps; no training before. 10 000.
+    pub learning_starts: u64,
+    /// Minibatch size. 256.
+    pub batch_size: usize,
+    /// Polyak coefficient. 0.005.
+    pub tau: f32,
+    /// Discount γ. 0.98.
+    pub gamma: f32,
+    /// Actor and targets updated every this many critic updates. 2.
+    pub policy_delay: u32,
+    /// Std of the target smoothing noise (scaled action units). 0.2.
+    pub target_policy_noise: f32,
+    /// Clip of the target smoothing noise. 0.5.
+    pub target_noise_clip: f32,
+    /// Std of the Gaussian exploration noise, as a fraction of the action scale. 0.1.
+    pub noise_std: f32,
+    /// `linear` (decayed to 0 at `n_timesteps`, as the paper) or `constant`.
+    pub noise_schedule: Schedule,
+    /// Train after this many `train_freq_unit`s. 1.
+    pub train_freq: u32,
+    /// `episode` (SB3's `[1, "episode"]`) or `step`.
+    pub train_freq_unit: TrainFreqUnit,
+    /// Gradient steps per training call; −1: as many as environment steps collected.
+    pub gradient_steps: i64,
+    /// Adam's β1, β2, ε.
+    pub adam: AdamConfig,
+}
+
+/// How a quantity evolves over training.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Schedule {
+    /// Linearly from its initial value to 0 at the end of training.
+    Linear,
+    /// Constant.
+    Constant,
+}
+
+impl Schedule {
+    /// The value at `progress` ∈ [0, 1] of training.
+    #[must_use]
+    pub fn at(self, initial: f32, progress: f64) -> f32 {
+        match self {
+            Schedule::Linear => initial * (1.0 - progress.clamp(0.0, 1.0)) as f32,
+            Schedule::Constant => initial,
+        }
+    }
+}
+
+/// The unit of `train_freq`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrainFreqUnit {
+    /// Train when an episode ends.
+    Episode,
+    /// Train every `train_freq` environment steps.
+    Step,
+}
+
+impl Default for Td3Config {
+    fn default() -> Self {
+        Self {
+            net_arch: vec![400, 300],
+            qf_net_arch: None,
+            leaky_slope: 0.01,
+            learning_rate: 1e-3,
+            lr_schedule: Schedule::Linear,
+            buffer_size: 200_000,
+            learning_starts: 10_000,
+            batch_size: 256,
+            tau: 0.005,
+            gamma: 0.98,
+            policy_delay: 2,
+            target_policy_noise: 0.2,
+            target_noise_clip: 0.5,
+            noise_std: 0.1,
+            noise_schedule: Schedule::Linear,
+            train_freq: 1,
+            train_freq_unit: TrainFreqUnit::Episode,
+            gradient_steps: -1,
+            adam: AdamConfig::default(),
+        }
+    }
+}
+
+impl Td3Config {
+    /// Checks every field, naming the first bad one.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`].
+    pub fn validate(&self) -> Result<()> {
+        let arch = |name: &str, a: &[usize]| -> Result<()> {
+            if a.is_empty() || a.contains(&0) || a.iter().any(|&w| w > 4096) {
+                return Err(Error::config(
+                    name,
+                    format!("needs 1+ layers of 1..=4096 units, got {a:?}"),
+                ));
+            }
+            Ok(())
+        };
+        arch("td3.net_arch", &self.net_arch)?;
+        if let Some(q) = &self.qf_net_arch {
+            arch("td3.qf_net_arch", q)?;
+        }
+        check_non_negative("td3.leaky_slope", f64::from(self.leaky_slope))?;
+        check_positive("td3.learning_rate", f64::from(self.learning_rate))?;
+        if self.buffer_size == 0 {
+            return Err(Error::config("td3.buffer_size", "must be >= 1"));
+        }
+        if self.batch_size == 0 {
+            return Err(Error::config("td3.batch_size", "must be >= 1"));
+        }
+        if !(self.tau > 0.0 && self.tau <= 1.0) {
+            return Err(Error::config("td3.tau", format!("must be in (0, 1], got {}", self.tau)));
+        }
+        if !(self.gamma > 0.0 && self.gamma < 1.0) {
+            return Err(Error::config(
+                "td3.gamma",
+                format!("must be in (0, 1), got {}", self.gamma),
+            ));
+        }
+        if self.policy_delay == 0 {
+            return Err(Error::config("td3.policy_delay", "must be >= 1"));
+        }
+        check_non_negative("td3.target_policy_noise", f64::from(self.target_policy_noise))?;
+        check_non_negative("td3.target_noise_clip", f64::from(self.target_noise_clip))?;
+        check_non_negative("td3.noise_std", f64::from(self.noise_std))?;
+        if self.train_freq == 0 {
+            return Err(Error::config("td3.train_freq", "must be >= 1"));
+        }
+        if self.gradient_steps == 0 || self.gradient_steps < -1 {
+            return Err(Error::config(
+                "td3.gradient_steps",
+                format!("must be -1 or >= 1, got {}", self.gradient_steps),
+            ));
+        }
+        for (n, v) in [
+            ("td3.adam.beta1", self.adam.beta1),
+            ("td3.adam.beta2", self.adam.beta2),
+        ] {
+            if !(0.0..1.0).contains(&v) {
+                return Err(Error::config(n, format!("must be in [0, 1), got {v}")));
+            }
+        }
+        check_positive("td3.adam.eps", f64::from(self.adam.eps))?;
+        Ok(())
+    }
+
+    /// The actor's network shape: obs → `net_arch` → 3, tanh output.
+    #[must_use]
+    pub fn actor_config(&self) -> MlpConfig {
+        MlpConfig {
+            input: OBS_DIM,
+            hidden: self.net_arch.clone(),
+            output: ACTION_DIM,
+            leaky_slope: self.leaky_slope,
+            output_activation: Activation::Tanh,
+        }
+    }
+
+    /// A critic's shape: (obs, action) → `qf_net_arch` → 1.
+    #[must_use]
+    pub fn critic_config(&self) -> MlpConfig {
+        MlpConfig {
+            input: OBS_DIM + ACTION_DIM,
+            hidden: self.qf_net_arch.clone().unwrap_or_else(|| self.net_arch.clone()),
+            output: 1,
+            leaky_slope: self.leaky_slope,
+            output_activation: Activation::Identity,
+        }
+    }
+
+    /// Builds the agent with freshly initialised networks (targets are copies).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`].
+    pub fn init(&self, rng: &mut impl Rng) -> Result<Td3> {
+        self.validate()?;
+        let actor = self.actor_config().init(rng);
+        let critic1 = self.critic_config().init(rng);
+        let critic2 = self.critic_config().init(rng);
+        Ok(Td3::from_networks(self.clone(), actor, critic1, critic2))
+    }
+}
+
+/// One critic with its target, optimiser and buffers.
+#[derive(Debug, Clone)]
+pub struct Critic {
+    /// The online network.
+    pub net: Mlp,
+    /// The target network.
+    pub target: Mlp,
+    /// Its optimiser.
+    pub opt: Adam,
+    grads: Vec<f32>,
+    cache: MlpCache,
+    target_cache: MlpCache,
+    target_q: Vec<f32>,
+}
+
+impl Critic {
+    fn new(net: Mlp, adam: AdamConfig) -> Self {
+        let n = net.num_params();
+        Self {
+            target: net.clone(),
+            opt: Adam::new(n, adam),
+            grads: vec![0.0; n],
+            net,
+            cache: MlpCache::new(),
+            target_cache: MlpCache::new(),
+            target_q: Vec::new(),
+        }
+    }
+
+    fn eval_target(&mut self, input: &[f32], n: usize) {
+        let q = self.target.forward(input, n, &mut self.target_cache);
+        self.target_q.clear();
+        self.target_q.extend_from_slice(q);
+    }
+
+    /// One MSE regression step towards `y`; returns the loss.
+    fn regress(&mut self, input: &[f32], y: &[f32], lr: f32) -> f32 {
+        let n = y.len();
+        let q = self.net.forward(input, n, &mut self.cache).to_vec();
+        let mut g = vec![0.0f32; n];
+        let mut loss = 0.0f64;
+        let inv = 2.0 / n as f32;
+        for i in 0..n {
+            let e = q[i] - y[i];
+            loss += f64::from(e * e);
+            g[i] = inv * e;
+        }
+        self.grads.iter_mut().for_each(|x| *x = 0.0);
+        self.net
+            .backward(&mut self.cache, &g, Some(&mut self.grads), None);
+        self.opt.step(self.net.params_mut(), &self.grads, lr);
+        (loss / n as f64) as f32
+    }
+}
+
+/// The TD3 agent: actor, twin critics, their targets and optimisers.
+#[derive(Debug, Clone)]
+pub struct Td3 {
+    /// Hyperparameters.
+    pub config: Td3Config,
+    /// The actor π.
+    pub actor: Mlp,
+    /// The actor's target.
+    pub actor_target: Mlp,
+    /// The actor's optimiser.
+    pub actor_opt: Adam,
+    /// Critic 1 (also used for the actor loss and for forecasting).
+    pub critic1: Critic,
+    /// Critic 2.
+    pub critic2: Critic,
+    /// Critic updates done so far.
+    pub n_updates: u64,
+    actor_grads: Vec<f32>,
+    actor_cache: MlpCache,
+    actor_target_cache: MlpCache,
+    pi_cache: MlpCache,
+    critic_in: Vec<f32>,
+    next_in: Vec<f32>,
+    y: Vec<f32>,
+}
+
+/// Losses of one [`Td3::train_step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrainLosses {
+    /// Sum of both critics' MSE.
+    pub critic: f32,
+    /// `−mean Q1(s, π(s))`, when the actor was updated.
+    pub actor: Option<f32>,
+}
+
+impl Td3 {
+    /// Builds an agent around given online networks (targets copied, fresh optimisers).
+    #[must_use]
+    pub fn from_networks(config: Td3Config, actor: Mlp, critic1: Mlp, critic2: Mlp) -> Self {
+        let na = actor.num_params();
+        Self {
+            actor_target: actor.clone(),
+            actor_opt: Adam::new(na, config.adam),
+            critic1: Critic::new(critic1, config.adam),
+            critic2: Critic::new(critic2, config.adam),
+            actor,
+            config,
+            n_updates: 0,
+            actor_grads: vec![0.0; na],
+            actor_cache: MlpCache::new(),
+            actor_target_cache: MlpCache::new(),
+            pi_cache: MlpCache::new(),
+            critic_in: Vec::new(),
+            next_in: Vec::new(),
+            y: Vec::new(),
+        }
+    }
+
+    /// Deterministic action of the actor, scaled to `[-1, 1]`.
+    #[must_use]
+    pub fn act(&self, obs: &[f32; OBS_DIM]) -> [f32; ACTION_DIM] {
+        let mut out = [0.0f32; ACTION_DIM];
+        let mut scratch = Vec::new();
+        self.actor.forward_one(obs, &mut out, &mut scratch);
+        out
+    }
+
+    /// One TD3 gradient step on `batch` with learning rate `lr`.
+    pub fn train_step(&mut self, batch: &Batch, lr: f32, rng: &mut impl Rng) -> TrainLosses {
+        let n = batch.len();
+        let cfg = &self.config;
+        // Target actions with clipped smoothing noise.
+        let next_a = self
+            .actor_target
+            .forward(&batch.next_obs, n, &mut self.actor_target_cache);
+        self.next_in.clear();
+        for i in 0..n {
+            self.next_in
+                .extend_from_slice(&batch.next_obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+            for k in 0..ACTION_DIM {
+                let z: f32 = StandardNormal.sample(rng);
+                let eps = (z * cfg.target_policy_noise)
+                    .clamp(-cfg.target_noise_clip, cfg.target_noise_clip);
+                self.next_in
+                    .push((next_a[i * ACTION_DIM + k] + eps).clamp(-1.0, 1.0));
+            }
+        }
+        let (c1, c2) = (&mut self.critic1, &mut self.critic2);
+        let next_in = &self.next_in;
+        rayon::join(|| c1.eval_target(next_in, n), || c2.eval_target(next_in, n));
+        self.y.clear();
+        for i in 0..n {
+            let q = self.critic1.target_q[i].min(self.critic2.target_q[i]);
+            self.y
+                .push(batch.rewards[i] + (1.0 - batch.terminated[i]) * cfg.gamma * q);
+        }
+        build_critic_input(&mut self.critic_in, &batch.obs, &batch.actions, n);
+        let (c1, c2) = (&mut self.critic1, &mut self.critic2);
+        let (input, y) = (&self.critic_in, &self.y);
+        let (l1, l2) = rayon::join(|| c1.regress(input, y, lr), || c2.regress(input, y, lr));
+        self.n_updates += 1;
+        let mut actor_loss = None;
+        if self.n_updates % u64::from(self.config.policy_delay) == 0 {
+            actor_loss = Some(self.actor_update(&batch.obs, n, lr));
+            let tau = self.config.tau;
+            for c in [&mut self.critic1, &mut self.critic2] {
+                c.target.soft_update_from(&c.net, tau);
+            }
+            self.actor_target.soft_update_from(&self.actor, tau);
+        }
+        TrainLosses {
+            critic: l1 + l2,
+            actor: actor_loss,
+        }
+    }
+
+    fn actor_update(&mut self, obs: &[f32], n: usize, lr: f32) -> f32 {
+        let a = self.actor.forward(obs, n, &mut self.actor_cache).to_vec();
+        build_critic_input(&mut self.critic_in, obs, &a, n);
+        let q = self
+            .critic1
+            .net
+            .forward(&self.critic_in, n, &mut self.pi_cache);
+        let loss = -q.iter().map(|&v| f64::from(v)).sum::<f64>() / n as f64;
+        let g = vec![-1.0 / n as f32; n];
+        let mut gin = vec![0.0f32; n * (OBS_DIM + ACTION_DIM)];
+        self.critic1
+            .net
+            .backward(&mut self.pi_cache, &g, None, Some(&mut gin));
+        let mut ga = vec![0.0f32; n * ACTION_DIM];
+        for i in 0..n {
+            ga[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(
+                &gin[i * (OBS_DIM + ACTION_DIM) + OBS_DIM..(i + 1) * (OBS_DIM + ACTION_DIM)],
+            );
+        }
+        self.actor_grads.iter_mut().for_each(|x| *x = 0.0);
+        self.actor
+            .backward(&mut self.actor_cache, &ga, Some(&mut self.actor_grads), None);
+        self.actor_opt
+            .step(self.actor.params_mut(), &self.actor_grads, lr);
+        loss as f32
+    }
+}
+
+/// Row-wise concatenation `[obs | actions]`.
+fn build_critic_input(out: &mut Vec<f32>, obs: &[f32], actions: &[f32], n: usize) {
+    out.clear();
+    for i in 0..n {
+        out.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+        out.extend_from_slice(&actions[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rl::replay::ReplayBuffer;
+    use rand::SeedableRng;
+
+    fn small() -> Td3Config {
+        Td3Config {
+            net_arch: vec![16, 16],
+            batch_size: 32,
+            ..Td3Config::default()
+        }
+    }
+
+    #[test]
+    fn validation_names_fields() {
+        let c = Td3Config {
+            gamma: 1.0,
+            ..Td3Config::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("td3.gamma"));
+        let c = Td3Config {
+            net_arch: vec![],
+            ..Td3Config::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("net_arch"));
+        Td3Config::default().validate().unwrap();
+    }
+
+    /// On a one-state bandit with terminal transitions, the critic learns the reward of the
+    /// stored action and the actor moves towards the rewarded action.
+    #[test]
+    fn learns_a_bandit() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(0);
+        let mut td3 = small().init(&mut rng).unwrap();
+        let mut buf = ReplayBuffer::new(4096);
+        let obs = [0.5f32; OBS_DIM];
+        for _ in 0..4096 {
+            let a: [f32; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            // Reward peaks at a = (0.5, -0.5, 0).
+            let r = -((a[0] - 0.5).powi(2) + (a[1] + 0.5).powi(2) + a[2].powi(2));
+            buf.push(&obs, &a, r, &obs, true);
+        }
+        let mut batch = Batch::default();
+        let mut last = f32::INFINITY;
+        for _ in 0..6000 {
+            buf.sample(64, &mut rng, &mut batch);
+            last = td3.train_step(&batch, 2e-3, &mut rng).critic;
+        }
+        assert!(last < 0.02, "critic loss {last}");
+        let a = td3.act(&obs);
+        assert!((a[0] - 0.5).abs() < 0.15 && (a[1] + 0.5).abs() < 0.15 && a[2].abs() < 0.15, "{a:?}");
+    }
+
+    #[test]
+    fn targets_track_slowly() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut td3 = small().init(&mut rng).unwrap();
+        let before = td3.actor_target.params().to_vec();
+        let mut buf = ReplayBuffer::new(64);
+        for _ in 0..64 {
+            buf.push(&[0.1; 8], &[0.2; 3], -1.0, &[0.1; 8], false);
+        }
+        let mut batch = Batch::default();
+        buf.sample(32, &mut rng, &mut batch);
+        let l = td3.train_step(&batch, 1e-3, &mut rng);
+        assert!(l.actor.is_none(), "policy delay 2: no actor update on the first step");
+        assert_eq!(td3.actor_target.params(), &before[..]);
+        let l = td3.train_step(&batch, 1e-3, &mut rng);
+        assert!(l.actor.is_some());
+        let moved: f32 = td3
+            .actor_target
+            .params()
+            .iter()
+            .zip(&before)
+            .map(|(a, b)| (a - b).abs())
+            .sum();
+        assert!(moved > 0.0);
+    }
+}

@@ -1,0 +1,628 @@
+//! The training loop: collect with exploration noise, train TD3, evaluate on a fixed set of
+//! episodes, log CSV, checkpoint atomically, resume.
+//!
+//! A run folder holds `config.toml` (the training config), `progress.csv` (one row per
+//! evaluation), `checkpoint.safetensors` (weights, optimiser states, replay buffer, random
+//! states, counters; one file, replaced atomically), `model/` (the latest evaluated model)
+//! and `best/` (the best evaluated model: highest success rate, then fewest mean steps).
+//! On `--resume` training continues from the checkpoint; the episodes in progress when the
+//! run was killed restart from a reset, and evaluation rows logged after the checkpoint are
+//! dropped and redone.
+
+use super::replay::{Batch, ReplayBuffer};
+use super::td3::{Td3, Td3Config, TrainFreqUnit};
+use crate::env::{EnvConfig, ResetOptions, VecEnv, ACTION_DIM};
+use crate::error::{check_positive, write_atomic, Error, Result};
+use crate::eval::{evaluate, EvalReport};
+use crate::geom::{CollisionModel, Real};
+use crate::model::{push_mlp, read_mlp, Model};
+use crate::nn::adam::Adam;
+use crate::robot::RobotConfig;
+use crate::tensors::{NamedTensor, TensorFile};
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// A training run's configuration (the `train --config` TOML).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    /// Scene preset to train on (see [`crate::env::PRESETS`]).
+    pub env: String,
+    /// Collision model during training.
+    pub collision: CollisionModel,
+    /// The robot (default Sigmaban).
+    pub robot: RobotConfig,
+    /// Parallel environments collecting experience.
+    pub n_envs: usize,
+    /// Total environment steps (the schedules' horizon).
+    pub n_timesteps: u64,
+    /// Seed of everything.
+    pub seed: u64,
+    /// Evaluate every this many steps.
+    pub eval_freq: u64,
+    /// Episodes per evaluation (a fixed set: seeds `eval_seed..`).
+    pub eval_episodes: usize,
+    /// First seed of the evaluation episodes.
+    pub eval_seed: u64,
+    /// Checkpoint every this many steps.
+    pub checkpoint_freq: u64,
+    /// TD3 hyperparameters.
+    pub td3: Td3Config,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            env: "general".into(),
+            collision: CollisionModel::Exact,
+            robot: RobotConfig::default(),
+            n_envs: 1,
+            n_timesteps: 10_000_000,
+            seed: 0,
+            eval_freq: 50_000,
+            eval_episodes: 300,
+            eval_seed: 1_000_000,
+            checkpoint_freq: 100_000,
+            td3: Td3Config::default(),
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Reads a TOML config and validates it.
+    ///
+    /// # Errors
+    /// [`Error::Io`], [`Error::Format`] (malformed TOML, unknown key), or
+    /// [`Error::InvalidConfig`] naming the field.
+    pub fn from_toml_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let c: TrainConfig = toml::from_str(&text).map_err(|e| Error::Format {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        })?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// The scene this config trains on.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for an unknown preset.
+    pub fn env_config(&self) -> Result<EnvConfig> {
+        let mut e = EnvConfig::preset(&self.env)
+            .map_err(|err| Error::config("env", err.to_string()))?;
+        e.collision = self.collision;
+        e.robot = self.robot.clone();
+        Ok(e)
+    }
+
+    /// Checks every field before any work starts.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the field.
+    pub fn validate(&self) -> Result<()> {
+        self.env_config()?.validate()?;
+        self.td3.validate()?;
+        if self.n_envs == 0 || self.n_envs > 1024 {
+            return Err(Error::config("n_envs", "must be in 1..=1024"));
+        }
+        for (n, v) in [
+            ("n_timesteps", self.n_timesteps),
+            ("eval_freq", self.eval_freq),
+            ("checkpoint_freq", self.checkpoint_freq),
+        ] {
+            check_positive(n, v as f64)?;
+        }
+        if self.eval_episodes == 0 {
+            return Err(Error::config("eval_episodes", "must be >= 1"));
+        }
+        Ok(())
+    }
+}
+
+/// A snapshot of training progress, reported often.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    /// Environment steps so far.
+    pub steps: u64,
+    /// Total planned.
+    pub total: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+    /// Success rate over the last 100 episodes.
+    pub recent_success: Real,
+    /// Mean episode length over the last 100 episodes.
+    pub recent_length: Real,
+    /// Steps per second since this process started.
+    pub steps_per_s: Real,
+}
+
+/// One evaluation row (a line of `progress.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalRecord {
+    /// Environment steps.
+    pub steps: u64,
+    /// Training wall time so far, s (summed over resumed runs).
+    pub wall_s: Real,
+    /// The evaluation.
+    pub report: EvalReport,
+    /// Mean critic loss since the previous evaluation.
+    pub critic_loss: Real,
+    /// Learning rate now.
+    pub learning_rate: Real,
+    /// Exploration noise std now.
+    pub noise_std: Real,
+}
+
+/// Receives training events; every method defaults to doing nothing.
+pub trait TrainObserver {
+    /// Called every few thousand steps.
+    fn on_progress(&mut self, _p: &Progress) {}
+    /// Called after each evaluation.
+    fn on_eval(&mut self, _r: &EvalRecord) {}
+    /// Called after each checkpoint.
+    fn on_checkpoint(&mut self, _steps: u64) {}
+    /// Called once when resuming from a checkpoint.
+    fn on_resume(&mut self, _steps: u64) {}
+}
+
+/// An observer that ignores everything.
+pub struct NoObserver;
+impl TrainObserver for NoObserver {}
+
+struct Counters {
+    steps: u64,
+    episodes: u64,
+    wall_s: f64,
+    best: Option<(Real, Real)>,
+}
+
+const CSV_HEADER: &str = "steps,wall_s,episodes,success_rate,collision_rate,truncation_rate,mean_steps,sd_steps,critic_loss,learning_rate,noise_std";
+
+/// Trains (or resumes) a run in `out`.
+///
+/// # Errors
+/// Config errors before any work starts; [`Error::Io`] when the folder is not writable;
+/// [`Error::Checkpoint`] when `resume` finds an unusable checkpoint or a different config.
+pub fn train(
+    config: &TrainConfig,
+    out: &Path,
+    resume: bool,
+    observer: &mut dyn TrainObserver,
+) -> Result<Model> {
+    config.validate()?;
+    let env_cfg = config.env_config()?;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let ckpt_path = out.join("checkpoint.safetensors");
+    let cfg_path = out.join("config.toml");
+    let csv_path = out.join("progress.csv");
+    let cfg_text = toml::to_string(config).map_err(|e| Error::Checkpoint(e.to_string()))?;
+
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.seed);
+    let mut td3 = config.td3.init(&mut rng)?;
+    let mut buffer = ReplayBuffer::new(config.td3.buffer_size);
+    let mut venv = VecEnv::new(&env_cfg, config.n_envs, config.seed.wrapping_add(1))?;
+    let mut c = Counters {
+        steps: 0,
+        episodes: 0,
+        wall_s: 0.0,
+        best: None,
+    };
+    if resume && ckpt_path.exists() {
+        let saved = std::fs::read_to_string(&cfg_path).map_err(|e| Error::io(&cfg_path, e))?;
+        let saved: TrainConfig = toml::from_str(&saved)
+            .map_err(|e| Error::Checkpoint(format!("{}: {e}", cfg_path.display())))?;
+        if &saved != config {
+            return Err(Error::Checkpoint(format!(
+                "{} was made with another config; resume with the same config or use a new --out",
+                out.display()
+            )));
+        }
+        load_checkpoint(&ckpt_path, &mut td3, &mut buffer, &mut rng, &mut c)?;
+        // Fresh episodes, from a stream that depends on where we resume.
+        venv = VecEnv::new(&env_cfg, config.n_envs, config.seed ^ c.steps.wrapping_mul(0x9E37_79B9))?;
+        truncate_csv(&csv_path, c.steps)?;
+        observer.on_resume(c.steps);
+    } else {
+        if ckpt_path.exists() {
+            return Err(Error::Checkpoint(format!(
+                "{} already holds a run; pass --resume to continue it or choose another --out",
+                out.display()
+            )));
+        }
+        write_atomic(&cfg_path, cfg_text.as_bytes())?;
+        write_atomic(&csv_path, format!("{CSV_HEADER}\n").as_bytes())?;
+    }
+
+    let scale: [f32; 3] = {
+        let (_, hi) = env_cfg.robot.action_box();
+        [hi[0] as f32, hi[1] as f32, hi[2] as f32]
+    };
+    let cfg = &config.td3;
+    let total = config.n_timesteps;
+    let started = Instant::now();
+    let wall0 = c.wall_s;
+    let steps0 = c.steps;
+    let mut batch = Batch::default();
+    let mut recent: std::collections::VecDeque<(bool, u32)> = std::collections::VecDeque::new();
+    let mut pending_grad_steps: u64 = 0;
+    let mut loss_sum = 0.0f64;
+    let mut loss_n = 0u64;
+    let mut actions = vec![[0.0 as Real; 3]; config.n_envs];
+    let mut scaled = vec![[0.0f32; 3]; config.n_envs];
+    let mut ep_len = vec![0u32; config.n_envs];
+    let mut next_eval = (c.steps / config.eval_freq + 1) * config.eval_freq;
+    let mut next_ckpt = (c.steps / config.checkpoint_freq + 1) * config.checkpoint_freq;
+    let mut last_model: Option<Model> = None;
+
+    while c.steps < total {
+        let progress = c.steps as f64 / total as f64;
+        let sigma = cfg.noise_schedule.at(cfg.noise_std, progress);
+        for i in 0..config.n_envs {
+            let a: [f32; 3] = if c.steps < cfg.learning_starts {
+                std::array::from_fn(|_| rng.random_range(-1.0f32..1.0))
+            } else {
+                let mut a = td3.act(&venv.observations()[i]);
+                for v in &mut a {
+                    let z: f32 = StandardNormal.sample(&mut rng);
+                    *v = (*v + sigma * z).clamp(-1.0, 1.0);
+                }
+                a
+            };
+            scaled[i] = a;
+            actions[i] = std::array::from_fn(|k| Real::from(a[k] * scale[k]));
+        }
+        let obs_before: Vec<_> = venv.observations().to_vec();
+        let mut episode_ended = false;
+        for (i, s) in venv.step(&actions).iter().enumerate() {
+            buffer.push(
+                &obs_before[i],
+                &scaled[i],
+                s.step.reward as f32,
+                &s.step.obs,
+                s.step.terminated,
+            );
+            ep_len[i] += 1;
+            if s.step.terminated || s.step.truncated {
+                episode_ended = true;
+                c.episodes += 1;
+                recent.push_back((s.step.terminated, ep_len[i]));
+                if recent.len() > 100 {
+                    recent.pop_front();
+                }
+                ep_len[i] = 0;
+            }
+        }
+        c.steps += config.n_envs as u64;
+        pending_grad_steps += config.n_envs as u64;
+        let train_now = match cfg.train_freq_unit {
+            TrainFreqUnit::Episode => episode_ended,
+            TrainFreqUnit::Step => pending_grad_steps >= u64::from(cfg.train_freq),
+        };
+        if train_now {
+            if c.steps >= cfg.learning_starts && buffer.len() >= cfg.batch_size {
+                let n = if cfg.gradient_steps < 0 {
+                    pending_grad_steps
+                } else {
+                    cfg.gradient_steps as u64
+                };
+                let lr = cfg.lr_schedule.at(cfg.learning_rate, progress);
+                for _ in 0..n {
+                    buffer.sample(cfg.batch_size, &mut rng, &mut batch);
+                    let l = td3.train_step(&batch, lr, &mut rng);
+                    loss_sum += f64::from(l.critic);
+                    loss_n += 1;
+                }
+            }
+            pending_grad_steps = 0;
+        }
+        if c.steps % 2048 < config.n_envs as u64 {
+            let el = started.elapsed().as_secs_f64().max(1e-9);
+            let (succ, len) = recent_stats(&recent);
+            observer.on_progress(&Progress {
+                steps: c.steps,
+                total,
+                episodes: c.episodes,
+                recent_success: succ,
+                recent_length: len,
+                steps_per_s: (c.steps - steps0) as f64 / el,
+            });
+        }
+        if c.steps >= next_eval || c.steps >= total {
+            next_eval += config.eval_freq;
+            c.wall_s = wall0 + started.elapsed().as_secs_f64();
+            let model = snapshot(&td3, config, &env_cfg, c.steps, None);
+            let (report, _) = evaluate_model(&model, &env_cfg, config.eval_episodes, config.eval_seed)?;
+            let rec = EvalRecord {
+                steps: c.steps,
+                wall_s: c.wall_s,
+                report: report.clone(),
+                critic_loss: if loss_n > 0 { loss_sum / loss_n as f64 } else { Real::NAN },
+                learning_rate: Real::from(cfg.lr_schedule.at(cfg.learning_rate, progress)),
+                noise_std: Real::from(sigma),
+            };
+            loss_sum = 0.0;
+            loss_n = 0;
+            append_csv(&csv_path, &rec, c.episodes)?;
+            let mut model = model;
+            model.meta.last_evaluation = Some(report.clone());
+            model.save(&out.join("model"))?;
+            let score = (report.success_rate, -nan_to(report.mean_steps, 1e9));
+            if c.best.is_none_or(|b| score > b) {
+                c.best = Some(score);
+                model.save(&out.join("best"))?;
+            }
+            let _ = crate::render::plot::training_curves_svg(&csv_path)
+                .map(|svg| write_atomic(&out.join("curves.svg"), svg.as_bytes()));
+            observer.on_eval(&rec);
+            last_model = Some(model);
+        }
+        if c.steps >= next_ckpt || c.steps >= total {
+            next_ckpt += config.checkpoint_freq;
+            c.wall_s = wall0 + started.elapsed().as_secs_f64();
+            save_checkpoint(&ckpt_path, &td3, &buffer, &rng, &c)?;
+            observer.on_checkpoint(c.steps);
+        }
+    }
+    match last_model {
+        Some(m) => Ok(m),
+        None => Model::load(&out.join("model")),
+    }
+}
+
+fn nan_to(v: Real, d: Real) -> Real {
+    if v.is_nan() {
+        d
+    } else {
+        v
+    }
+}
+
+fn recent_stats(r: &std::collections::VecDeque<(bool, u32)>) -> (Real, Real) {
+    if r.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = r.len() as Real;
+    (
+        r.iter().filter(|x| x.0).count() as Real / n,
+        r.iter().map(|x| Real::from(x.1)).sum::<Real>() / n,
+    )
+}
+
+/// The current actor and critics as a model.
+fn snapshot(td3: &Td3, config: &TrainConfig, env: &EnvConfig, steps: u64, eval: Option<EvalReport>) -> Model {
+    Model {
+        meta: Model::make_meta(
+            &config.env,
+            env,
+            f64::from(config.td3.gamma),
+            td3.actor.config(),
+            td3.critic1.net.config(),
+            steps,
+            eval,
+        ),
+        actor: td3.actor.clone(),
+        critic1: td3.critic1.net.clone(),
+        critic2: td3.critic2.net.clone(),
+    }
+}
+
+/// Evaluates a model's deterministic actor on `episodes` episodes of `env`.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_model(
+    model: &Model,
+    env: &EnvConfig,
+    episodes: usize,
+    seed: u64,
+) -> Result<(EvalReport, Vec<crate::eval::EpisodeOutcome>)> {
+    let scale = model.meta.action_scale;
+    let mut scratch = Vec::new();
+    let mut out = [0.0f32; ACTION_DIM];
+    evaluate(env, &ResetOptions::default(), episodes, seed, |o| {
+        model.actor.forward_one(o, &mut out, &mut scratch);
+        std::array::from_fn(|k| Real::from(out[k]) * scale[k])
+    })
+}
+
+fn append_csv(path: &Path, r: &EvalRecord, episodes: u64) -> Result<()> {
+    use std::io::Write;
+    let mut f = std::fs::OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(|e| Error::io(path, e))?;
+    let e = &r.report;
+    writeln!(
+        f,
+        "{},{:.1},{},{:.4},{:.4},{:.4},{:.3},{:.3},{:.6},{:.3e},{:.4}",
+        r.steps,
+        r.wall_s,
+        episodes,
+        e.success_rate,
+        e.collision_rate,
+        e.truncation_rate,
+        e.mean_steps,
+        e.sd_steps,
+        r.critic_loss,
+        r.learning_rate,
+        r.noise_std
+    )
+    .and_then(|()| f.sync_data())
+    .map_err(|e| Error::io(path, e))
+}
+
+/// Drops CSV rows logged after `steps` (they are redone after a resume).
+fn truncate_csv(path: &Path, steps: u64) -> Result<()> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|_| format!("{CSV_HEADER}\n"));
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let keep = i == 0
+            || line
+                .split(',')
+                .next()
+                .and_then(|s| s.parse::<u64>().ok())
+                .is_some_and(|s| s <= steps);
+        if keep {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    write_atomic(path, out.as_bytes())
+}
+
+fn adam_tensors(out: &mut Vec<(String, Vec<usize>, Vec<f32>)>, name: &str, a: &Adam) {
+    let (m, v, _) = a.state();
+    out.push((format!("{name}.m"), vec![m.len()], m.to_vec()));
+    out.push((format!("{name}.v"), vec![v.len()], v.to_vec()));
+}
+
+fn save_checkpoint(
+    path: &Path,
+    td3: &Td3,
+    buffer: &ReplayBuffer,
+    rng: &Xoshiro256PlusPlus,
+    c: &Counters,
+) -> Result<()> {
+    let mut owned = Vec::new();
+    push_mlp(&mut owned, "actor", &td3.actor);
+    push_mlp(&mut owned, "actor_target", &td3.actor_target);
+    push_mlp(&mut owned, "critic1", &td3.critic1.net);
+    push_mlp(&mut owned, "critic1_target", &td3.critic1.target);
+    push_mlp(&mut owned, "critic2", &td3.critic2.net);
+    push_mlp(&mut owned, "critic2_target", &td3.critic2.target);
+    adam_tensors(&mut owned, "adam_actor", &td3.actor_opt);
+    adam_tensors(&mut owned, "adam_critic1", &td3.critic1.opt);
+    adam_tensors(&mut owned, "adam_critic2", &td3.critic2.opt);
+    let (len, pos, arrays) = buffer.raw();
+    for (name, a) in ["obs", "actions", "rewards", "next_obs", "terminated"]
+        .iter()
+        .zip(arrays)
+    {
+        owned.push((format!("replay.{name}"), vec![a.len()], a.to_vec()));
+    }
+    let state = CheckpointState {
+        steps: c.steps,
+        episodes: c.episodes,
+        wall_s: c.wall_s,
+        best: c.best,
+        n_updates: td3.n_updates,
+        adam_t: [
+            td3.actor_opt.state().2,
+            td3.critic1.opt.state().2,
+            td3.critic2.opt.state().2,
+        ],
+        replay_capacity: buffer.capacity(),
+        replay_len: len,
+        replay_pos: pos,
+        rng: rng.clone(),
+    };
+    let mut meta = HashMap::new();
+    meta.insert(
+        "state".to_string(),
+        serde_json::to_string(&state).map_err(|e| Error::Checkpoint(e.to_string()))?,
+    );
+    let tensors: Vec<NamedTensor<'_>> = owned
+        .iter()
+        .map(|(n, s, d)| NamedTensor {
+            name: n.clone(),
+            shape: s.clone(),
+            data: d,
+        })
+        .collect();
+    let bytes = crate::tensors::to_bytes(&tensors, Some(meta)).map_err(Error::Checkpoint)?;
+    write_atomic(path, &bytes)
+}
+
+#[derive(Serialize, Deserialize)]
+struct CheckpointState {
+    steps: u64,
+    episodes: u64,
+    wall_s: f64,
+    best: Option<(Real, Real)>,
+    n_updates: u64,
+    adam_t: [u64; 3],
+    replay_capacity: usize,
+    replay_len: usize,
+    replay_pos: usize,
+    rng: Xoshiro256PlusPlus,
+}
+
+fn load_checkpoint(
+    path: &Path,
+    td3: &mut Td3,
+    buffer: &mut ReplayBuffer,
+    rng: &mut Xoshiro256PlusPlus,
+    c: &mut Counters,
+) -> Result<()> {
+    let ck = |m: String| Error::Checkpoint(format!("{}: {m}", path.display()));
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let file = TensorFile::parse(&bytes).map_err(ck)?;
+    let state: CheckpointState = serde_json::from_str(
+        file.metadata
+            .get("state")
+            .ok_or_else(|| ck("no training state in the checkpoint".into()))?,
+    )
+    .map_err(|e| ck(e.to_string()))?;
+    let net = |prefix: &str, cfg| read_mlp(&file, prefix, cfg).map_err(|e| ck(e.to_string()));
+    let acfg = td3.actor.config().clone();
+    let ccfg = td3.critic1.net.config().clone();
+    td3.actor = net("actor", &acfg)?;
+    td3.actor_target = net("actor_target", &acfg)?;
+    td3.critic1.net = net("critic1", &ccfg)?;
+    td3.critic1.target = net("critic1_target", &ccfg)?;
+    td3.critic2.net = net("critic2", &ccfg)?;
+    td3.critic2.target = net("critic2_target", &ccfg)?;
+    let adam = |name: &str, n: usize, t: u64| -> Result<Adam> {
+        let m = file.f32(&format!("{name}.m"), &[n]).map_err(ck)?;
+        let v = file.f32(&format!("{name}.v"), &[n]).map_err(ck)?;
+        Adam::from_state(m, v, t, td3.config.adam).map_err(ck)
+    };
+    td3.actor_opt = adam("adam_actor", td3.actor.num_params(), state.adam_t[0])?;
+    td3.critic1.opt = adam("adam_critic1", td3.critic1.net.num_params(), state.adam_t[1])?;
+    td3.critic2.opt = adam("adam_critic2", td3.critic2.net.num_params(), state.adam_t[2])?;
+    td3.n_updates = state.n_updates;
+    let cap = state.replay_capacity;
+    if cap != buffer.capacity() {
+        return Err(ck(format!(
+            "replay capacity {cap} differs from the config's {}",
+            buffer.capacity()
+        )));
+    }
+    let arr = |name: &str, n: usize| file.f32(&format!("replay.{name}"), &[n]).map_err(ck);
+    let od = crate::env::OBS_DIM;
+    *buffer = ReplayBuffer::from_raw(
+        cap,
+        state.replay_len,
+        state.replay_pos,
+        [
+            arr("obs", cap * od)?,
+            arr("actions", cap * ACTION_DIM)?,
+            arr("rewards", cap)?,
+            arr("next_obs", cap * od)?,
+            arr("terminated", cap)?,
+        ],
+    )
+    .map_err(ck)?;
+    *rng = state.rng;
+    c.steps = state.steps;
+    c.episodes = state.episodes;
+    c.wall_s = state.wall_s;
+    c.best = state.best;
+    Ok(())
+}
+
+/// The run folder's files.
+#[must_use]
+pub fn run_files(out: &Path) -> [PathBuf; 3] {
+    [
+        out.join("checkpoint.safetensors"),
+        out.join("progress.csv"),
+        out.join("best"),
+    ]
+}
