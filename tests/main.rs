@@ -1,2 +1,5 @@
 //! Integration tests: one binary.
+mod cli;
+mod geometry;
 mod parity;
+mod protocol;

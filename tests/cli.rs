@@ -1,0 +1,97 @@
+//! The command-line tool, run as a user would.
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_footstepnet"))
+}
+
+#[test]
+fn env_serves_lines_and_exits_zero_at_eof() {
+    let mut child = bin()
+        .args(["env", "--preset", "right-withball", "--collision", "corners"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    {
+        let stdin = child.stdin.as_mut().unwrap();
+        writeln!(stdin, r#"{{"reset": {{"start_foot_pose": [0.5, 0.5, 0], "start_support_foot": "right", "seed": 2}}}}"#).unwrap();
+        writeln!(stdin, r#"{{"step": [0.08, 0, 0]}}"#).unwrap();
+        writeln!(stdin, "not json").unwrap();
+        writeln!(stdin, r#"{{"step": [0.08, 0, 0]}}"#).unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 4);
+    assert_eq!(lines[0]["info"]["support_foot"], "right");
+    assert_eq!(lines[1]["info"]["support_foot"], "left");
+    assert!(lines[1]["reward"].as_f64().unwrap() < -1.0);
+    assert!(lines[2]["error"].as_str().unwrap().contains("malformed JSON"));
+    assert_eq!(lines[3]["info"]["support_foot"], "right");
+}
+
+#[test]
+fn plan_json_has_the_documented_shape() {
+    let out = bin()
+        .args(["plan", "--start", "-0.5,0.2,10,left", "--target", "0,0,0,right", "--json"])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in ["reached", "steps", "forecast_steps", "footsteps", "valid", "problems"] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    let steps = v["footsteps"].as_array().unwrap();
+    assert_eq!(steps.len() as u64, v["steps"].as_u64().unwrap() + 1);
+    assert_eq!(steps[0]["foot"], "left");
+    assert_eq!(steps[0]["pose"][0].as_f64().unwrap(), -0.5);
+    assert!((steps[0]["pose"][2].as_f64().unwrap() - 10f64.to_radians()).abs() < 1e-12);
+    // Exit code 0 exactly when the plan is valid.
+    assert_eq!(out.status.success(), v["valid"].as_bool().unwrap());
+}
+
+#[test]
+fn bad_input_is_exit_code_2_with_a_message() {
+    for args in [
+        vec!["plan", "--start", "1,nan,0", "--target", "0,0,0"],
+        vec!["plan", "--start", "1,x,0", "--target", "0,0,0"],
+        vec!["plan", "--start", "1,0", "--target", "0,0,0"],
+        vec!["plan", "--start", "0.3,0,0", "--target", "1,1,0", "--obstacle", "0.3,0,0.1"],
+        vec!["plan", "--start", "1,1,0,middle", "--target", "0,0,0"],
+        vec!["forecast", "--start", "1,1,0", "--target", "0.3,0,0", "--obstacle", "0.3,0,0.1"],
+        vec!["env", "--preset", "nowhere"],
+        vec!["eval", "--model", "/nonexistent", "--episodes", "1"],
+    ] {
+        let out = bin().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.starts_with("error:"), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_model_for_another_robot_is_refused() {
+    let dir = std::env::temp_dir().join(format!("fsn-robot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let robot = dir.join("robot.toml");
+    std::fs::write(&robot, "foot_length = 0.2\n").unwrap();
+    let out = bin()
+        .args(["plan", "--start", "1,1,0", "--target", "0,0,0", "--robot"])
+        .arg(&robot)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("another robot"));
+    std::fs::write(&robot, "foot_length = -1\n").unwrap();
+    let out = bin()
+        .args(["plan", "--start", "1,1,0", "--target", "0,0,0", "--robot"])
+        .arg(&robot)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("robot.foot_length"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
