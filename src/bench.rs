@@ -57,3 +57,97 @@ pub fn env_steps_per_s(total: Duration) -> f64 {
     );
     1.0 / t
 }
+
+/// Milliseconds per TD3 gradient step (twin critics, delayed actor), batch 256, on random
+/// data, for hidden layers `arch` (the reference point: [400, 300]).
+#[must_use]
+pub fn td3_step_ms(arch: &[usize], total: Duration) -> f64 {
+    use crate::rl::replay::{Batch, ReplayBuffer};
+    use crate::rl::td3::Td3Config;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
+    let cfg = Td3Config {
+        net_arch: arch.to_vec(),
+        ..Td3Config::default()
+    };
+    let mut td3 = cfg.init(&mut rng).unwrap_or_else(|_| unreachable!("valid config"));
+    let mut buf = ReplayBuffer::new(10_000);
+    for _ in 0..10_000 {
+        let o: [f32; 8] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let a: [f32; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        buf.push(&o, &a, -1.0, &o, rng.random::<f32>() < 0.05);
+    }
+    let mut batch = Batch::default();
+    let t = median_time_per_call(
+        || {
+            buf.sample(256, &mut rng, &mut batch);
+            black_box(td3.train_step(&batch, 1e-3, &mut rng));
+        },
+        4,
+        total,
+    );
+    t * 1e3
+}
+
+/// Inference timings of a model: `(actor_us, forecast_us, plan_h5_us,
+/// forecast_batch64_us_per_target)` on random scenes of the `general` distribution.
+#[must_use]
+pub fn inference_us(model: &crate::model::Model, total: Duration) -> [f64; 4] {
+    use crate::geom::{Circle, Foot, Pose2};
+    use crate::planner::{PlanRequest, Planner};
+    let mut planner = Planner::new(model);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+    let pose = |rng: &mut Xoshiro256PlusPlus| {
+        Pose2::new(
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-2.0..2.0),
+            rng.random_range(-3.1..3.1),
+        )
+    };
+    let scenes: Vec<((Foot, Pose2), (Foot, Pose2))> = (0..256)
+        .map(|_| ((Foot::Left, pose(&mut rng)), (Foot::Right, pose(&mut rng))))
+        .collect();
+    let obstacles = [Circle::new(0.3, 0.0, 0.15)];
+    let mut k = 0usize;
+    let actor = median_time_per_call(
+        || {
+            let (s, t) = scenes[k % scenes.len()];
+            k += 1;
+            let o = Planner::observe(s, t, &obstacles);
+            black_box(planner.act(black_box(&o)));
+        },
+        10_000,
+        total,
+    );
+    let forecast = median_time_per_call(
+        || {
+            let (s, t) = scenes[k % scenes.len()];
+            k += 1;
+            black_box(planner.forecast(s, t, &obstacles));
+        },
+        10_000,
+        total,
+    );
+    let plan = median_time_per_call(
+        || {
+            let (s, t) = scenes[k % scenes.len()];
+            k += 1;
+            let mut req = PlanRequest::new(s, t);
+            req.obstacles = obstacles.to_vec();
+            req.horizon = Some(5);
+            black_box(planner.plan(&req).map(|p| p.steps).unwrap_or(0));
+        },
+        2_000,
+        total,
+    );
+    let targets: Vec<(Foot, Pose2)> = scenes.iter().take(64).map(|s| s.1).collect();
+    let batch = median_time_per_call(
+        || {
+            let (s, _) = scenes[k % scenes.len()];
+            k += 1;
+            black_box(planner.forecast_candidates(s, &targets, &obstacles));
+        },
+        200,
+        total,
+    );
+    [actor * 1e6, forecast * 1e6, plan * 1e6, batch * 1e6 / 64.0]
+}

@@ -104,6 +104,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Export a model's actor and critic as ONNX files (ONNX Runtime, OpenVINO).
+    Export {
+        /// Output folder: actor.onnx, critic.onnx, reference.json.
+        #[arg(long)]
+        onnx: PathBuf,
+        /// Model folder (default: the embedded model).
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
     /// Measure the hot paths on this machine.
     Bench {
         /// Print one JSON object instead of a table.
@@ -410,6 +419,16 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Export { onnx, model } => {
+            let m = load_model(model.as_ref())?;
+            footstepnet::export::onnx::write_onnx_dir(&onnx, &m.actor, &m.critic1, m.meta.action_scale)
+                .with_context(|| format!("writing {}", onnx.display()))?;
+            println!(
+                "wrote {0}/actor.onnx (obs[batch,8] -> action, action_physical), {0}/critic.onnx (obs, action -> q) and {0}/reference.json; check with: python3 scripts/onnx_check.py {0}",
+                onnx.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bench { json, seconds } => {
             if !(seconds.is_finite() && seconds > 0.0 && seconds <= 600.0) {
                 anyhow::bail!("--seconds must be in (0, 600], got {seconds}");
@@ -420,6 +439,23 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 "env_steps_per_s",
                 footstepnet::bench::env_steps_per_s(d),
                 "steps/s",
+            ));
+            let model = footstepnet::model::Model::embedded()?;
+            let [actor, fc, plan, batch] = footstepnet::bench::inference_us(&model, d);
+            results.push(("actor_us", actor, "µs"));
+            results.push(("forecast_us", fc, "µs"));
+            results.push(("plan_h5_us", plan, "µs"));
+            results.push(("forecast_batch64_us_per_target", batch, "µs"));
+            results.push((
+                "td3_step_ms",
+                footstepnet::bench::td3_step_ms(&[400, 300], d),
+                "ms (batch 256, 400-300)",
+            ));
+            let arch = &model.meta.actor.hidden;
+            results.push((
+                "td3_step_ms_default_model_size",
+                footstepnet::bench::td3_step_ms(arch, d),
+                "ms (batch 256, default model size)",
             ));
             if json {
                 let map: serde_json::Map<String, serde_json::Value> = results

@@ -95,3 +95,17 @@ fn a_model_for_another_robot_is_refused() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("robot.foot_length"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn export_writes_onnx_files() {
+    let dir = std::env::temp_dir().join(format!("fsn-onnx-{}", std::process::id()));
+    let out = bin().args(["export", "--onnx"]).arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["actor.onnx", "critic.onnx", "reference.json"] {
+        let bytes = std::fs::read(dir.join(f)).unwrap();
+        assert!(bytes.len() > 1000, "{f} is too small");
+    }
+    // ONNX files start with ir_version = 8 (field 1, varint).
+    assert_eq!(&std::fs::read(dir.join("actor.onnx")).unwrap()[..2], &[0x08, 0x08]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,3 @@
+//! Exporting models for other runtimes.
+
+pub mod onnx;
