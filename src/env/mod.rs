@@ -115,8 +115,9 @@ pub struct ObstacleConfig {
     pub radius: [Real; 2],
     /// Centre placements, one drawn per reset by weight.
     pub placements: Vec<WeightedPlacement>,
-    /// Redraw the obstacle (up to 64 times) while it overlaps the start or target foot
-    /// (exact test). Off in the reference presets, on in the `general` training scene.
+    /// Redraw the obstacle (up to 64 times) while it overlaps the start foot or blocks the
+    /// target (overlaps the target foot shrunk by half the distance tolerance on each side;
+    /// exact test). Off in the reference presets, on in the `general` training scene.
     #[serde(default)]
     pub keep_feet_clear: bool,
 }
@@ -805,12 +806,23 @@ fn draw_obstacle(
         if !oc.keep_feet_clear
             || opts.obstacle_position.is_some()
             || !(foot_collides(start, robot.foot_length, robot.foot_width, &circle, CollisionModel::Exact)
-                || foot_collides(target, robot.foot_length, robot.foot_width, &circle, CollisionModel::Exact))
+                || target_blocked(target, robot, &circle))
         {
             break;
         }
     }
     circle
+}
+
+/// Is the target unreachable without collision? The target foot may overlap the obstacle a
+/// little, since any pose within the distance tolerance counts (e.g. a 0.25 m ball 0.3 m
+/// ahead of the target cuts its toe by 2 cm: situation FO); it is blocked when the circle
+/// meets the foot shrunk by half the tolerance on every side.
+fn target_blocked(target: Pose2, robot: &RobotConfig, circle: &Circle) -> bool {
+    let m = robot.distance_tolerance;
+    let l = (robot.foot_length - m).max(0.0);
+    let w = (robot.foot_width - m).max(0.0);
+    foot_collides(target, l, w, circle, CollisionModel::Exact)
 }
 
 fn place(rng: &mut impl Rng, p: ObstaclePlacement, start: Pose2, target: Pose2) -> crate::geom::Vec2 {
@@ -991,12 +1003,19 @@ mod tests {
         let mut rng = Rng64::seed_from_u64(9);
         let mut env = FootstepEnv::new(EnvConfig::preset("general").unwrap(), &mut rng).unwrap();
         let r = RobotConfig::default();
-        for _ in 0..2000 {
+        let mut big_in_front = 0;
+        for _ in 0..3000 {
             env.reset(&mut rng);
             let c = env.obstacle().unwrap();
-            assert!(!foot_collides(env.target_pose(), r.foot_length, r.foot_width, &c, CollisionModel::Exact));
+            assert!(!target_blocked(env.target_pose(), &r, &c));
             assert!(!foot_collides(env.support_pose(), r.foot_length, r.foot_width, &c, CollisionModel::Exact));
+            let rel = env.target_pose().inverse_transform_point(c.center);
+            if c.radius > 0.235 && (rel.x - 0.3).abs() < 1e-9 {
+                big_in_front += 1;
+            }
         }
+        // Situation FO with a 0.25 m ball (which cuts the target foot's toe) is trained on.
+        assert!(big_in_front > 30, "{big_in_front}");
     }
 
     #[test]
