@@ -11,6 +11,7 @@ pub mod bench;
 pub mod env;
 pub mod error;
 pub mod eval;
+pub mod experiments;
 pub mod export;
 pub mod forecast;
 pub mod geom;

@@ -10,6 +10,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
+#[path = "cli/experiments.rs"]
+mod cli_experiments;
+
 #[derive(Parser)]
 #[command(name = "footstepnet", version, about = "Fast bipedal footstep planning and forecasting (FootstepNet)")]
 struct Cli {
@@ -104,6 +107,28 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Plan with the ARA* footstep planner baseline (sets A' or B').
+    Ara {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Footstep set: A (ASIMO-based) or B (NAO-based), adapted to the robot.
+        #[arg(long, default_value = "A")]
+        set: String,
+        /// Time limit, s (the paper: 10).
+        #[arg(long, default_value_t = 10.0)]
+        time_limit: f64,
+        /// Write an SVG picture of the plan.
+        #[arg(long)]
+        svg: Option<PathBuf>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Reproduce the paper's experiments (Table I, Table II).
+    Experiment {
+        #[command(subcommand)]
+        which: ExperimentCmd,
+    },
     /// Export a model's actor and critic as ONNX files (ONNX Runtime, OpenVINO).
     Export {
         /// Output folder: actor.onnx, critic.onnx, reference.json.
@@ -121,6 +146,49 @@ enum Command {
         /// Seconds per measurement.
         #[arg(long, default_value_t = 1.0)]
         seconds: f64,
+    },
+}
+
+#[derive(Subcommand)]
+enum ExperimentCmd {
+    /// Table I: FootstepNet against ARA* (sets A and B) on NO, AO, FO.
+    Table1 {
+        /// Episodes per situation.
+        #[arg(long, default_value_t = 1000)]
+        episodes: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// ARA* time limit per plan, s.
+        #[arg(long, default_value_t = 10.0)]
+        ara_time_limit: f64,
+        /// Output folder (per-episode CSV, tables, figures).
+        #[arg(long, default_value = "results/table1")]
+        out: PathBuf,
+        /// Model folder (default: the embedded model).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Print one JSON object {"columns": [...]}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Table II: forecast against roll-out on NO, AO and FO with four obstacle sizes.
+    Table2 {
+        /// Episodes per column.
+        #[arg(long, default_value_t = 100_000)]
+        episodes: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output folder (tables, figures).
+        #[arg(long, default_value = "results/table2")]
+        out: PathBuf,
+        /// Model folder (default: the embedded model).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Print one JSON object {"columns": [...]}.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -419,6 +487,72 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        Command::Ara { scene, set, time_limit, svg, json } => {
+            use footstepnet::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
+            let set = match set.trim().to_ascii_uppercase().as_str() {
+                "A" => FootstepSet::A,
+                "B" => FootstepSet::B,
+                other => anyhow::bail!("--set {other:?}: expected A or B"),
+            };
+            if !(time_limit.is_finite() && time_limit > 0.0 && time_limit <= 3600.0) {
+                anyhow::bail!("--time-limit must be in (0, 3600] s, got {time_limit}");
+            }
+            let sc = parse_scene(&scene, false)?;
+            if sc.targets.len() != 1 {
+                anyhow::bail!("ara takes one --target");
+            }
+            let target = sc.targets[0];
+            let robot = sc.model.meta.robot.clone();
+            let mut cfg = AraPlannerConfig { set, ..AraPlannerConfig::default() };
+            cfg.ara.time_limit = Some(Duration::from_secs_f64(time_limit));
+            let plan = plan_ara(sc.start, target, &sc.obstacles, &robot, &cfg)?;
+            let footsteps: Vec<footstepnet::planner::Footstep> = plan
+                .as_ref()
+                .map(|p| p.footsteps.iter().map(|&(foot, pose)| footstepnet::planner::Footstep { foot, pose }).collect())
+                .unwrap_or_else(|| vec![footstepnet::planner::Footstep { foot: sc.start.0, pose: sc.start.1 }]);
+            let mut problems = footstepnet::planner::check_plan(&robot, &footsteps, &sc.obstacles);
+            if plan.is_none() {
+                problems.push(format!("no plan found within {time_limit} s"));
+            }
+            let reached = plan.is_some();
+            let valid = problems.is_empty();
+            if let Some(path) = &svg {
+                let text = footstepnet::render::plan_svg(&robot, &footsteps, Some(target), &sc.obstacles, &[], false, Some("ARA* plan".into()));
+                footstepnet::error::write_atomic(path, text.as_bytes())?;
+            }
+            if json {
+                let v = serde_json::json!({
+                    "reached": reached,
+                    "steps": footsteps.len() - 1,
+                    "forecast_steps": serde_json::Value::Null,
+                    "footsteps": footsteps.iter().map(|f| serde_json::json!({"foot": f.foot, "pose": pose_json(f.pose)})).collect::<Vec<_>>(),
+                    "valid": valid,
+                    "problems": problems,
+                    "eps_bound": plan.as_ref().and_then(|p| p.eps_bound),
+                    "time_s": plan.as_ref().map(|p| p.elapsed.as_secs_f64()),
+                });
+                println!("{v}");
+            } else {
+                for (i, f) in footsteps.iter().enumerate() {
+                    println!("{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}", f.foot.as_str(), f.pose.x, f.pose.y, f.pose.theta.to_degrees());
+                }
+                match &plan {
+                    Some(p) => println!(
+                        "{} steps in {:.3} s (ε bound {}), plan {}",
+                        p.steps(),
+                        p.elapsed.as_secs_f64(),
+                        p.eps_bound.map_or("none".into(), |e| format!("{e:.1}")),
+                        if valid { "valid" } else { "INVALID" }
+                    ),
+                    None => println!("no plan found within {time_limit} s"),
+                }
+                for p in &problems {
+                    println!("problem: {p}");
+                }
+            }
+            Ok(if valid { ExitCode::SUCCESS } else { ExitCode::from(1) })
+        }
+        Command::Experiment { which } => cli_experiments::run(which),
         Command::Export { onnx, model } => {
             let m = load_model(model.as_ref())?;
             footstepnet::export::onnx::write_onnx_dir(&onnx, &m.actor, &m.critic1, m.meta.action_scale)

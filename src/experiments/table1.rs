@@ -1,0 +1,240 @@
+//! Table I: FootstepNet against the ARA* footstep planner with sets A′ and B′ on the
+//! situations NO, AO (r = 0.15 m) and FO (r = 0.25 m).
+//!
+//! For each episode FootstepNet rolls out its actor (up to 200 steps) and ARA* plans with
+//! each set under the time limit, keeping the best plan found. Steps are counted until the
+//! target foot is placed. Means and "fewer steps" are over episodes where both planners
+//! succeeded; "equal or better" counts every episode, a failure of ARA* alone counting for
+//! FootstepNet and a failure of FootstepNet alone against it.
+
+use super::{episode_rng, mean_sd, sample_episode, Episode, ProgressFn, Situation};
+use crate::geom::Real;
+use crate::planner::{PlanRequest, Planner};
+use crate::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Duration;
+
+/// One ARA* attempt.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AraOutcome {
+    /// Steps of the best plan (None: no plan in time).
+    pub steps: Option<usize>,
+    /// Wall time of the call, s.
+    pub time_s: Real,
+    /// ε bound of the returned plan.
+    pub eps_bound: Option<Real>,
+    /// The plan's footsteps.
+    pub footsteps: Vec<(crate::geom::Foot, crate::geom::Pose2)>,
+}
+
+/// One episode of Table I.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table1Episode {
+    /// The situation.
+    pub situation: Situation,
+    /// The problem.
+    pub episode: Episode,
+    /// FootstepNet's steps (None: not reached or invalid).
+    pub footstepnet: Option<usize>,
+    /// FootstepNet's footsteps.
+    pub footstepnet_plan: Vec<(crate::geom::Foot, crate::geom::Pose2)>,
+    /// ARA* with set A′.
+    pub ara_a: AraOutcome,
+    /// ARA* with set B′.
+    pub ara_b: AraOutcome,
+}
+
+/// One column of Table I.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Table1Column {
+    /// NO, AO or FO.
+    pub situation: Situation,
+    /// Obstacle radius, m.
+    pub obstacle_radius: Real,
+    /// "A" or "B".
+    pub set: String,
+    /// Episodes run.
+    pub episodes: usize,
+    /// ARA* mean steps (episodes where both succeeded).
+    pub ara_mean_steps: Real,
+    /// Its SD.
+    pub ara_sd_steps: Real,
+    /// FootstepNet mean steps (same episodes).
+    pub footstepnet_mean_steps: Real,
+    /// Its SD.
+    pub footstepnet_sd_steps: Real,
+    /// Episodes where FootstepNet takes at most as many steps, %.
+    pub equal_or_better_pct: Real,
+    /// (ARA* mean − FootstepNet mean) / ARA* mean, %.
+    pub fewer_steps_pct: Real,
+    /// Episodes ARA* found no plan in time.
+    pub ara_failures: usize,
+    /// Episodes FootstepNet did not reach validly.
+    pub footstepnet_failures: usize,
+    /// Mean ARA* wall time per episode, s.
+    pub ara_mean_time_s: Real,
+}
+
+/// The paper's situations and radii for Table I.
+pub const COLUMNS: [(Situation, Real); 3] = [
+    (Situation::No, 0.0),
+    (Situation::Ao, 0.15),
+    (Situation::Fo, 0.25),
+];
+
+/// The paper's Table I: per (situation, set): ARA* mean, SD, FootstepNet mean, SD,
+/// equal-or-better %, fewer-steps %.
+pub const PAPER: [[Real; 6]; 6] = [
+    [28.1, 7.7, 23.7, 6.8, 100.0, 15.91],
+    [27.9, 8.1, 23.7, 6.8, 99.6, 14.93],
+    [33.8, 4.6, 29.8, 4.1, 97.6, 12.30],
+    [33.4, 5.1, 29.8, 4.1, 97.2, 11.0],
+    [27.8, 8.2, 24.1, 7.8, 99.0, 14.97],
+    [27.9, 8.5, 24.1, 7.8, 99.0, 14.79],
+];
+
+fn ara(ep: &Episode, planner: &Planner, set: FootstepSet, limit: Duration) -> AraOutcome {
+    let mut cfg = AraPlannerConfig {
+        set,
+        ..AraPlannerConfig::default()
+    };
+    cfg.ara.time_limit = Some(limit);
+    match plan_ara(ep.start, ep.target, &ep.obstacles, planner.robot(), &cfg) {
+        Ok(Some(p)) => AraOutcome {
+            steps: Some(p.steps()),
+            time_s: p.elapsed.as_secs_f64(),
+            eps_bound: p.eps_bound,
+            footsteps: p.footsteps,
+        },
+        _ => AraOutcome {
+            steps: None,
+            time_s: limit.as_secs_f64(),
+            eps_bound: None,
+            footsteps: Vec::new(),
+        },
+    }
+}
+
+/// Runs `episodes` episodes of `situation`.
+pub fn run_situation(
+    planner: &Planner,
+    situation: Situation,
+    radius: Real,
+    episodes: usize,
+    seed: u64,
+    ara_limit: Duration,
+    progress: ProgressFn<'_>,
+) -> Vec<Table1Episode> {
+    let robot = planner.robot().clone();
+    (0..episodes as u64)
+        .into_par_iter()
+        .map_init(
+            || planner.clone(),
+            |pl, i| {
+                let ep = sample_episode(situation, radius, &robot, &mut episode_rng(seed, i));
+                let mut req = PlanRequest::new(ep.start, ep.target);
+                req.obstacles.clone_from(&ep.obstacles);
+                let plan = pl.plan(&req).ok();
+                let footstepnet = plan.as_ref().filter(|p| p.valid).map(|p| p.steps);
+                let footstepnet_plan = plan
+                    .map(|p| p.footsteps.iter().map(|f| (f.foot, f.pose)).collect())
+                    .unwrap_or_default();
+                let ara_a = ara(&ep, pl, FootstepSet::A, ara_limit);
+                let ara_b = ara(&ep, pl, FootstepSet::B, ara_limit);
+                progress();
+                Table1Episode {
+                    situation,
+                    episode: ep,
+                    footstepnet,
+                    footstepnet_plan,
+                    ara_a,
+                    ara_b,
+                }
+            },
+        )
+        .collect()
+}
+
+/// The two columns (sets A and B) of one situation.
+#[must_use]
+pub fn summarize(situation: Situation, radius: Real, eps: &[Table1Episode]) -> [Table1Column; 2] {
+    let col = |set: &str, pick: &dyn Fn(&Table1Episode) -> &AraOutcome| {
+        let mut ara_steps = Vec::new();
+        let mut fsn_steps = Vec::new();
+        let mut better = 0usize;
+        let mut ara_fail = 0usize;
+        let mut fsn_fail = 0usize;
+        let mut time = 0.0;
+        for e in eps {
+            let a = pick(e);
+            time += a.time_s;
+            match (e.footstepnet, a.steps) {
+                (Some(f), Some(s)) => {
+                    ara_steps.push(s);
+                    fsn_steps.push(f);
+                    if f <= s {
+                        better += 1;
+                    }
+                }
+                (Some(_), None) => {
+                    better += 1;
+                    ara_fail += 1;
+                }
+                (None, Some(_)) => fsn_fail += 1,
+                (None, None) => {
+                    ara_fail += 1;
+                    fsn_fail += 1;
+                }
+            }
+        }
+        let (am, asd) = mean_sd(&ara_steps);
+        let (fm, fsd) = mean_sd(&fsn_steps);
+        Table1Column {
+            situation,
+            obstacle_radius: radius,
+            set: set.into(),
+            episodes: eps.len(),
+            ara_mean_steps: am,
+            ara_sd_steps: asd,
+            footstepnet_mean_steps: fm,
+            footstepnet_sd_steps: fsd,
+            equal_or_better_pct: 100.0 * better as Real / eps.len().max(1) as Real,
+            fewer_steps_pct: 100.0 * (am - fm) / am,
+            ara_failures: ara_fail,
+            footstepnet_failures: fsn_fail,
+            ara_mean_time_s: time / eps.len().max(1) as Real,
+        }
+    };
+    [col("A", &|e| &e.ara_a), col("B", &|e| &e.ara_b)]
+}
+
+/// The per-episode CSV header.
+pub const CSV_HEADER: &str = "situation,obstacle_radius,episode,start_foot,start_x,start_y,start_theta,target_foot,target_x,target_y,target_theta,footstepnet_steps,ara_a_steps,ara_a_time_s,ara_a_eps,ara_b_steps,ara_b_time_s,ara_b_eps";
+
+/// One CSV row of an episode.
+#[must_use]
+pub fn csv_row(i: usize, radius: Real, e: &Table1Episode) -> String {
+    let o = |v: Option<usize>| v.map_or(String::new(), |x| x.to_string());
+    let f = |v: Option<Real>| v.map_or(String::new(), |x| format!("{x:.2}"));
+    let (s, t) = (e.episode.start, e.episode.target);
+    format!(
+        "{},{radius},{i},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.4},{},{},{:.3},{},{},{:.3},{}",
+        e.situation.name(),
+        s.0,
+        s.1.x,
+        s.1.y,
+        s.1.theta,
+        t.0,
+        t.1.x,
+        t.1.y,
+        t.1.theta,
+        o(e.footstepnet),
+        o(e.ara_a.steps),
+        e.ara_a.time_s,
+        f(e.ara_a.eps_bound),
+        o(e.ara_b.steps),
+        e.ara_b.time_s,
+        f(e.ara_b.eps_bound),
+    )
+}
