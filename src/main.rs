@@ -416,7 +416,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let plan = planner.plan(&req)?;
             let fc = planner.forecast(sc.start, target, &sc.obstacles);
             if let Some(path) = &svg {
-                let text = footstepnet::render::plan_svg(planner.robot(), &plan.footsteps, Some(target), &sc.obstacles, &[], numbers, Some("FootstepNet plan".into()));
+                let text = footstepnet::render::plan_svg(planner.robot(), &plan.footsteps, Some(target), &sc.obstacles, &[], numbers, &format!("FootstepNet ({} steps)", plan.steps), Some("FootstepNet plan".into()));
                 footstepnet::error::write_atomic(path, text.as_bytes())?;
             }
             if json {
@@ -456,7 +456,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let robot = planner.robot().clone();
             for (i, t) in sc.targets.iter().enumerate() {
                 for o in &sc.obstacles {
-                    if footstepnet::geom::foot_collides(t.1, robot.foot_length, robot.foot_width, o, footstepnet::CollisionModel::Exact) {
+                    if footstepnet::env::target_blocked(t.1, &robot, o) {
                         anyhow::bail!("--target {i} overlaps an obstacle");
                     }
                 }
@@ -517,7 +517,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let reached = plan.is_some();
             let valid = problems.is_empty();
             if let Some(path) = &svg {
-                let text = footstepnet::render::plan_svg(&robot, &footsteps, Some(target), &sc.obstacles, &[], false, Some("ARA* plan".into()));
+                let text = footstepnet::render::plan_svg(&robot, &footsteps, Some(target), &sc.obstacles, &[], false, &format!("ARA* set {} ({} steps)", if matches!(set, FootstepSet::A) { "A" } else { "B" }, footsteps.len() - 1), Some("ARA* plan".into()));
                 footstepnet::error::write_atomic(path, text.as_bytes())?;
             }
             if json {

@@ -63,8 +63,11 @@ impl PlanRequest {
         }
     }
 
-    /// Checks numbers are finite, radii non-negative, and neither the start nor the target
-    /// foot overlaps an obstacle (exact test).
+    /// Checks numbers are finite, radii non-negative, the start foot clear of every
+    /// obstacle (exact test) and the target not blocked: the target foot may cut an
+    /// obstacle a little, as any pose within the distance tolerance counts (a 0.25 m ball
+    /// 0.3 m ahead of the target cuts its toe by 2 cm), but not so much that the foot
+    /// shrunk by half the tolerance on every side meets it.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] naming the problem.
@@ -77,13 +80,19 @@ impl PlanRequest {
         }
         for (i, o) in self.obstacles.iter().enumerate() {
             o.validate().map_err(|e| Error::InvalidInput(format!("obstacle {i}: {e}")))?;
-            for (what, (_, p)) in [("start", self.start), ("target", self.target)] {
-                if foot_collides(p, robot.foot_length, robot.foot_width, o, CollisionModel::Exact) {
-                    return Err(Error::InvalidInput(format!(
-                        "the {what} foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
-                        p.x, p.y, o.center.x, o.center.y, o.radius
-                    )));
-                }
+            let p = self.start.1;
+            if foot_collides(p, robot.foot_length, robot.foot_width, o, CollisionModel::Exact) {
+                return Err(Error::InvalidInput(format!(
+                    "the start foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
+                    p.x, p.y, o.center.x, o.center.y, o.radius
+                )));
+            }
+            let t = self.target.1;
+            if crate::env::target_blocked(t, robot, o) {
+                return Err(Error::InvalidInput(format!(
+                    "the target foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3}) so much that no pose within the distance tolerance is clear",
+                    t.x, t.y, o.center.x, o.center.y, o.radius
+                )));
             }
         }
         if self.max_steps == 0 || self.max_steps > 100_000 {

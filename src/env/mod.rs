@@ -818,7 +818,8 @@ fn draw_obstacle(
 /// little, since any pose within the distance tolerance counts (e.g. a 0.25 m ball 0.3 m
 /// ahead of the target cuts its toe by 2 cm: situation FO); it is blocked when the circle
 /// meets the foot shrunk by half the tolerance on every side.
-fn target_blocked(target: Pose2, robot: &RobotConfig, circle: &Circle) -> bool {
+#[must_use]
+pub fn target_blocked(target: Pose2, robot: &RobotConfig, circle: &Circle) -> bool {
     let m = robot.distance_tolerance;
     let l = (robot.foot_length - m).max(0.0);
     let w = (robot.foot_width - m).max(0.0);

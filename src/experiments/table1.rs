@@ -8,7 +8,8 @@
 //! FootstepNet and a failure of FootstepNet alone against it.
 
 use super::{episode_rng, mean_sd, sample_episode, Episode, ProgressFn, Situation};
-use crate::geom::Real;
+use crate::geom::{foot_collides, Circle, CollisionModel, Pose2, Real};
+use crate::robot::RobotConfig;
 use crate::planner::{PlanRequest, Planner};
 use crate::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
 use rayon::prelude::*;
@@ -94,25 +95,45 @@ pub const PAPER: [[Real; 6]; 6] = [
     [27.9, 8.5, 24.1, 7.8, 99.0, 14.79],
 ];
 
+/// ARA* lands exactly on its goal; where the target foot cuts the obstacle (FO with a
+/// 0.25 m ball), its goal is the target moved straight back in 1 mm steps until clear,
+/// staying within the distance tolerance (as FootstepNet must stop short too).
+#[must_use]
+pub fn ara_goal(target: Pose2, obstacles: &[Circle], robot: &RobotConfig) -> Option<Pose2> {
+    let clear = |p: Pose2| {
+        obstacles.iter().all(|o| {
+            !foot_collides(p, robot.foot_length, robot.foot_width, o, CollisionModel::Exact)
+        })
+    };
+    let max_mm = (robot.distance_tolerance * 1000.0) as i32 - 1;
+    (0..=max_mm)
+        .map(|mm| target.compose(Pose2::new(-f64::from(mm) / 1000.0, 0.0, 0.0)))
+        .find(|p| clear(*p))
+}
+
 fn ara(ep: &Episode, planner: &Planner, set: FootstepSet, limit: Duration) -> AraOutcome {
     let mut cfg = AraPlannerConfig {
         set,
         ..AraPlannerConfig::default()
     };
     cfg.ara.time_limit = Some(limit);
-    match plan_ara(ep.start, ep.target, &ep.obstacles, planner.robot(), &cfg) {
+    let failed = AraOutcome {
+        steps: None,
+        time_s: limit.as_secs_f64(),
+        eps_bound: None,
+        footsteps: Vec::new(),
+    };
+    let Some(goal) = ara_goal(ep.target.1, &ep.obstacles, planner.robot()) else {
+        return failed;
+    };
+    match plan_ara(ep.start, (ep.target.0, goal), &ep.obstacles, planner.robot(), &cfg) {
         Ok(Some(p)) => AraOutcome {
             steps: Some(p.steps()),
             time_s: p.elapsed.as_secs_f64(),
             eps_bound: p.eps_bound,
             footsteps: p.footsteps,
         },
-        _ => AraOutcome {
-            steps: None,
-            time_s: limit.as_secs_f64(),
-            eps_bound: None,
-            footsteps: Vec::new(),
-        },
+        _ => failed,
     }
 }
 

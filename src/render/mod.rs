@@ -19,6 +19,7 @@ pub fn plan_svg(
     obstacles: &[Circle],
     candidates: &[(Foot, Pose2, String)],
     numbers: bool,
+    label: &str,
     title: Option<String>,
 ) -> String {
     let steps: Vec<(Foot, Pose2)> = footsteps.iter().map(|f| (f.foot, f.pose)).collect();
@@ -27,7 +28,7 @@ pub fn plan_svg(
         obstacles: obstacles.to_vec(),
         target,
         start: steps.first().copied(),
-        plans: vec![svg::PlanLayer::new("FootstepNet", steps)],
+        plans: vec![svg::PlanLayer::new(label, steps)],
         extra_targets: candidates.to_vec(),
     };
     let opts = svg::RenderOptions {
