@@ -94,6 +94,55 @@ impl Planner {
             + self.reward.angle_weight * crate::env::obs::target_angle_error(obs)
     }
 
+    /// All candidates through the batched networks (weights reused across candidates).
+    fn forecast_batch(
+        &mut self,
+        support: (Foot, Pose2),
+        targets: &[(Foot, Pose2)],
+        obstacles: &[Circle],
+    ) -> Vec<Forecast> {
+        use crate::env::{ACTION_DIM, OBS_DIM};
+        let n = targets.len();
+        let (s, c) = support.1.theta.sin_cos();
+        let near = crate::planner::nearest(support.1, obstacles);
+        let mut obs = Vec::with_capacity(n * OBS_DIM);
+        // Per candidate: reached?, initial shaping S0.
+        let mut info = Vec::with_capacity(n);
+        let (dtol, atol) = (self.robot.distance_tolerance, self.robot.angle_tolerance());
+        let r = &self.reward;
+        for &(tf, tp) in targets {
+            let (ts, tc) = tp.theta.sin_cos();
+            let o = crate::env::obs::encode_with_trig(support.1, s, c, support.0, tp, ts, tc, tf, near);
+            let d = crate::env::obs::target_distance(&o);
+            let a = crate::geom::wrap_angle(tp.theta - support.1.theta).abs();
+            let s0 = if r.shaping { r.distance_weight * d + r.angle_weight * a } else { 0.0 };
+            info.push((o[4] == 1.0 && d < dtol && a < atol, s0));
+            obs.extend_from_slice(&o);
+        }
+        let mut act = vec![0.0f32; n * ACTION_DIM];
+        self.actor.forward_batch(&obs, n, &mut act, &mut self.scratch);
+        let mut x = Vec::with_capacity(n * (OBS_DIM + ACTION_DIM));
+        for i in 0..n {
+            x.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+            x.extend_from_slice(&act[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
+        }
+        let mut q = vec![0.0f32; n];
+        self.critic.forward_batch(&x, n, &mut q, &mut self.scratch);
+        info.iter()
+            .zip(&q)
+            .map(|(&(reached, s0), &q)| {
+                if reached {
+                    return Forecast { steps: 0.0, q: 0.0 };
+                }
+                let q = Real::from(q);
+                Forecast {
+                    steps: self.steps_inv.steps(-q, s0),
+                    q,
+                }
+            })
+            .collect()
+    }
+
     fn q_of(&mut self, obs: &crate::env::Obs) -> Real {
         let mut a = [0.0f32; 3];
         self.actor.forward(obs, &mut a, &mut self.scratch);
@@ -128,10 +177,14 @@ impl Planner {
         targets: &[(Foot, Pose2)],
         obstacles: &[Circle],
     ) -> (Vec<Forecast>, Option<usize>) {
-        let out: Vec<Forecast> = targets
-            .iter()
-            .map(|&t| self.forecast(support, t, obstacles))
-            .collect();
+        let out = if targets.len() < 8 {
+            targets
+                .iter()
+                .map(|&t| self.forecast(support, t, obstacles))
+                .collect()
+        } else {
+            self.forecast_batch(support, targets, obstacles)
+        };
         let best = out
             .iter()
             .enumerate()
@@ -166,5 +219,32 @@ mod tests {
         let r25: f64 = (0..24).map(|k| 0.98f64.powi(k)).sum();
         assert!((r25 - 19.2).abs() < 0.6, "{r25}");
         assert_eq!(inv.steps(-1.0, 0.0), 1.0);
+    }
+}
+
+#[cfg(test)]
+mod batch_tests {
+    use crate::geom::{Circle, Foot, Pose2};
+    use crate::model::Model;
+    use crate::planner::Planner;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn batch_forecast_equals_single_forecasts() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(8);
+        let start = (Foot::Left, Pose2::new(-1.0, 0.5, 0.3));
+        let obstacles = [Circle::new(-0.4, 0.2, 0.1)];
+        let mut targets: Vec<(Foot, Pose2)> = (0..20)
+            .map(|_| (Foot::Right, Pose2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-3.0..3.0))))
+            .collect();
+        targets.push(start); // already reached: 0 steps
+        let (batch, best) = p.forecast_candidates(start, &targets, &obstacles);
+        for (t, b) in targets.iter().zip(&batch) {
+            let one = p.forecast(start, *t, &obstacles);
+            assert!((one.steps - b.steps).abs() < 1e-3, "{} vs {}", one.steps, b.steps);
+        }
+        assert_eq!(batch.last().unwrap().steps, 0.0);
+        assert_eq!(best, Some(targets.len() - 1));
     }
 }

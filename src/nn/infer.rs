@@ -28,11 +28,14 @@ struct Layer {
     b: Vec<f32>,
 }
 
-/// Reusable buffers for [`InferenceMlp::forward`] (no allocation per call).
+/// Reusable buffers for [`InferenceMlp::forward`] and [`InferenceMlp::forward_batch`]
+/// (no allocation per call once sized).
 #[derive(Debug, Clone, Default)]
 pub struct InferScratch {
     a: Vec<f32>,
     b: Vec<f32>,
+    ba: Vec<f32>,
+    bb: Vec<f32>,
 }
 
 impl InferenceMlp {
@@ -106,6 +109,88 @@ impl InferenceMlp {
     }
 }
 
+impl InferenceMlp {
+    /// Evaluates `n` samples at once (rows of `x`, `n × input`; `out` is `n × output`),
+    /// reusing each weight across the batch through `matrixmultiply`'s blocked sgemm.
+    /// Same results as `n` calls of [`InferenceMlp::forward`] to rounding.
+    ///
+    /// # Panics
+    /// If `x` or `out` have the wrong length (a caller bug).
+    pub fn forward_batch(&self, x: &[f32], n: usize, out: &mut [f32], scratch: &mut InferScratch) {
+        assert_eq!(x.len(), n * self.input, "input length");
+        assert_eq!(out.len(), n * self.last.output, "output length");
+        let need = n * self.max_width;
+        if scratch.ba.len() < need {
+            scratch.ba.resize(need, 0.0);
+            scratch.bb.resize(need, 0.0);
+        }
+        let InferScratch { ba, bb, .. } = scratch;
+        let mut cur: &mut Vec<f32> = ba;
+        let mut nxt: &mut Vec<f32> = bb;
+        cur[..x.len()].copy_from_slice(x);
+        for l in &self.hidden {
+            let y = &mut nxt[..n * l.output];
+            for row in y.chunks_exact_mut(l.output) {
+                row.copy_from_slice(&l.b);
+            }
+            // SAFETY: the slices hold n×input, input×output and n×output elements with the
+            // row-major strides given.
+            unsafe {
+                matrixmultiply::sgemm(
+                    n,
+                    l.input,
+                    l.output,
+                    1.0,
+                    cur.as_ptr(),
+                    l.input as isize,
+                    1,
+                    l.w.as_ptr(),
+                    l.output as isize,
+                    1,
+                    1.0,
+                    y.as_mut_ptr(),
+                    l.output as isize,
+                    1,
+                );
+            }
+            let slope = self.slope;
+            for v in y.iter_mut() {
+                *v = if *v > 0.0 { *v } else { *v * slope };
+            }
+            std::mem::swap(&mut cur, &mut nxt);
+        }
+        let l = &self.last;
+        for row in out.chunks_exact_mut(l.output) {
+            row.copy_from_slice(&l.b);
+        }
+        // The last layer is stored [out][in]: B[k][j] = w[j·in + k].
+        // SAFETY: as above, with B read through strides (1, in).
+        unsafe {
+            matrixmultiply::sgemm(
+                n,
+                l.input,
+                l.output,
+                1.0,
+                cur.as_ptr(),
+                l.input as isize,
+                1,
+                l.w.as_ptr(),
+                1,
+                l.input as isize,
+                1.0,
+                out.as_mut_ptr(),
+                l.output as isize,
+                1,
+            );
+        }
+        if self.tanh {
+            for v in out.iter_mut() {
+                *v = v.tanh();
+            }
+        }
+    }
+}
+
 fn fast_available() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
@@ -139,7 +224,7 @@ fn forward_generic<const FMA: bool>(
     out: &mut [f32],
     s: &mut InferScratch,
 ) {
-    let InferScratch { a, b } = s;
+    let InferScratch { a, b, .. } = s;
     let mut cur: &mut Vec<f32> = a;
     let mut nxt: &mut Vec<f32> = b;
     cur[..x.len()].copy_from_slice(x);
@@ -205,6 +290,13 @@ mod tests {
                 inf.forward(&x, &mut got, &mut scratch);
                 for (a, b) in got.iter().zip(&want) {
                     assert!((a - b).abs() <= 1e-5, "{a} vs {b}");
+                }
+                // The batch path agrees.
+                let xs: Vec<f32> = x.iter().chain(x.iter()).copied().collect();
+                let mut gb = vec![0.0; 2 * out];
+                inf.forward_batch(&xs, 2, &mut gb, &mut scratch);
+                for (a, b) in gb.iter().zip(want.iter().chain(want.iter())) {
+                    assert!((a - b).abs() <= 1e-5, "batch {a} vs {b}");
                 }
                 // The portable path agrees too.
                 let mut g2 = vec![0.0; out];
