@@ -84,7 +84,11 @@ fn inference(c: &mut Criterion) {
         .map(|_| {
             (
                 Foot::Right,
-                Pose2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-3.0..3.0)),
+                Pose2::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-3.0..3.0),
+                ),
             )
         })
         .collect();

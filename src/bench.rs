@@ -69,7 +69,9 @@ pub fn td3_step_ms(arch: &[usize], total: Duration) -> f64 {
         net_arch: arch.to_vec(),
         ..Td3Config::default()
     };
-    let mut td3 = cfg.init(&mut rng).unwrap_or_else(|_| unreachable!("valid config"));
+    let mut td3 = cfg
+        .init(&mut rng)
+        .unwrap_or_else(|_| unreachable!("valid config"));
     let mut buf = ReplayBuffer::new(10_000);
     for _ in 0..10_000 {
         let o: [f32; 8] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
@@ -134,7 +136,7 @@ pub fn inference_us(model: &crate::model::Model, total: Duration) -> [f64; 4] {
             let mut req = PlanRequest::new(s, t);
             req.obstacles = obstacles.to_vec();
             req.horizon = Some(5);
-            black_box(planner.plan(&req).map(|p| p.steps).unwrap_or(0));
+            black_box(planner.plan(&req).map_or(0, |p| p.steps));
         },
         2_000,
         total,

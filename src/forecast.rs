@@ -55,7 +55,7 @@ impl StepsFromQ {
     #[must_use]
     pub fn steps(&self, neg_q: Real, s0: Real) -> Real {
         let f = |t: usize| self.a[t] + s0 * self.b[t];
-        if !(neg_q > 0.0) {
+        if neg_q.is_nan() || neg_q <= 0.0 {
             return 1.0;
         }
         if neg_q >= f(MAX_T) {
@@ -63,7 +63,7 @@ impl StepsFromQ {
         }
         let (mut lo, mut hi) = (1usize, MAX_T);
         while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
+            let mid = usize::midpoint(lo, hi);
             if f(mid) <= neg_q {
                 lo = mid;
             } else {
@@ -112,15 +112,21 @@ impl Planner {
         let r = &self.reward;
         for &(tf, tp) in targets {
             let (ts, tc) = tp.theta.sin_cos();
-            let o = crate::env::obs::encode_with_trig(support.1, s, c, support.0, tp, ts, tc, tf, near);
+            let o =
+                crate::env::obs::encode_with_trig(support.1, s, c, support.0, tp, ts, tc, tf, near);
             let d = crate::env::obs::target_distance(&o);
             let a = crate::geom::wrap_angle(tp.theta - support.1.theta).abs();
-            let s0 = if r.shaping { r.distance_weight * d + r.angle_weight * a } else { 0.0 };
+            let s0 = if r.shaping {
+                r.distance_weight * d + r.angle_weight * a
+            } else {
+                0.0
+            };
             info.push((o[4] == 1.0 && d < dtol && a < atol, s0));
             obs.extend_from_slice(&o);
         }
         let mut act = vec![0.0f32; n * ACTION_DIM];
-        self.actor.forward_batch(&obs, n, &mut act, &mut self.scratch);
+        self.actor
+            .forward_batch(&obs, n, &mut act, &mut self.scratch);
         let mut x = Vec::with_capacity(n * (OBS_DIM + ACTION_DIM));
         for i in 0..n {
             x.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
@@ -156,7 +162,12 @@ impl Planner {
 
     /// Forecasts the steps from `support` to `target` (0 if already reached). Uses the
     /// nearest obstacle, as the planner.
-    pub fn forecast(&mut self, support: (Foot, Pose2), target: (Foot, Pose2), obstacles: &[Circle]) -> Forecast {
+    pub fn forecast(
+        &mut self,
+        support: (Foot, Pose2),
+        target: (Foot, Pose2),
+        obstacles: &[Circle],
+    ) -> Forecast {
         let obs = Self::observe(support, target, obstacles);
         if self.is_reached(&obs) {
             return Forecast { steps: 0.0, q: 0.0 };
@@ -236,13 +247,27 @@ mod batch_tests {
         let start = (Foot::Left, Pose2::new(-1.0, 0.5, 0.3));
         let obstacles = [Circle::new(-0.4, 0.2, 0.1)];
         let mut targets: Vec<(Foot, Pose2)> = (0..20)
-            .map(|_| (Foot::Right, Pose2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-3.0..3.0))))
+            .map(|_| {
+                (
+                    Foot::Right,
+                    Pose2::new(
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-1.0..1.0),
+                        rng.random_range(-3.0..3.0),
+                    ),
+                )
+            })
             .collect();
         targets.push(start); // already reached: 0 steps
         let (batch, best) = p.forecast_candidates(start, &targets, &obstacles);
         for (t, b) in targets.iter().zip(&batch) {
             let one = p.forecast(start, *t, &obstacles);
-            assert!((one.steps - b.steps).abs() < 1e-3, "{} vs {}", one.steps, b.steps);
+            assert!(
+                (one.steps - b.steps).abs() < 1e-3,
+                "{} vs {}",
+                one.steps,
+                b.steps
+            );
         }
         assert_eq!(batch.last().unwrap().steps, 0.0);
         assert_eq!(best, Some(targets.len() - 1));

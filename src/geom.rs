@@ -60,16 +60,20 @@ impl Vec2 {
     pub fn norm_squared(self) -> Real {
         self.x * self.x + self.y * self.y
     }
-    /// `self - o`.
+}
+
+impl std::ops::Sub for Vec2 {
+    type Output = Vec2;
     #[inline]
-    #[must_use]
-    pub fn sub(self, o: Vec2) -> Vec2 {
+    fn sub(self, o: Vec2) -> Vec2 {
         Vec2::new(self.x - o.x, self.y - o.y)
     }
-    /// `self + o`.
+}
+
+impl std::ops::Add for Vec2 {
+    type Output = Vec2;
     #[inline]
-    #[must_use]
-    pub fn add(self, o: Vec2) -> Vec2 {
+    fn add(self, o: Vec2) -> Vec2 {
         Vec2::new(self.x + o.x, self.y + o.y)
     }
 }
@@ -382,11 +386,13 @@ pub fn rect_corners_in_circle_trig(
     // Corner offsets from the centre, in the world frame, relative to the circle centre.
     let cx = pose.x - circle.center.x;
     let cy = pose.y - circle.center.y;
-    [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)].iter().any(|&(u, v)| {
-        let x = cx + cos * u - sin * v;
-        let y = cy + sin * u + cos * v;
-        x * x + y * y < r2
-    })
+    [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)]
+        .iter()
+        .any(|&(u, v)| {
+            let x = cx + cos * u - sin * v;
+            let y = cy + sin * u + cos * v;
+            x * x + y * y < r2
+        })
 }
 
 /// [`foot_collides`] with the pose heading's sine and cosine given.

@@ -14,7 +14,11 @@ use std::time::Duration;
 mod cli_experiments;
 
 #[derive(Parser)]
-#[command(name = "footstepnet", version, about = "Fast bipedal footstep planning and forecasting (FootstepNet)")]
+#[command(
+    name = "footstepnet",
+    version,
+    about = "Fast bipedal footstep planning and forecasting (FootstepNet)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -214,11 +218,16 @@ struct SceneArgs {
 fn parse_numbers(what: &str, s: &str, n: usize) -> Result<(Vec<f64>, Option<String>)> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != n && parts.len() != n + 1 {
-        anyhow::bail!("{what} {s:?}: expected {n} comma-separated numbers{}", if n == 3 { " and an optional foot" } else { "" });
+        anyhow::bail!(
+            "{what} {s:?}: expected {n} comma-separated numbers{}",
+            if n == 3 { " and an optional foot" } else { "" }
+        );
     }
     let mut v = Vec::with_capacity(n);
     for p in &parts[..n] {
-        let x: f64 = p.parse().with_context(|| format!("{what} {s:?}: {p:?} is not a number"))?;
+        let x: f64 = p
+            .parse()
+            .with_context(|| format!("{what} {s:?}: {p:?} is not a number"))?;
         if !x.is_finite() {
             anyhow::bail!("{what} {s:?}: {p:?} is not finite");
         }
@@ -227,10 +236,16 @@ fn parse_numbers(what: &str, s: &str, n: usize) -> Result<(Vec<f64>, Option<Stri
     Ok((v, parts.get(n).map(|x| (*x).to_string())))
 }
 
-fn parse_foot_pose(what: &str, s: &str, default: footstepnet::Foot) -> Result<(footstepnet::Foot, footstepnet::Pose2)> {
+fn parse_foot_pose(
+    what: &str,
+    s: &str,
+    default: footstepnet::Foot,
+) -> Result<(footstepnet::Foot, footstepnet::Pose2)> {
     let (v, foot) = parse_numbers(what, s, 3)?;
     let foot = match foot {
-        Some(f) => f.parse::<footstepnet::Foot>().with_context(|| format!("{what} {s:?}"))?,
+        Some(f) => f
+            .parse::<footstepnet::Foot>()
+            .with_context(|| format!("{what} {s:?}"))?,
         None => default,
     };
     Ok((foot, footstepnet::Pose2::new(v[0], v[1], v[2].to_radians())))
@@ -268,7 +283,11 @@ fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
         }
     }
     let mut obstacles = Vec::new();
-    let obs_args: Vec<String> = if demo { vec![DEMO_OBSTACLE.to_string()] } else { a.obstacle.clone() };
+    let obs_args: Vec<String> = if demo {
+        vec![DEMO_OBSTACLE.to_string()]
+    } else {
+        a.obstacle.clone()
+    };
     for o in &obs_args {
         let (v, extra) = parse_numbers("--obstacle", o, 3)?;
         if extra.is_some() {
@@ -284,7 +303,12 @@ fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
         let robot = RobotConfig::from_toml_file(r).context("reading the robot file")?;
         model.check_robot(&robot)?;
     }
-    Ok(ParsedScene { start, targets, obstacles, model })
+    Ok(ParsedScene {
+        start,
+        targets,
+        obstacles,
+        model,
+    })
 }
 
 fn pose_json(p: footstepnet::Pose2) -> serde_json::Value {
@@ -318,7 +342,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let mut input = stdin.lock();
             loop {
                 line.clear();
-                let n = input.read_until(b'\n', &mut line).context("reading stdin")?;
+                let n = input
+                    .read_until(b'\n', &mut line)
+                    .context("reading stdin")?;
                 if n == 0 {
                     break;
                 }
@@ -395,14 +421,26 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 println!("success rate     {:.2} %", r.success_rate * 100.0);
                 println!("collision rate   {:.2} %", r.collision_rate * 100.0);
                 println!("truncation rate  {:.2} %", r.truncation_rate * 100.0);
-                println!("steps (success)  {:.2} mean, {:.2} SD", r.mean_steps, r.sd_steps);
+                println!(
+                    "steps (success)  {:.2} mean, {:.2} SD",
+                    r.mean_steps, r.sd_steps
+                );
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Plan { scene, horizon, max_steps, svg, numbers, json } => {
+        Command::Plan {
+            scene,
+            horizon,
+            max_steps,
+            svg,
+            numbers,
+            json,
+        } => {
             let sc = parse_scene(&scene, true)?;
             if sc.targets.len() != 1 {
-                anyhow::bail!("plan takes one --target (use `forecast` to choose among candidates)");
+                anyhow::bail!(
+                    "plan takes one --target (use `forecast` to choose among candidates)"
+                );
             }
             let target = sc.targets[0];
             let mut planner = footstepnet::planner::Planner::new(&sc.model);
@@ -416,7 +454,16 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let plan = planner.plan(&req)?;
             let fc = planner.forecast(sc.start, target, &sc.obstacles);
             if let Some(path) = &svg {
-                let text = footstepnet::render::plan_svg(planner.robot(), &plan.footsteps, Some(target), &sc.obstacles, &[], numbers, &format!("FootstepNet ({} steps)", plan.steps), Some("FootstepNet plan".into()));
+                let text = footstepnet::render::plan_svg(
+                    planner.robot(),
+                    &plan.footsteps,
+                    Some(target),
+                    &sc.obstacles,
+                    &[],
+                    numbers,
+                    &format!("FootstepNet ({} steps)", plan.steps),
+                    Some("FootstepNet plan".into()),
+                );
                 footstepnet::error::write_atomic(path, text.as_bytes())?;
             }
             if json {
@@ -430,14 +477,27 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 });
                 println!("{v}");
             } else {
-                println!("{:>4}  {:<5}  {:>8} {:>8} {:>8}", "step", "foot", "x [m]", "y [m]", "θ [deg]");
+                println!(
+                    "{:>4}  {:<5}  {:>8} {:>8} {:>8}",
+                    "step", "foot", "x [m]", "y [m]", "θ [deg]"
+                );
                 for (i, f) in plan.footsteps.iter().enumerate() {
-                    println!("{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}", f.foot.as_str(), f.pose.x, f.pose.y, f.pose.theta.to_degrees());
+                    println!(
+                        "{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}",
+                        f.foot.as_str(),
+                        f.pose.x,
+                        f.pose.y,
+                        f.pose.theta.to_degrees()
+                    );
                 }
                 println!(
                     "{} steps, target {}, plan {}; the critic forecast {:.1} steps",
                     plan.steps,
-                    if plan.reached { "reached" } else { "not reached" },
+                    if plan.reached {
+                        "reached"
+                    } else {
+                        "not reached"
+                    },
                     if plan.valid { "valid" } else { "INVALID" },
                     fc.steps
                 );
@@ -448,7 +508,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     println!("wrote {}", p.display());
                 }
             }
-            Ok(if plan.valid { ExitCode::SUCCESS } else { ExitCode::from(1) })
+            Ok(if plan.valid {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
         }
         Command::Forecast { scene, json } => {
             let sc = parse_scene(&scene, false)?;
@@ -462,7 +526,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
             }
             for o in &sc.obstacles {
-                if footstepnet::geom::foot_collides(sc.start.1, robot.foot_length, robot.foot_width, o, footstepnet::CollisionModel::Exact) {
+                if footstepnet::geom::foot_collides(
+                    sc.start.1,
+                    robot.foot_length,
+                    robot.foot_width,
+                    o,
+                    footstepnet::CollisionModel::Exact,
+                ) {
                     anyhow::bail!("the start foot overlaps an obstacle");
                 }
             }
@@ -478,7 +548,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     println!(
                         "{}{i}: {} foot at ({:.3}, {:.3}, {:.1}°): {:.1} steps",
                         if Some(i) == best { "*" } else { " " },
-                        t.0, t.1.x, t.1.y, t.1.theta.to_degrees(), f.steps
+                        t.0,
+                        t.1.x,
+                        t.1.y,
+                        t.1.theta.to_degrees(),
+                        f.steps
                     );
                 }
                 if let Some(b) = best {
@@ -487,7 +561,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Ara { scene, set, time_limit, svg, json } => {
+        Command::Ara {
+            scene,
+            set,
+            time_limit,
+            svg,
+            json,
+        } => {
             use footstepnet::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
             let set = match set.trim().to_ascii_uppercase().as_str() {
                 "A" => FootstepSet::A,
@@ -503,13 +583,26 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             let target = sc.targets[0];
             let robot = sc.model.meta.robot.clone();
-            let mut cfg = AraPlannerConfig { set, ..AraPlannerConfig::default() };
+            let mut cfg = AraPlannerConfig {
+                set,
+                ..AraPlannerConfig::default()
+            };
             cfg.ara.time_limit = Some(Duration::from_secs_f64(time_limit));
             let plan = plan_ara(sc.start, target, &sc.obstacles, &robot, &cfg)?;
-            let footsteps: Vec<footstepnet::planner::Footstep> = plan
-                .as_ref()
-                .map(|p| p.footsteps.iter().map(|&(foot, pose)| footstepnet::planner::Footstep { foot, pose }).collect())
-                .unwrap_or_else(|| vec![footstepnet::planner::Footstep { foot: sc.start.0, pose: sc.start.1 }]);
+            let footsteps: Vec<footstepnet::planner::Footstep> = plan.as_ref().map_or_else(
+                || {
+                    vec![footstepnet::planner::Footstep {
+                        foot: sc.start.0,
+                        pose: sc.start.1,
+                    }]
+                },
+                |p| {
+                    p.footsteps
+                        .iter()
+                        .map(|&(foot, pose)| footstepnet::planner::Footstep { foot, pose })
+                        .collect()
+                },
+            );
             let mut problems = footstepnet::planner::check_plan(&robot, &footsteps, &sc.obstacles);
             if plan.is_none() {
                 problems.push(format!("no plan found within {time_limit} s"));
@@ -517,7 +610,24 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let reached = plan.is_some();
             let valid = problems.is_empty();
             if let Some(path) = &svg {
-                let text = footstepnet::render::plan_svg(&robot, &footsteps, Some(target), &sc.obstacles, &[], false, &format!("ARA* set {} ({} steps)", if matches!(set, FootstepSet::A) { "A" } else { "B" }, footsteps.len() - 1), Some("ARA* plan".into()));
+                let text = footstepnet::render::plan_svg(
+                    &robot,
+                    &footsteps,
+                    Some(target),
+                    &sc.obstacles,
+                    &[],
+                    false,
+                    &format!(
+                        "ARA* set {} ({} steps)",
+                        if matches!(set, FootstepSet::A) {
+                            "A"
+                        } else {
+                            "B"
+                        },
+                        footsteps.len() - 1
+                    ),
+                    Some("ARA* plan".into()),
+                );
                 footstepnet::error::write_atomic(path, text.as_bytes())?;
             }
             if json {
@@ -534,7 +644,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 println!("{v}");
             } else {
                 for (i, f) in footsteps.iter().enumerate() {
-                    println!("{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}", f.foot.as_str(), f.pose.x, f.pose.y, f.pose.theta.to_degrees());
+                    println!(
+                        "{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}",
+                        f.foot.as_str(),
+                        f.pose.x,
+                        f.pose.y,
+                        f.pose.theta.to_degrees()
+                    );
                 }
                 match &plan {
                     Some(p) => println!(
@@ -550,13 +666,22 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     println!("problem: {p}");
                 }
             }
-            Ok(if valid { ExitCode::SUCCESS } else { ExitCode::from(1) })
+            Ok(if valid {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
         }
         Command::Experiment { which } => cli_experiments::run(which),
         Command::Export { onnx, model } => {
             let m = load_model(model.as_ref())?;
-            footstepnet::export::onnx::write_onnx_dir(&onnx, &m.actor, &m.critic1, m.meta.action_scale)
-                .with_context(|| format!("writing {}", onnx.display()))?;
+            footstepnet::export::onnx::write_onnx_dir(
+                &onnx,
+                &m.actor,
+                &m.critic1,
+                m.meta.action_scale,
+            )
+            .with_context(|| format!("writing {}", onnx.display()))?;
             println!(
                 "wrote {0}/actor.onnx (obs[batch,8] -> action, action_physical), {0}/critic.onnx (obs, action -> q) and {0}/reference.json; check with: python3 scripts/onnx_check.py {0}",
                 onnx.display()
@@ -656,7 +781,8 @@ impl footstepnet::rl::train::TrainObserver for BarObserver {
         ));
     }
     fn on_resume(&mut self, steps: u64) {
-        self.bar.println(format!("resuming from the checkpoint at {steps} steps"));
+        self.bar
+            .println(format!("resuming from the checkpoint at {steps} steps"));
         self.bar.set_position(steps);
     }
 }

@@ -81,7 +81,10 @@ impl ModelMeta {
     /// [`Error::Model`] naming what is wrong.
     pub fn validate(&self) -> Result<()> {
         if self.format != FORMAT_NAME {
-            return Err(bad(format!("format is {:?}, expected {FORMAT_NAME:?}", self.format)));
+            return Err(bad(format!(
+                "format is {:?}, expected {FORMAT_NAME:?}",
+                self.format
+            )));
         }
         if self.format_version != FORMAT_VERSION {
             return Err(bad(format!(
@@ -126,7 +129,10 @@ impl ModelMeta {
                 )));
             }
             if c.hidden.iter().any(|&w| w > 4096) || c.hidden.len() > 8 {
-                return Err(bad(format!("{name}: hidden layers {:?} are implausible", c.hidden)));
+                return Err(bad(format!(
+                    "{name}: hidden layers {:?} are implausible",
+                    c.hidden
+                )));
             }
             Ok(())
         };
@@ -160,7 +166,8 @@ impl Model {
         let meta: ModelMeta =
             serde_json::from_str(json).map_err(|e| bad(format!("model.json: {e}")))?;
         meta.validate()?;
-        let file = TensorFile::parse(tensors).map_err(|e| bad(format!("model.safetensors: {e}")))?;
+        let file =
+            TensorFile::parse(tensors).map_err(|e| bad(format!("model.safetensors: {e}")))?;
         let actor = read_mlp(&file, "actor", &meta.actor)?;
         let critic1 = read_mlp(&file, "critic1", &meta.critic)?;
         let critic2 = read_mlp(&file, "critic2", &meta.critic)?;

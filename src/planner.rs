@@ -73,15 +73,28 @@ impl PlanRequest {
     /// [`Error::InvalidInput`] naming the problem.
     pub fn validate(&self, robot: &RobotConfig) -> Result<()> {
         if !self.start.1.is_finite() {
-            return Err(Error::InvalidInput(format!("start pose must be finite, got {:?}", self.start.1)));
+            return Err(Error::InvalidInput(format!(
+                "start pose must be finite, got {:?}",
+                self.start.1
+            )));
         }
         if !self.target.1.is_finite() {
-            return Err(Error::InvalidInput(format!("target pose must be finite, got {:?}", self.target.1)));
+            return Err(Error::InvalidInput(format!(
+                "target pose must be finite, got {:?}",
+                self.target.1
+            )));
         }
         for (i, o) in self.obstacles.iter().enumerate() {
-            o.validate().map_err(|e| Error::InvalidInput(format!("obstacle {i}: {e}")))?;
+            o.validate()
+                .map_err(|e| Error::InvalidInput(format!("obstacle {i}: {e}")))?;
             let p = self.start.1;
-            if foot_collides(p, robot.foot_length, robot.foot_width, o, CollisionModel::Exact) {
+            if foot_collides(
+                p,
+                robot.foot_length,
+                robot.foot_width,
+                o,
+                CollisionModel::Exact,
+            ) {
                 return Err(Error::InvalidInput(format!(
                     "the start foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
                     p.x, p.y, o.center.x, o.center.y, o.radius
@@ -96,7 +109,10 @@ impl PlanRequest {
             }
         }
         if self.max_steps == 0 || self.max_steps > 100_000 {
-            return Err(Error::InvalidInput(format!("max_steps must be in 1..=100000, got {}", self.max_steps)));
+            return Err(Error::InvalidInput(format!(
+                "max_steps must be in 1..=100000, got {}",
+                self.max_steps
+            )));
         }
         if self.horizon == Some(0) {
             return Err(Error::InvalidInput("horizon must be >= 1".into()));
@@ -189,7 +205,12 @@ impl Planner {
 
     /// The next footstep from `support` (one actor inference).
     #[inline]
-    pub fn next_footstep(&mut self, support: (Foot, Pose2), target: (Foot, Pose2), obstacles: &[Circle]) -> Footstep {
+    pub fn next_footstep(
+        &mut self,
+        support: (Foot, Pose2),
+        target: (Foot, Pose2),
+        obstacles: &[Circle],
+    ) -> Footstep {
         let obs = Self::observe(support, target, obstacles);
         let a = self.act(&obs);
         let d = self.clip.clip(support.0, a);
@@ -239,8 +260,8 @@ impl Planner {
 #[must_use]
 pub fn nearest(pose: Pose2, obstacles: &[Circle]) -> Option<&Circle> {
     obstacles.iter().min_by(|a, b| {
-        let da = a.center.sub(pose.position()).norm() - a.radius;
-        let db = b.center.sub(pose.position()).norm() - b.radius;
+        let da = (a.center - pose.position()).norm() - a.radius;
+        let db = (b.center - pose.position()).norm() - b.radius;
         da.total_cmp(&db)
     })
 }
@@ -250,7 +271,11 @@ pub fn nearest(pose: Pose2, obstacles: &[Circle]) -> Option<&Circle> {
 /// Returns the problems found (empty: the plan is sound). Any planner's output can be
 /// checked with it.
 #[must_use]
-pub fn check_plan(robot: &RobotConfig, footsteps: &[Footstep], obstacles: &[Circle]) -> Vec<String> {
+pub fn check_plan(
+    robot: &RobotConfig,
+    footsteps: &[Footstep],
+    obstacles: &[Circle],
+) -> Vec<String> {
     let mut problems = Vec::new();
     for (i, f) in footsteps.iter().enumerate() {
         if !f.pose.is_finite() {
@@ -259,13 +284,25 @@ pub fn check_plan(robot: &RobotConfig, footsteps: &[Footstep], obstacles: &[Circ
         }
         if i > 0 {
             for (k, o) in obstacles.iter().enumerate() {
-                if foot_collides(f.pose, robot.foot_length, robot.foot_width, o, CollisionModel::Exact) {
-                    problems.push(format!("footstep {i} ({}) collides with obstacle {k}", f.foot));
+                if foot_collides(
+                    f.pose,
+                    robot.foot_length,
+                    robot.foot_width,
+                    o,
+                    CollisionModel::Exact,
+                ) {
+                    problems.push(format!(
+                        "footstep {i} ({}) collides with obstacle {k}",
+                        f.foot
+                    ));
                 }
             }
             let prev = footsteps[i - 1];
             if prev.foot == f.foot {
-                problems.push(format!("footstep {i}: the same foot ({}) twice in a row", f.foot));
+                problems.push(format!(
+                    "footstep {i}: the same foot ({}) twice in a row",
+                    f.foot
+                ));
                 continue;
             }
             let d = sim::displacement_between(robot, prev.pose, prev.foot, f.pose);
@@ -290,12 +327,24 @@ mod tests {
     #[test]
     fn check_plan_catches_bad_steps() {
         let r = RobotConfig::default();
-        let s = Footstep { foot: Foot::Right, pose: Pose2::new(0.0, 0.0, 0.0) };
-        let ok = Footstep { foot: Foot::Left, pose: Pose2::new(0.05, 0.15, 0.0) };
+        let s = Footstep {
+            foot: Foot::Right,
+            pose: Pose2::new(0.0, 0.0, 0.0),
+        };
+        let ok = Footstep {
+            foot: Foot::Left,
+            pose: Pose2::new(0.05, 0.15, 0.0),
+        };
         assert!(check_plan(&r, &[s, ok], &[]).is_empty());
-        let far = Footstep { foot: Foot::Left, pose: Pose2::new(0.2, 0.15, 0.0) };
+        let far = Footstep {
+            foot: Foot::Left,
+            pose: Pose2::new(0.2, 0.15, 0.0),
+        };
         assert!(check_plan(&r, &[s, far], &[])[0].contains("feasible"));
-        let same = Footstep { foot: Foot::Right, pose: Pose2::new(0.05, 0.0, 0.0) };
+        let same = Footstep {
+            foot: Foot::Right,
+            pose: Pose2::new(0.05, 0.0, 0.0),
+        };
         assert!(check_plan(&r, &[s, same], &[])[0].contains("same foot"));
         let o = Circle::new(0.05, 0.2, 0.05);
         assert!(check_plan(&r, &[s, ok], &[o])[0].contains("collides"));

@@ -173,7 +173,10 @@ impl EnvServer {
                         .as_f64()
                         .ok_or_else(|| format!("step: element {i} is not a number: {x}"))?;
                 }
-                let s = self.env.try_step(action).map_err(|e| format!("step: {e}"))?;
+                let s = self
+                    .env
+                    .try_step(action)
+                    .map_err(|e| format!("step: {e}"))?;
                 let out = StepOut {
                     obs: s.obs,
                     reward: s.reward,
@@ -214,13 +217,18 @@ mod tests {
             (r#"{"step": [1e999, 0, 0]}"#, "malformed JSON"),
             (r#"{"reset": {"start_foot_pose": [0, 0]}}"#, "reset"),
             (r#"{"reset": {"colour": 1}}"#, "unknown field"),
-            (r#"{"reset": {"start_support_foot": "middle"}}"#, "unknown variant"),
+            (
+                r#"{"reset": {"start_support_foot": "middle"}}"#,
+                "unknown variant",
+            ),
             (r#"{"reset": {}, "step": [0,0,0]}"#, "exactly one key"),
             (r#"{"reset": {"obstacle_radius": -1}}"#, "obstacle_radius"),
         ] {
             let out = s.handle_line(line);
             let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-            let msg = v["error"].as_str().unwrap_or_else(|| panic!("{line} -> {out}"));
+            let msg = v["error"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{line} -> {out}"));
             assert!(msg.contains(want), "{line} -> {msg}");
         }
         let out = s.handle_line(r#"{"step": [0.01, 0, 0]}"#);

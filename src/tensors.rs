@@ -17,6 +17,7 @@ pub struct NamedTensor<'a> {
 ///
 /// # Errors
 /// A message if a shape does not match its data length.
+#[allow(clippy::implicit_hasher)] // the safetensors crate takes a std HashMap
 pub fn to_bytes(
     tensors: &[NamedTensor<'_>],
     metadata: Option<HashMap<String, String>>,
@@ -47,9 +48,11 @@ impl<'a> TensorFile<'a> {
     /// # Errors
     /// A message for truncated or corrupt bytes.
     pub fn parse(bytes: &'a [u8]) -> Result<Self, String> {
-        let (_, meta) = SafeTensors::read_metadata(bytes).map_err(|e| format!("not a valid safetensors file: {e}"))?;
+        let (_, meta) = SafeTensors::read_metadata(bytes)
+            .map_err(|e| format!("not a valid safetensors file: {e}"))?;
         let metadata = meta.metadata().clone().unwrap_or_default();
-        let st = SafeTensors::deserialize(bytes).map_err(|e| format!("not a valid safetensors file: {e}"))?;
+        let st = SafeTensors::deserialize(bytes)
+            .map_err(|e| format!("not a valid safetensors file: {e}"))?;
         Ok(Self { st, metadata })
     }
 
@@ -63,7 +66,10 @@ impl<'a> TensorFile<'a> {
             .tensor(name)
             .map_err(|_| format!("tensor {name:?} is missing"))?;
         if t.dtype() != Dtype::F32 {
-            return Err(format!("tensor {name:?} has dtype {:?}, expected F32", t.dtype()));
+            return Err(format!(
+                "tensor {name:?} has dtype {:?}, expected F32",
+                t.dtype()
+            ));
         }
         if t.shape() != shape {
             return Err(format!(
@@ -71,8 +77,7 @@ impl<'a> TensorFile<'a> {
                 t.shape()
             ));
         }
-        Ok(t
-            .data()
+        Ok(t.data()
             .chunks_exact(4)
             .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
             .collect())

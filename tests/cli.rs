@@ -10,7 +10,13 @@ fn bin() -> Command {
 #[test]
 fn env_serves_lines_and_exits_zero_at_eof() {
     let mut child = bin()
-        .args(["env", "--preset", "right-withball", "--collision", "corners"])
+        .args([
+            "env",
+            "--preset",
+            "right-withball",
+            "--collision",
+            "corners",
+        ])
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
@@ -25,23 +31,43 @@ fn env_serves_lines_and_exits_zero_at_eof() {
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
-    let lines: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
     assert_eq!(lines.len(), 4);
     assert_eq!(lines[0]["info"]["support_foot"], "right");
     assert_eq!(lines[1]["info"]["support_foot"], "left");
     assert!(lines[1]["reward"].as_f64().unwrap() < -1.0);
-    assert!(lines[2]["error"].as_str().unwrap().contains("malformed JSON"));
+    assert!(lines[2]["error"]
+        .as_str()
+        .unwrap()
+        .contains("malformed JSON"));
     assert_eq!(lines[3]["info"]["support_foot"], "right");
 }
 
 #[test]
 fn plan_json_has_the_documented_shape() {
     let out = bin()
-        .args(["plan", "--start", "-0.5,0.2,10,left", "--target", "0,0,0,right", "--json"])
+        .args([
+            "plan",
+            "--start",
+            "-0.5,0.2,10,left",
+            "--target",
+            "0,0,0,right",
+            "--json",
+        ])
         .output()
         .unwrap();
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in ["reached", "steps", "forecast_steps", "footsteps", "valid", "problems"] {
+    for key in [
+        "reached",
+        "steps",
+        "forecast_steps",
+        "footsteps",
+        "valid",
+        "problems",
+    ] {
         assert!(v.get(key).is_some(), "missing {key}: {v}");
     }
     let steps = v["footsteps"].as_array().unwrap();
@@ -59,9 +85,25 @@ fn bad_input_is_exit_code_2_with_a_message() {
         vec!["plan", "--start", "1,nan,0", "--target", "0,0,0"],
         vec!["plan", "--start", "1,x,0", "--target", "0,0,0"],
         vec!["plan", "--start", "1,0", "--target", "0,0,0"],
-        vec!["plan", "--start", "0.3,0,0", "--target", "1,1,0", "--obstacle", "0.3,0,0.1"],
+        vec![
+            "plan",
+            "--start",
+            "0.3,0,0",
+            "--target",
+            "1,1,0",
+            "--obstacle",
+            "0.3,0,0.1",
+        ],
         vec!["plan", "--start", "1,1,0,middle", "--target", "0,0,0"],
-        vec!["forecast", "--start", "1,1,0", "--target", "0.3,0,0", "--obstacle", "0.3,0,0.1"],
+        vec![
+            "forecast",
+            "--start",
+            "1,1,0",
+            "--target",
+            "0.3,0,0",
+            "--obstacle",
+            "0.3,0,0.1",
+        ],
         vec!["env", "--preset", "nowhere"],
         vec!["eval", "--model", "/nonexistent", "--episodes", "1"],
     ] {
@@ -100,12 +142,19 @@ fn a_model_for_another_robot_is_refused() {
 fn export_writes_onnx_files() {
     let dir = std::env::temp_dir().join(format!("fsn-onnx-{}", std::process::id()));
     let out = bin().args(["export", "--onnx"]).arg(&dir).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for f in ["actor.onnx", "critic.onnx", "reference.json"] {
         let bytes = std::fs::read(dir.join(f)).unwrap();
         assert!(bytes.len() > 1000, "{f} is too small");
     }
     // ONNX files start with ir_version = 8 (field 1, varint).
-    assert_eq!(&std::fs::read(dir.join("actor.onnx")).unwrap()[..2], &[0x08, 0x08]);
+    assert_eq!(
+        &std::fs::read(dir.join("actor.onnx")).unwrap()[..2],
+        &[0x08, 0x08]
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

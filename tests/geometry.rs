@@ -66,7 +66,7 @@ proptest! {
                 let u = -l / 2.0 + l * f64::from(i) / f64::from(n);
                 let v = -w / 2.0 + w * f64::from(j) / f64::from(n);
                 let q = foot.transform_point(Vec2::new(u, v));
-                min_d = min_d.min(q.sub(c.center).norm());
+                min_d = min_d.min((q - c.center).norm());
             }
         }
         let spacing = (l / f64::from(n)).hypot(w / f64::from(n));

@@ -38,7 +38,12 @@ fn assert_obs(ours: &[f32; 8], theirs: &[f64], what: &str) {
     assert_eq!(theirs.len(), 8, "{what}");
     for i in 0..8 {
         let d = (f64::from(ours[i]) - theirs[i]).abs();
-        assert!(d <= 1e-4, "{what}: obs[{i}] ours {} reference {} (diff {d})", ours[i], theirs[i]);
+        assert!(
+            d <= 1e-4,
+            "{what}: obs[{i}] ours {} reference {} (diff {d})",
+            ours[i],
+            theirs[i]
+        );
     }
 }
 
@@ -59,7 +64,11 @@ fn replays_reference_transitions() {
         let mut opts = ep.reset.clone();
         if opts.target_support_foot.is_none() {
             let start = opts.start_support_foot.expect("recorded");
-            opts.target_support_foot = Some(if ep.obs0[4] == 1.0 { start } else { start.other() });
+            opts.target_support_foot = Some(if ep.obs0[4] == 1.0 {
+                start
+            } else {
+                start.other()
+            });
         }
         let o = env.reset_with(&mut rng, &opts).unwrap();
         assert_obs(&o, &ep.obs0, &format!("episode {k} ({}) obs0", ep.preset));
@@ -67,14 +76,22 @@ fn replays_reference_transitions() {
             let out = env.step(s.action);
             let what = format!("episode {k} ({}) step {t}", ep.preset);
             assert_obs(&out.obs, &s.obs, &what);
-            assert!((out.reward - s.reward).abs() <= 1e-4, "{what}: reward ours {} reference {}", out.reward, s.reward);
+            assert!(
+                (out.reward - s.reward).abs() <= 1e-4,
+                "{what}: reward ours {} reference {}",
+                out.reward,
+                s.reward
+            );
             assert_eq!(out.terminated, s.terminated, "{what}: terminated");
             steps += 1;
             disagreements += usize::from(!s.collision_models_agree);
         }
     }
     assert_eq!(steps, 2285);
-    assert!(disagreements > 0, "the file exercises an edge-cut collision");
+    assert!(
+        disagreements > 0,
+        "the file exercises an edge-cut collision"
+    );
 }
 
 /// Where the recording says the exact test and the corner test disagree, our exact model
@@ -91,7 +108,11 @@ fn exact_and_corner_models_disagree_exactly_where_recorded() {
         let mut opts = ep.reset.clone();
         if opts.target_support_foot.is_none() {
             let start = opts.start_support_foot.unwrap();
-            opts.target_support_foot = Some(if ep.obs0[4] == 1.0 { start } else { start.other() });
+            opts.target_support_foot = Some(if ep.obs0[4] == 1.0 {
+                start
+            } else {
+                start.other()
+            });
         }
         env.reset_with(&mut rng, &opts).unwrap();
         for s in &ep.steps {

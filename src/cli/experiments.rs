@@ -31,7 +31,14 @@ fn fmt(v: f64, d: usize) -> String {
 
 pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
     match cmd {
-        ExperimentCmd::Table1 { episodes, seed, ara_time_limit, out, model, json } => {
+        ExperimentCmd::Table1 {
+            episodes,
+            seed,
+            ara_time_limit,
+            out,
+            model,
+            json,
+        } => {
             if episodes == 0 {
                 anyhow::bail!("--episodes must be >= 1");
             }
@@ -40,16 +47,29 @@ pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
             }
             let m = load_model(model.as_ref())?;
             let planner = Planner::new(&m);
-            std::fs::create_dir_all(out.join("figures")).with_context(|| format!("creating {}", out.display()))?;
+            std::fs::create_dir_all(out.join("figures"))
+                .with_context(|| format!("creating {}", out.display()))?;
             let started = Instant::now();
             let mut columns = Vec::new();
             let mut rows = Vec::new();
             for (sit, r) in table1::COLUMNS {
-                let fig = footstepnet::experiments::situation_svg(sit, r, planner.robot(), 40, seed);
-                footstepnet::error::write_atomic(&out.join(format!("figures/situation_{}.svg", sit.name())), fig.as_bytes())?;
+                let fig =
+                    footstepnet::experiments::situation_svg(sit, r, planner.robot(), 40, seed);
+                footstepnet::error::write_atomic(
+                    &out.join(format!("figures/situation_{}.svg", sit.name())),
+                    fig.as_bytes(),
+                )?;
                 let b = bar(episodes as u64, &format!("Table I {} r={r}", sit.name()));
                 let inc = || b.inc(1);
-                let eps = table1::run_situation(&planner, sit, r, episodes, seed, Duration::from_secs_f64(ara_time_limit), &inc);
+                let eps = table1::run_situation(
+                    &planner,
+                    sit,
+                    r,
+                    episodes,
+                    seed,
+                    Duration::from_secs_f64(ara_time_limit),
+                    &inc,
+                );
                 b.finish_and_clear();
                 for (i, e) in eps.iter().enumerate() {
                     rows.push(table1::csv_row(i, r, e));
@@ -61,31 +81,57 @@ pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
                         target: Some(e.episode.target),
                         start: Some(e.episode.start),
                         plans: vec![
-                            PlanLayer::new(format!("FootstepNet ({} steps)", e.footstepnet.map_or("failed".into(), |s| s.to_string())), e.footstepnet_plan.clone()),
-                            PlanLayer::new(format!("ARA* A ({} steps)", e.ara_a.steps.map_or("failed".into(), |s| s.to_string())), e.ara_a.footsteps.clone()).with_colors("#17becf", "#ff7f0e"),
+                            PlanLayer::new(
+                                format!(
+                                    "FootstepNet ({} steps)",
+                                    e.footstepnet.map_or("failed".into(), |s| s.to_string())
+                                ),
+                                e.footstepnet_plan.clone(),
+                            ),
+                            PlanLayer::new(
+                                format!(
+                                    "ARA* A ({} steps)",
+                                    e.ara_a.steps.map_or("failed".into(), |s| s.to_string())
+                                ),
+                                e.ara_a.footsteps.clone(),
+                            )
+                            .with_colors("#17becf", "#ff7f0e"),
                         ],
                         extra_targets: vec![],
                     };
-                    let opts = RenderOptions { title: Some(format!("Situation {} (r = {r} m), episode {i}", sit.name())), ..RenderOptions::default() };
+                    let opts = RenderOptions {
+                        title: Some(format!("Situation {} (r = {r} m), episode {i}", sit.name())),
+                        ..RenderOptions::default()
+                    };
                     let svg = footstepnet::render::svg::render_svg(&scene, &opts);
-                    footstepnet::error::write_atomic(&out.join(format!("figures/table1_{}_{i}.svg", sit.name())), svg.as_bytes())?;
+                    footstepnet::error::write_atomic(
+                        &out.join(format!("figures/table1_{}_{i}.svg", sit.name())),
+                        svg.as_bytes(),
+                    )?;
                 }
                 columns.extend(table1::summarize(sit, r, &eps));
             }
-            footstepnet::error::write_atomic(&out.join("episodes.csv"), {
-                let mut s = String::from(table1::CSV_HEADER);
-                s.push('\n');
-                for r in &rows {
-                    s.push_str(r);
+            footstepnet::error::write_atomic(
+                &out.join("episodes.csv"),
+                {
+                    let mut s = String::from(table1::CSV_HEADER);
                     s.push('\n');
+                    for r in &rows {
+                        s.push_str(r);
+                        s.push('\n');
+                    }
+                    s
                 }
-                s
-            }.as_bytes())?;
+                .as_bytes(),
+            )?;
             let wall = started.elapsed().as_secs_f64();
             let md = table1_markdown(&columns, episodes, seed, ara_time_limit, wall);
             footstepnet::error::write_atomic(&out.join("table1.md"), md.as_bytes())?;
             let v = serde_json::json!({ "columns": columns });
-            footstepnet::error::write_atomic(&out.join("table1.json"), serde_json::to_string_pretty(&v)?.as_bytes())?;
+            footstepnet::error::write_atomic(
+                &out.join("table1.json"),
+                serde_json::to_string_pretty(&v)?.as_bytes(),
+            )?;
             if json {
                 println!("{v}");
             } else {
@@ -94,13 +140,20 @@ pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        ExperimentCmd::Table2 { episodes, seed, out, model, json } => {
+        ExperimentCmd::Table2 {
+            episodes,
+            seed,
+            out,
+            model,
+            json,
+        } => {
             if episodes == 0 {
                 anyhow::bail!("--episodes must be >= 1");
             }
             let m = load_model(model.as_ref())?;
             let planner = Planner::new(&m);
-            std::fs::create_dir_all(out.join("figures")).with_context(|| format!("creating {}", out.display()))?;
+            std::fs::create_dir_all(out.join("figures"))
+                .with_context(|| format!("creating {}", out.display()))?;
             let started = Instant::now();
             let mut columns = Vec::new();
             for (sit, r) in table2::paper_columns() {
@@ -109,7 +162,13 @@ pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
                 let (col, eps) = table2::run_column(&planner, sit, r, episodes, seed, &inc);
                 b.finish_and_clear();
                 if let Some(e) = eps.first() {
-                    figure2(&out.join(format!("figures/table2_{}_{r}.svg", sit.name())), &planner, sit, r, e)?;
+                    figure2(
+                        &out.join(format!("figures/table2_{}_{r}.svg", sit.name())),
+                        &planner,
+                        sit,
+                        r,
+                        e,
+                    )?;
                 }
                 columns.push(col);
             }
@@ -117,7 +176,10 @@ pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
             let md = table2_markdown(&columns, episodes, seed, wall);
             footstepnet::error::write_atomic(&out.join("table2.md"), md.as_bytes())?;
             let v = serde_json::json!({ "columns": columns });
-            footstepnet::error::write_atomic(&out.join("table2.json"), serde_json::to_string_pretty(&v)?.as_bytes())?;
+            footstepnet::error::write_atomic(
+                &out.join("table2.json"),
+                serde_json::to_string_pretty(&v)?.as_bytes(),
+            )?;
             if json {
                 println!("{v}");
             } else {
@@ -129,9 +191,20 @@ pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
     }
 }
 
-fn figure2(path: &Path, planner: &Planner, sit: Situation, r: f64, e: &table2::Table2Episode) -> Result<()> {
+fn figure2(
+    path: &Path,
+    planner: &Planner,
+    sit: Situation,
+    r: f64,
+    e: &table2::Table2Episode,
+) -> Result<()> {
     let mut pl = planner.clone();
-    let best = e.forecast.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)).map_or(0, |x| x.0);
+    let best = e
+        .forecast
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(0, |x| x.0);
     let mut req = footstepnet::planner::PlanRequest::new(e.episode.start, e.candidates[best]);
     req.obstacles.clone_from(&e.episode.obstacles);
     let plan = pl.plan(&req)?;
@@ -140,21 +213,48 @@ fn figure2(path: &Path, planner: &Planner, sit: Situation, r: f64, e: &table2::T
         obstacles: e.episode.obstacles.clone(),
         target: Some(e.candidates[best]),
         start: Some(e.episode.start),
-        plans: vec![PlanLayer::new(format!("roll-out to the critic's choice ({} steps)", plan.steps), plan.footsteps.iter().map(|f| (f.foot, f.pose)).collect())],
+        plans: vec![PlanLayer::new(
+            format!("roll-out to the critic's choice ({} steps)", plan.steps),
+            plan.footsteps.iter().map(|f| (f.foot, f.pose)).collect(),
+        )],
         extra_targets: e
             .candidates
             .iter()
             .zip(&e.forecast)
             .zip(&e.steps)
-            .map(|((c, f), s)| (c.0, c.1, format!("forecast {f:.1}, roll-out {}", s.map_or("failed".into(), |x| x.to_string()))))
+            .map(|((c, f), s)| {
+                (
+                    c.0,
+                    c.1,
+                    format!(
+                        "forecast {f:.1}, roll-out {}",
+                        s.map_or("failed".into(), |x| x.to_string())
+                    ),
+                )
+            })
             .collect(),
     };
-    let opts = RenderOptions { title: Some(format!("Table II, situation {} (r = {r} m): candidates", sit.name())), ..RenderOptions::default() };
-    footstepnet::error::write_atomic(path, footstepnet::render::svg::render_svg(&scene, &opts).as_bytes())?;
+    let opts = RenderOptions {
+        title: Some(format!(
+            "Table II, situation {} (r = {r} m): candidates",
+            sit.name()
+        )),
+        ..RenderOptions::default()
+    };
+    footstepnet::error::write_atomic(
+        path,
+        footstepnet::render::svg::render_svg(&scene, &opts).as_bytes(),
+    )?;
     Ok(())
 }
 
-fn table1_markdown(cols: &[table1::Table1Column], episodes: usize, seed: u64, limit: f64, wall: f64) -> String {
+fn table1_markdown(
+    cols: &[table1::Table1Column],
+    episodes: usize,
+    seed: u64,
+    limit: f64,
+    wall: f64,
+) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "Table I — {episodes} episodes per situation, seed {seed}, ARA* time limit {limit} s, wall time {wall:.0} s\n");
     let _ = writeln!(s, "| | NO A | NO B | AO A | AO B | FO A | FO B |");
@@ -164,31 +264,73 @@ fn table1_markdown(cols: &[table1::Table1Column], episodes: usize, seed: u64, li
         format!("| {name} | {} |\n", cells.join(" | "))
     };
     s.push_str(&row("Obstacle size [m]", &|c| fmt(c.obstacle_radius, 2)));
-    s.push_str(&row("ARA* mean (SD) steps", &|c| format!("{} ({})", fmt(c.ara_mean_steps, 1), fmt(c.ara_sd_steps, 1))));
-    s.push_str(&row("FootstepNet mean (SD) steps", &|c| format!("{} ({})", fmt(c.footstepnet_mean_steps, 1), fmt(c.footstepnet_sd_steps, 1))));
-    s.push_str(&row("FootstepNet equal or better [%]", &|c| fmt(c.equal_or_better_pct, 1)));
-    s.push_str(&row("FootstepNet fewer steps [%]", &|c| fmt(c.fewer_steps_pct, 2)));
-    s.push_str(&row("ARA* failures / FootstepNet failures", &|c| format!("{} / {}", c.ara_failures, c.footstepnet_failures)));
+    s.push_str(&row("ARA* mean (SD) steps", &|c| {
+        format!("{} ({})", fmt(c.ara_mean_steps, 1), fmt(c.ara_sd_steps, 1))
+    }));
+    s.push_str(&row("FootstepNet mean (SD) steps", &|c| {
+        format!(
+            "{} ({})",
+            fmt(c.footstepnet_mean_steps, 1),
+            fmt(c.footstepnet_sd_steps, 1)
+        )
+    }));
+    s.push_str(&row("FootstepNet equal or better [%]", &|c| {
+        fmt(c.equal_or_better_pct, 1)
+    }));
+    s.push_str(&row("FootstepNet fewer steps [%]", &|c| {
+        fmt(c.fewer_steps_pct, 2)
+    }));
+    s.push_str(&row("ARA* failures / FootstepNet failures", &|c| {
+        format!("{} / {}", c.ara_failures, c.footstepnet_failures)
+    }));
     s.push_str(&row("ARA* mean time [s]", &|c| fmt(c.ara_mean_time_s, 2)));
     s
 }
 
 fn table2_markdown(cols: &[table2::Table2Column], episodes: usize, seed: u64, wall: f64) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "Table II — {episodes} episodes per column, seed {seed}, wall time {wall:.0} s\n");
-    let heads: Vec<String> = cols.iter().map(|c| format!("{} {:.2}", c.situation.name(), c.obstacle_radius)).collect();
+    let _ = writeln!(
+        s,
+        "Table II — {episodes} episodes per column, seed {seed}, wall time {wall:.0} s\n"
+    );
+    let heads: Vec<String> = cols
+        .iter()
+        .map(|c| format!("{} {:.2}", c.situation.name(), c.obstacle_radius))
+        .collect();
     let _ = writeln!(s, "| | {} |", heads.join(" | "));
     let _ = writeln!(s, "|---|{}", "---|".repeat(cols.len()));
     let row = |name: &str, f: &dyn Fn(&table2::Table2Column) -> String| {
         let cells: Vec<String> = cols.iter().map(f).collect();
         format!("| {name} | {} |\n", cells.join(" | "))
     };
-    s.push_str(&row("Mean estimation relative error [%]", &|c| fmt(c.mean_relative_error_pct, 2)));
-    s.push_str(&row("Best case mean (SD) steps", &|c| format!("{} ({})", fmt(c.best_mean_steps, 1), fmt(c.best_sd_steps, 1))));
-    s.push_str(&row("Worst case mean (SD) steps", &|c| format!("{} ({})", fmt(c.worst_mean_steps, 1), fmt(c.worst_sd_steps, 1))));
-    s.push_str(&row("Critic-based erroneous-choice ratio [%]", &|c| fmt(c.erroneous_choice_pct, 2)));
-    s.push_str(&row("Extra steps for erroneous choice [%]", &|c| fmt(c.extra_steps_pct, 2)));
-    s.push_str(&row("Improvement best vs worst [%]", &|c| fmt(c.improvement_pct, 2)));
-    s.push_str(&row("Episodes counted (excluded)", &|c| format!("{} ({})", c.episodes, c.excluded_episodes)));
+    s.push_str(&row("Mean estimation relative error [%]", &|c| {
+        fmt(c.mean_relative_error_pct, 2)
+    }));
+    s.push_str(&row("Best case mean (SD) steps", &|c| {
+        format!(
+            "{} ({})",
+            fmt(c.best_mean_steps, 1),
+            fmt(c.best_sd_steps, 1)
+        )
+    }));
+    s.push_str(&row("Worst case mean (SD) steps", &|c| {
+        format!(
+            "{} ({})",
+            fmt(c.worst_mean_steps, 1),
+            fmt(c.worst_sd_steps, 1)
+        )
+    }));
+    s.push_str(&row("Critic-based erroneous-choice ratio [%]", &|c| {
+        fmt(c.erroneous_choice_pct, 2)
+    }));
+    s.push_str(&row("Extra steps for erroneous choice [%]", &|c| {
+        fmt(c.extra_steps_pct, 2)
+    }));
+    s.push_str(&row("Improvement best vs worst [%]", &|c| {
+        fmt(c.improvement_pct, 2)
+    }));
+    s.push_str(&row("Episodes counted (excluded)", &|c| {
+        format!("{} ({})", c.episodes, c.excluded_episodes)
+    }));
     s
 }

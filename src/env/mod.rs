@@ -238,9 +238,7 @@ impl EnvConfig {
         if name == "general" {
             return Ok(Self::general());
         }
-        let (foot, scene) = name
-            .split_once('-')
-            .map_or((name, ""), |(f, s)| (f, s));
+        let (foot, scene) = name.split_once('-').map_or((name, ""), |(f, s)| (f, s));
         let target_foot = match foot {
             "right" => TargetFoot::Right,
             "left" => TargetFoot::Left,
@@ -355,7 +353,9 @@ impl EnvConfig {
                     }
                     ObstaclePlacement::Between { t, lateral } => {
                         check_non_negative(&f("lateral"), lateral)?;
-                        if !(0.0..=1.0).contains(&t[0]) || !(0.0..=1.0).contains(&t[1]) || t[0] > t[1]
+                        if !(0.0..=1.0).contains(&t[0])
+                            || !(0.0..=1.0).contains(&t[1])
+                            || t[0] > t[1]
                         {
                             return Err(Error::config(f("t"), "needs 0 <= lo <= hi <= 1"));
                         }
@@ -538,8 +538,7 @@ impl FootstepEnv {
             && (opts.obstacle_radius.is_some() || opts.obstacle_position.is_some())
         {
             return Err(Error::InvalidInput(
-                "obstacle_radius/obstacle_position given, but this scene has no obstacle"
-                    .into(),
+                "obstacle_radius/obstacle_position given, but this scene has no obstacle".into(),
             ));
         }
         let a = self.config.area_half_size;
@@ -578,7 +577,13 @@ impl FootstepEnv {
     }
 
     /// Puts the environment in an explicit state (planner use). The obstacle is kept.
-    pub fn set_state(&mut self, support: Pose2, support_foot: Foot, target: Pose2, target_foot: Foot) {
+    pub fn set_state(
+        &mut self,
+        support: Pose2,
+        support_foot: Foot,
+        target: Pose2,
+        target_foot: Foot,
+    ) {
         self.support = support;
         (self.sin, self.cos) = support.theta.sin_cos();
         self.support_foot = support_foot;
@@ -805,8 +810,13 @@ fn draw_obstacle(
         circle = Circle { center, radius };
         if !oc.keep_feet_clear
             || opts.obstacle_position.is_some()
-            || !(foot_collides(start, robot.foot_length, robot.foot_width, &circle, CollisionModel::Exact)
-                || target_blocked(target, robot, &circle))
+            || !(foot_collides(
+                start,
+                robot.foot_length,
+                robot.foot_width,
+                &circle,
+                CollisionModel::Exact,
+            ) || target_blocked(target, robot, &circle))
         {
             break;
         }
@@ -826,7 +836,12 @@ pub fn target_blocked(target: Pose2, robot: &RobotConfig, circle: &Circle) -> bo
     foot_collides(target, l, w, circle, CollisionModel::Exact)
 }
 
-fn place(rng: &mut impl Rng, p: ObstaclePlacement, start: Pose2, target: Pose2) -> crate::geom::Vec2 {
+fn place(
+    rng: &mut impl Rng,
+    p: ObstaclePlacement,
+    start: Pose2,
+    target: Pose2,
+) -> crate::geom::Vec2 {
     use crate::geom::Vec2;
     match p {
         ObstaclePlacement::World { x, y } => Vec2::new(x, y),
@@ -834,14 +849,15 @@ fn place(rng: &mut impl Rng, p: ObstaclePlacement, start: Pose2, target: Pose2) 
         ObstaclePlacement::TargetRelative { x, y } => target.transform_point(Vec2::new(x, y)),
         ObstaclePlacement::Between { t, lateral } => {
             let f = draw_range(rng, t);
-            let d = target.position().sub(start.position());
+            let d = target.position() - start.position();
             let n = d.norm();
-            let (ux, uy) = if n > 1e-9 { (d.x / n, d.y / n) } else { (1.0, 0.0) };
+            let (ux, uy) = if n > 1e-9 {
+                (d.x / n, d.y / n)
+            } else {
+                (1.0, 0.0)
+            };
             let off = draw_range(rng, [-lateral, lateral]);
-            Vec2::new(
-                start.x + f * d.x - uy * off,
-                start.y + f * d.y + ux * off,
-            )
+            Vec2::new(start.x + f * d.x - uy * off, start.y + f * d.y + ux * off)
         }
     }
 }
@@ -937,7 +953,10 @@ mod tests {
                 let (s, c) = t.sin_cos();
                 let (s2, c2) = rotate_trig(s, c, d, t + d);
                 let (s3, c3) = (t + d).sin_cos();
-                assert!((s2 - s3).abs() < 1e-14 && (c2 - c3).abs() < 1e-14, "{t} {d}");
+                assert!(
+                    (s2 - s3).abs() < 1e-14 && (c2 - c3).abs() < 1e-14,
+                    "{t} {d}"
+                );
             }
         }
     }
@@ -967,11 +986,16 @@ mod tests {
     fn same_seed_same_episode() {
         let run = || {
             let mut rng = Rng64::seed_from_u64(42);
-            let mut env =
-                TimeLimit::from_config(FootstepEnv::new(EnvConfig::preset("general").unwrap(), &mut rng).unwrap());
+            let mut env = TimeLimit::from_config(
+                FootstepEnv::new(EnvConfig::preset("general").unwrap(), &mut rng).unwrap(),
+            );
             let mut out = vec![];
             for _ in 0..300 {
-                let a = [rng.random_range(-0.08..0.08), rng.random_range(-0.04..0.04), rng.random_range(-0.3..0.3)];
+                let a = [
+                    rng.random_range(-0.08..0.08),
+                    rng.random_range(-0.04..0.04),
+                    rng.random_range(-0.3..0.3),
+                ];
                 let s = env.step(a);
                 out.push((s.obs, s.reward.to_bits()));
                 if s.terminated || s.truncated {
@@ -986,7 +1010,9 @@ mod tests {
     #[test]
     fn truncates_at_limit() {
         let mut rng = Rng64::seed_from_u64(3);
-        let mut env = TimeLimit::from_config(FootstepEnv::new(EnvConfig::preset("left").unwrap(), &mut rng).unwrap());
+        let mut env = TimeLimit::from_config(
+            FootstepEnv::new(EnvConfig::preset("left").unwrap(), &mut rng).unwrap(),
+        );
         let opts = ResetOptions {
             start_foot_pose: Some([1.5, 1.5, 0.0]),
             ..Default::default()
@@ -1009,7 +1035,13 @@ mod tests {
             env.reset(&mut rng);
             let c = env.obstacle().unwrap();
             assert!(!target_blocked(env.target_pose(), &r, &c));
-            assert!(!foot_collides(env.support_pose(), r.foot_length, r.foot_width, &c, CollisionModel::Exact));
+            assert!(!foot_collides(
+                env.support_pose(),
+                r.foot_length,
+                r.foot_width,
+                &c,
+                CollisionModel::Exact
+            ));
             let rel = env.target_pose().inverse_transform_point(c.center);
             if c.radius > 0.235 && (rel.x - 0.3).abs() < 1e-9 {
                 big_in_front += 1;
@@ -1032,6 +1064,10 @@ mod tests {
             start_foot_pose: Some([f64::NAN, 0.0, 0.0]),
             ..Default::default()
         };
-        assert!(env.reset_with(&mut rng, &opts).unwrap_err().to_string().contains("start_foot_pose"));
+        assert!(env
+            .reset_with(&mut rng, &opts)
+            .unwrap_err()
+            .to_string()
+            .contains("start_foot_pose"));
     }
 }

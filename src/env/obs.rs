@@ -70,7 +70,11 @@ pub fn encode_with_trig(
         (sigma * ty) as f32,
         rc as f32,
         (sigma * rs) as f32,
-        if support_foot == target_foot { 1.0 } else { 0.0 },
+        if support_foot == target_foot {
+            1.0
+        } else {
+            0.0
+        },
         ox as f32,
         (sigma * oy) as f32,
         or as f32,

@@ -147,9 +147,14 @@ mod tests {
     fn step_clip_matches_displacement() {
         let robot = RobotConfig::default();
         let clip = StepClip::new(&robot);
-        for (i, a) in [[0.1, 0.05, 0.5], [-0.08, 0.01, -0.1], [0.0, 0.0, 0.0], [0.02, -0.03, 0.2]]
-            .into_iter()
-            .enumerate()
+        for (i, a) in [
+            [0.1, 0.05, 0.5],
+            [-0.08, 0.01, -0.1],
+            [0.0, 0.0, 0.0],
+            [0.02, -0.03, 0.2],
+        ]
+        .into_iter()
+        .enumerate()
         {
             for foot in [Foot::Left, Foot::Right] {
                 let x = clip.clip(foot, a);

@@ -131,7 +131,10 @@ mod tests {
             }
             assert_ne!(o, v.observations().to_vec());
         }
-        assert!(resets >= 6, "90-step limit must reset each env twice in 200 steps");
+        assert!(
+            resets >= 6,
+            "90-step limit must reset each env twice in 200 steps"
+        );
         assert!(VecEnv::new(&cfg, 0, 1).is_err());
     }
 }

@@ -105,7 +105,12 @@ fn start_pose(situation: Situation, rng: &mut impl Rng) -> Pose2 {
 }
 
 /// Draws one episode of `situation` with obstacle radius `r`.
-pub fn sample_episode(situation: Situation, r: Real, robot: &RobotConfig, rng: &mut impl Rng) -> Episode {
+pub fn sample_episode(
+    situation: Situation,
+    r: Real,
+    robot: &RobotConfig,
+    rng: &mut impl Rng,
+) -> Episode {
     let obstacles: Vec<Circle> = obstacle(situation, r).into_iter().collect();
     let target = match situation {
         Situation::No | Situation::Fo => (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
@@ -121,7 +126,13 @@ pub fn sample_episode(situation: Situation, r: Real, robot: &RobotConfig, rng: &
     loop {
         let start = (foot(rng), start_pose(situation, rng));
         let clear = obstacles.iter().all(|o| {
-            !foot_collides(start.1, robot.foot_length, robot.foot_width, o, CollisionModel::Exact)
+            !foot_collides(
+                start.1,
+                robot.foot_length,
+                robot.foot_width,
+                o,
+                CollisionModel::Exact,
+            )
         });
         if clear {
             return Episode {
@@ -143,7 +154,13 @@ pub fn mean_sd(v: &[usize]) -> (Real, Real) {
 /// A figure of a situation: `n` sampled starts (as footsteps), the target(s) and the
 /// obstacle.
 #[must_use]
-pub fn situation_svg(situation: Situation, radius: Real, robot: &RobotConfig, n: u64, seed: u64) -> String {
+pub fn situation_svg(
+    situation: Situation,
+    radius: Real,
+    robot: &RobotConfig,
+    n: u64,
+    seed: u64,
+) -> String {
     use crate::render::svg::{PlanLayer, RenderOptions, Scene};
     let eps: Vec<Episode> = (0..n)
         .map(|i| sample_episode(situation, radius, robot, &mut episode_rng(seed, i)))
@@ -151,7 +168,11 @@ pub fn situation_svg(situation: Situation, radius: Real, robot: &RobotConfig, n:
     let starts: Vec<(Foot, Pose2)> = eps.iter().map(|e| e.start).collect();
     let mut extra: Vec<(Foot, Pose2, String)> = Vec::new();
     if situation == Situation::Ao {
-        extra = eps.iter().take(12).map(|e| (e.target.0, e.target.1, String::new())).collect();
+        extra = eps
+            .iter()
+            .take(12)
+            .map(|e| (e.target.0, e.target.1, String::new()))
+            .collect();
     }
     let scene = Scene {
         robot: robot.clone(),
@@ -182,7 +203,13 @@ mod tests {
             for i in 0..200 {
                 let e = sample_episode(s, 0.25, &robot, &mut episode_rng(1, i));
                 for o in &e.obstacles {
-                    assert!(!foot_collides(e.start.1, 0.14, 0.08, o, CollisionModel::Exact));
+                    assert!(!foot_collides(
+                        e.start.1,
+                        0.14,
+                        0.08,
+                        o,
+                        CollisionModel::Exact
+                    ));
                 }
                 match s {
                     Situation::No => assert!(e.obstacles.is_empty()),

@@ -9,8 +9,8 @@
 
 use super::{episode_rng, mean_sd, sample_episode, Episode, ProgressFn, Situation};
 use crate::geom::{foot_collides, Circle, CollisionModel, Pose2, Real};
-use crate::robot::RobotConfig;
 use crate::planner::{PlanRequest, Planner};
+use crate::robot::RobotConfig;
 use crate::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -102,7 +102,13 @@ pub const PAPER: [[Real; 6]; 6] = [
 pub fn ara_goal(target: Pose2, obstacles: &[Circle], robot: &RobotConfig) -> Option<Pose2> {
     let clear = |p: Pose2| {
         obstacles.iter().all(|o| {
-            !foot_collides(p, robot.foot_length, robot.foot_width, o, CollisionModel::Exact)
+            !foot_collides(
+                p,
+                robot.foot_length,
+                robot.foot_width,
+                o,
+                CollisionModel::Exact,
+            )
         })
     };
     let max_mm = (robot.distance_tolerance * 1000.0) as i32 - 1;
@@ -126,7 +132,13 @@ fn ara(ep: &Episode, planner: &Planner, set: FootstepSet, limit: Duration) -> Ar
     let Some(goal) = ara_goal(ep.target.1, &ep.obstacles, planner.robot()) else {
         return failed;
     };
-    match plan_ara(ep.start, (ep.target.0, goal), &ep.obstacles, planner.robot(), &cfg) {
+    match plan_ara(
+        ep.start,
+        (ep.target.0, goal),
+        &ep.obstacles,
+        planner.robot(),
+        &cfg,
+    ) {
         Ok(Some(p)) => AraOutcome {
             steps: Some(p.steps()),
             time_s: p.elapsed.as_secs_f64(),

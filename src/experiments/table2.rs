@@ -56,7 +56,12 @@ pub struct Table2Column {
 pub fn candidates(situation: Situation, episode: &Episode) -> Vec<(Foot, Pose2)> {
     match situation {
         Situation::No => (0..4)
-            .map(|k| (Foot::Right, Pose2::new(0.0, 0.0, crate::geom::wrap_angle(f64::from(k) * PI / 2.0))))
+            .map(|k| {
+                (
+                    Foot::Right,
+                    Pose2::new(0.0, 0.0, crate::geom::wrap_angle(f64::from(k) * PI / 2.0)),
+                )
+            })
             .collect(),
         Situation::Ao => {
             let f = episode.target.0;
@@ -76,7 +81,11 @@ pub fn candidates(situation: Situation, episode: &Episode) -> Vec<(Foot, Pose2)>
                     let (s, c) = phi.sin_cos();
                     (
                         Foot::Right,
-                        Pose2::new(ball.x - 0.3 * c, ball.y - 0.3 * s, crate::geom::wrap_angle(phi)),
+                        Pose2::new(
+                            ball.x - 0.3 * c,
+                            ball.y - 0.3 * s,
+                            crate::geom::wrap_angle(phi),
+                        ),
                     )
                 })
                 .collect()
@@ -119,11 +128,7 @@ pub fn run_column(
                 for &c in &cands {
                     let mut req = PlanRequest::new(ep.start, c);
                     req.obstacles.clone_from(&ep.obstacles);
-                    let ok = pl
-                        .plan(&req)
-                        .ok()
-                        .filter(|p| p.valid)
-                        .map(|p| p.steps);
+                    let ok = pl.plan(&req).ok().filter(|p| p.valid).map(|p| p.steps);
                     steps.push(ok);
                     forecast.push(pl.forecast(ep.start, c, &ep.obstacles).steps);
                 }
@@ -190,7 +195,9 @@ pub fn summarize(situation: Situation, radius: Real, outcomes: &[Table2Episode])
         worst_mean_steps: wm,
         worst_sd_steps: ws,
         erroneous_choice_pct: pct(wrong as Real / n.max(1) as Real),
-        extra_steps_pct: pct((chosen_total as Real - best_total as Real) / (best_total.max(1)) as Real),
+        extra_steps_pct: pct(
+            (chosen_total as Real - best_total as Real) / (best_total.max(1)) as Real
+        ),
         improvement_pct: pct((wm - bm) / wm),
     }
 }

@@ -513,7 +513,6 @@ pub fn critic_onnx(critic: &Mlp) -> Vec<u8> {
     )
 }
 
-
 /// SplitMix64: deterministic sample inputs without an RNG dependency.
 struct SplitMix(u64);
 
@@ -1218,7 +1217,11 @@ mod tests {
     /// `scripts/onnx_check.py` in the crate root.
     #[test]
     fn onnx_python_check() {
-        if std::process::Command::new("python3").arg("--version").output().is_err() {
+        if std::process::Command::new("python3")
+            .arg("--version")
+            .output()
+            .is_err()
+        {
             println!("SKIPPED: python3 not found, the ONNX Runtime check did not run");
             return;
         }

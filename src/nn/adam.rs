@@ -47,6 +47,7 @@ pub struct Adam {
 
 impl Adam {
     /// Fresh optimiser state (zero moments, step 0) for `num_params` parameters.
+    #[must_use]
     pub fn new(num_params: usize, config: AdamConfig) -> Adam {
         Adam {
             m: vec![0.0; num_params],
@@ -57,6 +58,9 @@ impl Adam {
     }
 
     /// Restores a state saved with [`Adam::state`]; `m` and `v` must have equal lengths.
+    ///
+    /// # Errors
+    /// A message when the lengths differ.
     pub fn from_state(
         m: Vec<f32>,
         v: Vec<f32>,
@@ -74,6 +78,9 @@ impl Adam {
     }
 
     /// Like [`Adam::from_state`], also checking the length against the parameter count.
+    ///
+    /// # Errors
+    /// A message when a length is wrong.
     pub fn from_state_checked(
         m: Vec<f32>,
         v: Vec<f32>,
@@ -91,21 +98,25 @@ impl Adam {
     }
 
     /// `(m, v, t)`: first moments, second moments and the number of steps taken.
+    #[must_use]
     pub fn state(&self) -> (&[f32], &[f32], u64) {
         (&self.m, &self.v, self.t)
     }
 
     /// Hyper-parameters.
+    #[must_use]
     pub fn config(&self) -> &AdamConfig {
         &self.config
     }
 
     /// Number of parameters this state is for.
+    #[must_use]
     pub fn num_params(&self) -> usize {
         self.m.len()
     }
 
     /// Number of steps taken.
+    #[must_use]
     pub fn steps(&self) -> u64 {
         self.t
     }
@@ -120,9 +131,9 @@ impl Adam {
         self.t += 1;
         let AdamConfig { beta1, beta2, eps } = self.config;
         let t = self.t as f64;
-        let bc1 = 1.0 - (beta1 as f64).powf(t);
-        let bc2 = 1.0 - (beta2 as f64).powf(t);
-        let step_size = (lr as f64 / bc1) as f32;
+        let bc1 = 1.0 - f64::from(beta1).powf(t);
+        let bc2 = 1.0 - f64::from(beta2).powf(t);
+        let step_size = (f64::from(lr) / bc1) as f32;
         let bc2_sqrt = bc2.sqrt() as f32;
         let w1 = 1.0 - beta1;
         let w2 = 1.0 - beta2;
@@ -172,7 +183,10 @@ mod tests {
         let got = run(AdamConfig::default(), 0.01);
         for (g, w) in got.iter().zip(&want) {
             for i in 0..2 {
-                assert!((g[i] as f64 - w[i]).abs() < 2e-6, "got {g:?} want {w:?}");
+                assert!(
+                    (f64::from(g[i]) - w[i]).abs() < 2e-6,
+                    "got {g:?} want {w:?}"
+                );
             }
         }
     }
@@ -193,7 +207,10 @@ mod tests {
         let got = run(cfg, 0.05);
         for (g, w) in got.iter().zip(&want) {
             for i in 0..2 {
-                assert!((g[i] as f64 - w[i]).abs() < 2e-6, "got {g:?} want {w:?}");
+                assert!(
+                    (f64::from(g[i]) - w[i]).abs() < 2e-6,
+                    "got {g:?} want {w:?}"
+                );
             }
         }
     }

@@ -61,6 +61,7 @@ pub struct MlpConfig {
 
 impl MlpConfig {
     /// Config with the PyTorch default LeakyReLU slope `0.01`.
+    #[must_use]
     pub fn new(input: usize, hidden: Vec<usize>, output: usize, act: Activation) -> Self {
         MlpConfig {
             input,
@@ -72,6 +73,9 @@ impl MlpConfig {
     }
 
     /// Checks that all sizes are non-zero and the slope is valid.
+    ///
+    /// # Errors
+    /// A message naming the bad size or slope.
     pub fn validate(&self) -> Result<(), String> {
         if self.input == 0 || self.output == 0 || self.hidden.contains(&0) {
             return Err(format!("MlpConfig: zero-sized layer in {self:?}"));
@@ -86,6 +90,7 @@ impl MlpConfig {
     }
 
     /// Layer widths `[input, hidden..., output]`.
+    #[must_use]
     pub fn widths(&self) -> Vec<usize> {
         let mut w = Vec::with_capacity(self.hidden.len() + 2);
         w.push(self.input);
@@ -95,6 +100,7 @@ impl MlpConfig {
     }
 
     /// Number of parameters of a network with this config.
+    #[must_use]
     pub fn num_params(&self) -> usize {
         self.widths().windows(2).map(|p| p[0] * p[1] + p[1]).sum()
     }
@@ -176,23 +182,29 @@ pub struct MlpCache {
 
 impl MlpCache {
     /// Empty cache.
+    #[must_use]
     pub fn new() -> Self {
         Self::default()
     }
 
     /// Batch size of the last forward pass.
+    #[must_use]
     pub fn batch_size(&self) -> usize {
         self.n
     }
 
     /// Output (`n × output`, row-major) of the last forward pass.
+    #[must_use]
     pub fn output(&self) -> &[f32] {
-        self.acts.last().map(|v| v.as_slice()).unwrap_or(&[])
+        self.acts.last().map_or(&[], std::vec::Vec::as_slice)
     }
 }
 
 impl Mlp {
     /// Network with the given config and all parameters zero.
+    ///
+    /// # Errors
+    /// As [`MlpConfig::validate`].
     pub fn zeros(config: MlpConfig) -> Result<Mlp, String> {
         config.validate()?;
         let widths = config.widths();
@@ -219,6 +231,9 @@ impl Mlp {
 
     /// Network from a config and a flat parameter vector in this module's
     /// layout (as returned by [`Mlp::params`]), e.g. from a checkpoint.
+    ///
+    /// # Errors
+    /// An invalid config or a parameter count that does not match it.
     pub fn from_params(config: MlpConfig, params: Vec<f32>) -> Result<Mlp, String> {
         let mut m = Mlp::zeros(config)?;
         if params.len() != m.params.len() {
@@ -233,36 +248,43 @@ impl Mlp {
     }
 
     /// The architecture.
+    #[must_use]
     pub fn config(&self) -> &MlpConfig {
         &self.config
     }
 
     /// Total number of parameters.
+    #[must_use]
     pub fn num_params(&self) -> usize {
         self.params.len()
     }
 
     /// Number of linear layers (`hidden.len() + 1`).
+    #[must_use]
     pub fn num_layers(&self) -> usize {
         self.layers.len()
     }
 
     /// Input dimension.
+    #[must_use]
     pub fn input_dim(&self) -> usize {
         self.config.input
     }
 
     /// Output dimension.
+    #[must_use]
     pub fn output_dim(&self) -> usize {
         self.config.output
     }
 
     /// Layout of every layer inside the flat parameter vector.
+    #[must_use]
     pub fn layout(&self) -> &[LayerLayout] {
         &self.layers
     }
 
     /// All parameters, flat (see the module docs for the layout).
+    #[must_use]
     pub fn params(&self) -> &[f32] {
         &self.params
     }
@@ -273,6 +295,7 @@ impl Mlp {
     }
 
     /// Per-layer views; weights are in the internal `[in][out]` order.
+    #[must_use]
     pub fn layers(&self) -> Vec<LayerView<'_>> {
         self.layers
             .iter()
@@ -290,6 +313,7 @@ impl Mlp {
     ///
     /// # Panics
     /// If `i >= num_layers()`.
+    #[must_use]
     pub fn layer_weights(&self, i: usize) -> Vec<f32> {
         let l = self.layers[i];
         let w = &self.params[l.w_offset..l.b_offset];
@@ -306,13 +330,17 @@ impl Mlp {
     ///
     /// # Panics
     /// If `i >= num_layers()`.
+    #[must_use]
     pub fn layer_bias(&self, i: usize) -> &[f32] {
         let l = self.layers[i];
         &self.params[l.b_offset..l.b_offset + l.output]
     }
 
     /// Sets layer `i` from weights in PyTorch's row-major `[out][in]` order and
-    /// a bias; errors on a bad layer index or length mismatch (nothing is changed then).
+    /// a bias.
+    ///
+    /// # Errors
+    /// A bad layer index or length mismatch (nothing is changed then).
     pub fn set_layer(&mut self, i: usize, w_out_in: &[f32], b: &[f32]) -> Result<(), String> {
         let Some(&l) = self.layers.get(i) else {
             return Err(format!(
@@ -673,7 +701,7 @@ mod tests {
 
     /// Naive f64 reference forward using PyTorch-order weights.
     fn reference_forward(m: &Mlp, x: &[f32]) -> Vec<f64> {
-        let mut cur: Vec<f64> = x.iter().map(|&v| v as f64).collect();
+        let mut cur: Vec<f64> = x.iter().map(|&v| f64::from(v)).collect();
         let nl = m.num_layers();
         for i in 0..nl {
             let l = m.layout()[i];
@@ -681,15 +709,15 @@ mod tests {
             let b = m.layer_bias(i);
             let mut y = vec![0.0f64; l.output];
             for j in 0..l.output {
-                let mut s = b[j] as f64;
+                let mut s = f64::from(b[j]);
                 for k in 0..l.input {
-                    s += w[j * l.input + k] as f64 * cur[k];
+                    s += f64::from(w[j * l.input + k]) * cur[k];
                 }
                 y[j] = if i + 1 < nl {
                     if s > 0.0 {
                         s
                     } else {
-                        s * m.config().leaky_slope as f64
+                        s * f64::from(m.config().leaky_slope)
                     }
                 } else {
                     match m.config().output_activation {
@@ -761,8 +789,11 @@ mod tests {
                 let r = reference_forward(&m, &x[i * 5..(i + 1) * 5]);
                 m.forward_one(&x[i * 5..(i + 1) * 5], &mut one, &mut scratch);
                 for j in 0..3 {
-                    assert!((y[i * 3 + j] as f64 - r[j]).abs() < 1e-5, "batch vs ref");
-                    assert!((one[j] as f64 - r[j]).abs() < 1e-5, "one vs ref");
+                    assert!(
+                        (f64::from(y[i * 3 + j]) - r[j]).abs() < 1e-5,
+                        "batch vs ref"
+                    );
+                    assert!((f64::from(one[j]) - r[j]).abs() < 1e-5, "one vs ref");
                     assert!((one[j] - y[i * 3 + j]).abs() < 1e-6, "one vs batch");
                 }
             }
@@ -806,7 +837,7 @@ mod tests {
         m.forward(&x, n, &mut cache);
         m.backward(&mut cache, &go, Some(&mut g), Some(&mut gi));
         let ptrs = |c: &MlpCache| {
-            let mut p: Vec<*const f32> = c.acts.iter().map(|v| v.as_ptr()).collect();
+            let mut p: Vec<*const f32> = c.acts.iter().map(std::vec::Vec::as_ptr).collect();
             p.push(c.delta_a.as_ptr());
             p.push(c.delta_b.as_ptr());
             p
@@ -832,7 +863,7 @@ mod tests {
                 let y = reference_forward(m, xi);
                 y.iter()
                     .zip(&c[i * y.len()..(i + 1) * y.len()])
-                    .map(|(a, &b)| a * b as f64)
+                    .map(|(a, &b)| a * f64::from(b))
                     .sum::<f64>()
             })
             .sum()
@@ -867,15 +898,15 @@ mod tests {
                 let lp = loss(&mp, &x, &c);
                 mp.params_mut()[p] -= 2.0 * eps;
                 let lm = loss(&mp, &x, &c);
-                let hp = (m.params()[p] + eps) as f64 - (m.params()[p] - eps) as f64;
+                let hp = f64::from(m.params()[p] + eps) - f64::from(m.params()[p] - eps);
                 let fd = (lp - lm) / hp;
-                let an = grads[p] as f64 - 0.25;
+                let an = f64::from(grads[p]) - 0.25;
                 worst = worst.max(rel_err(an, fd));
                 assert!(
                     rel_err(an, fd) < 1e-2,
                     "param {p}: analytic {an} vs fd {fd}"
                 );
-                checked += (fd.abs() > 1e-3) as usize;
+                checked += usize::from(fd.abs() > 1e-3);
             }
             assert!(checked > m.num_params() / 2, "too many zero grads");
             for i in 0..x.len() {
@@ -884,10 +915,10 @@ mod tests {
                 let lp = loss(&m, &xp, &c);
                 xp[i] -= 2.0 * eps;
                 let lm = loss(&m, &xp, &c);
-                let hp = (x[i] + eps) as f64 - (x[i] - eps) as f64;
+                let hp = f64::from(x[i] + eps) - f64::from(x[i] - eps);
                 let fd = (lp - lm) / hp;
                 assert!(
-                    rel_err(gin[i] as f64, fd) < 1e-2,
+                    rel_err(f64::from(gin[i]), fd) < 1e-2,
                     "input {i}: analytic {} vs fd {fd}",
                     gin[i]
                 );
@@ -932,8 +963,8 @@ mod tests {
         let b0 = b.clone();
         b.soft_update_from(&a, 0.005);
         for ((&pb, &p0), &pa) in b.params().iter().zip(b0.params()).zip(a.params()) {
-            let want = 0.005 * pa as f64 + 0.995 * p0 as f64;
-            assert!((pb as f64 - want).abs() < 1e-6);
+            let want = 0.005 * f64::from(pa) + 0.995 * f64::from(p0);
+            assert!((f64::from(pb) - want).abs() < 1e-6);
         }
         let mut c = b0.clone();
         c.soft_update_from(&a, 1.0);

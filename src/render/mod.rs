@@ -12,6 +12,7 @@ use crate::robot::RobotConfig;
 /// footsteps coloured by side and fading with order, optional step numbers, and candidate
 /// targets with labels (e.g. forecasts).
 #[must_use]
+#[allow(clippy::too_many_arguments)] // one figure, many independent parts
 pub fn plan_svg(
     robot: &RobotConfig,
     footsteps: &[Footstep],

@@ -66,13 +66,22 @@ pub fn training_curves_svg(csv: &Path) -> Result<String, String> {
             .filter(|p| p.1.is_finite())
             .map(|p| format!("{:.1},{:.1}", p.0, p.1))
             .collect();
-        format!(r#"<polyline fill="none" stroke="{color}" stroke-width="2" points="{}"/>"#, pts.join(" "))
+        format!(
+            r#"<polyline fill="none" stroke="{color}" stroke-width="2" points="{}"/>"#,
+            pts.join(" ")
+        )
     };
-    s.push_str(&line(rows.iter().map(|r| (px(r.0), py(r.1, 1.0))).collect(), "#1f77b4"));
-    s.push_str(&line(rows.iter().map(|r| (px(r.0), py(r.2, smax))).collect(), "#d62728"));
+    s.push_str(&line(
+        rows.iter().map(|r| (px(r.0), py(r.1, 1.0))).collect(),
+        "#1f77b4",
+    ));
+    s.push_str(&line(
+        rows.iter().map(|r| (px(r.0), py(r.2, smax))).collect(),
+        "#d62728",
+    ));
     let _ = write!(
         s,
-        r##"<text x="{}" y="20" text-anchor="middle">evaluation: success rate (blue, left) and mean steps of successes (red, right) vs environment steps</text></svg>"##,
+        r#"<text x="{}" y="20" text-anchor="middle">evaluation: success rate (blue, left) and mean steps of successes (red, right) vs environment steps</text></svg>"#,
         w / 2.0
     );
     Ok(s)

@@ -198,7 +198,10 @@ mod tests {
             assert!((2.0..=4.0).contains(&v), "only the last 3 remain, got {v}");
             assert_eq!(batch.obs[r * 8], v);
             assert_eq!(batch.next_obs[r * 8 + 7], v + 0.5);
-            assert_eq!(batch.terminated[r], if (v as i32) % 2 == 0 { 1.0 } else { 0.0 });
+            assert_eq!(
+                batch.terminated[r],
+                if (v as i32) % 2 == 0 { 1.0 } else { 0.0 }
+            );
         }
         let (len, pos, arrays) = b.raw();
         let arrays = arrays.map(<[f32]>::to_vec);

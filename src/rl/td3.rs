@@ -141,7 +141,10 @@ impl Td3Config {
             return Err(Error::config("td3.batch_size", "must be >= 1"));
         }
         if !(self.tau > 0.0 && self.tau <= 1.0) {
-            return Err(Error::config("td3.tau", format!("must be in (0, 1], got {}", self.tau)));
+            return Err(Error::config(
+                "td3.tau",
+                format!("must be in (0, 1], got {}", self.tau),
+            ));
         }
         if !(self.gamma > 0.0 && self.gamma < 1.0) {
             return Err(Error::config(
@@ -152,7 +155,10 @@ impl Td3Config {
         if self.policy_delay == 0 {
             return Err(Error::config("td3.policy_delay", "must be >= 1"));
         }
-        check_non_negative("td3.target_policy_noise", f64::from(self.target_policy_noise))?;
+        check_non_negative(
+            "td3.target_policy_noise",
+            f64::from(self.target_policy_noise),
+        )?;
         check_non_negative("td3.target_noise_clip", f64::from(self.target_noise_clip))?;
         check_non_negative("td3.noise_std", f64::from(self.noise_std))?;
         if self.train_freq == 0 {
@@ -193,7 +199,10 @@ impl Td3Config {
     pub fn critic_config(&self) -> MlpConfig {
         MlpConfig {
             input: OBS_DIM + ACTION_DIM,
-            hidden: self.qf_net_arch.clone().unwrap_or_else(|| self.net_arch.clone()),
+            hidden: self
+                .qf_net_arch
+                .clone()
+                .unwrap_or_else(|| self.net_arch.clone()),
             output: 1,
             leaky_slope: self.leaky_slope,
             output_activation: Activation::Identity,
@@ -404,8 +413,12 @@ impl Td3 {
             );
         }
         self.actor_grads.iter_mut().for_each(|x| *x = 0.0);
-        self.actor
-            .backward(&mut self.actor_cache, &ga, Some(&mut self.actor_grads), None);
+        self.actor.backward(
+            &mut self.actor_cache,
+            &ga,
+            Some(&mut self.actor_grads),
+            None,
+        );
         self.actor_opt
             .step(self.actor.params_mut(), &self.actor_grads, lr);
         loss as f32
@@ -472,7 +485,10 @@ mod tests {
         }
         assert!(last < 0.02, "critic loss {last}");
         let a = td3.act(&obs);
-        assert!((a[0] - 0.5).abs() < 0.15 && (a[1] + 0.5).abs() < 0.15 && a[2].abs() < 0.15, "{a:?}");
+        assert!(
+            (a[0] - 0.5).abs() < 0.15 && (a[1] + 0.5).abs() < 0.15 && a[2].abs() < 0.15,
+            "{a:?}"
+        );
     }
 
     #[test]
@@ -487,7 +503,10 @@ mod tests {
         let mut batch = Batch::default();
         buf.sample(32, &mut rng, &mut batch);
         let l = td3.train_step(&batch, 1e-3, &mut rng);
-        assert!(l.actor.is_none(), "policy delay 2: no actor update on the first step");
+        assert!(
+            l.actor.is_none(),
+            "policy delay 2: no actor update on the first step"
+        );
         assert_eq!(td3.actor_target.params(), &before[..]);
         let l = td3.train_step(&batch, 1e-3, &mut rng);
         assert!(l.actor.is_some());

@@ -94,8 +94,8 @@ impl TrainConfig {
     /// # Errors
     /// [`Error::InvalidInput`] for an unknown preset.
     pub fn env_config(&self) -> Result<EnvConfig> {
-        let mut e = EnvConfig::preset(&self.env)
-            .map_err(|err| Error::config("env", err.to_string()))?;
+        let mut e =
+            EnvConfig::preset(&self.env).map_err(|err| Error::config("env", err.to_string()))?;
         e.collision = self.collision;
         e.robot = self.robot.clone();
         Ok(e)
@@ -225,7 +225,11 @@ pub fn train(
         }
         load_checkpoint(&ckpt_path, &mut td3, &mut buffer, &mut rng, &mut c)?;
         // Fresh episodes, from a stream that depends on where we resume.
-        venv = VecEnv::new(&env_cfg, config.n_envs, config.seed ^ c.steps.wrapping_mul(0x9E37_79B9))?;
+        venv = VecEnv::new(
+            &env_cfg,
+            config.n_envs,
+            config.seed ^ c.steps.wrapping_mul(0x9E37_79B9),
+        )?;
         truncate_csv(&csv_path, c.steps)?;
         observer.on_resume(c.steps);
     } else {
@@ -337,12 +341,17 @@ pub fn train(
             next_eval += config.eval_freq;
             c.wall_s = wall0 + started.elapsed().as_secs_f64();
             let model = snapshot(&td3, config, &env_cfg, c.steps, None);
-            let (report, _) = evaluate_model(&model, &env_cfg, config.eval_episodes, config.eval_seed)?;
+            let (report, _) =
+                evaluate_model(&model, &env_cfg, config.eval_episodes, config.eval_seed)?;
             let rec = EvalRecord {
                 steps: c.steps,
                 wall_s: c.wall_s,
                 report: report.clone(),
-                critic_loss: if loss_n > 0 { loss_sum / loss_n as f64 } else { Real::NAN },
+                critic_loss: if loss_n > 0 {
+                    loss_sum / loss_n as f64
+                } else {
+                    Real::NAN
+                },
                 learning_rate: Real::from(cfg.lr_schedule.at(cfg.learning_rate, progress)),
                 noise_std: Real::from(sigma),
             };
@@ -395,7 +404,13 @@ fn recent_stats(r: &std::collections::VecDeque<(bool, u32)>) -> (Real, Real) {
 }
 
 /// The current actor and critics as a model.
-fn snapshot(td3: &Td3, config: &TrainConfig, env: &EnvConfig, steps: u64, eval: Option<EvalReport>) -> Model {
+fn snapshot(
+    td3: &Td3,
+    config: &TrainConfig,
+    env: &EnvConfig,
+    steps: u64,
+    eval: Option<EvalReport>,
+) -> Model {
     Model {
         meta: Model::make_meta(
             &config.env,
@@ -584,8 +599,16 @@ fn load_checkpoint(
         Adam::from_state(m, v, t, td3.config.adam).map_err(ck)
     };
     td3.actor_opt = adam("adam_actor", td3.actor.num_params(), state.adam_t[0])?;
-    td3.critic1.opt = adam("adam_critic1", td3.critic1.net.num_params(), state.adam_t[1])?;
-    td3.critic2.opt = adam("adam_critic2", td3.critic2.net.num_params(), state.adam_t[2])?;
+    td3.critic1.opt = adam(
+        "adam_critic1",
+        td3.critic1.net.num_params(),
+        state.adam_t[1],
+    )?;
+    td3.critic2.opt = adam(
+        "adam_critic2",
+        td3.critic2.net.num_params(),
+        state.adam_t[2],
+    )?;
     td3.n_updates = state.n_updates;
     let cap = state.replay_capacity;
     if cap != buffer.capacity() {

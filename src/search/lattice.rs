@@ -414,7 +414,10 @@ pub fn check_plan(
         .iter()
         .map(|&(foot, pose)| crate::planner::Footstep { foot, pose })
         .collect();
-    match crate::planner::check_plan(robot, &fs, obstacles).into_iter().next() {
+    match crate::planner::check_plan(robot, &fs, obstacles)
+        .into_iter()
+        .next()
+    {
         Some(problem) => Err(problem),
         None => Ok(()),
     }
@@ -1032,7 +1035,7 @@ pub fn plan_ara(
     }
     // Already there.
     if start_side == target_side {
-        let d = start_pose.position().sub(target_pose.position()).norm();
+        let d = (start_pose.position() - target_pose.position()).norm();
         let a = wrap_angle(start_pose.theta - target_pose.theta).abs();
         if d < robot.distance_tolerance && a < robot.angle_tolerance() {
             let elapsed = began.elapsed();
@@ -1068,7 +1071,7 @@ pub fn plan_ara(
     let start_succ: Vec<(Node, u64)> = {
         let swing = start_side.other();
         if swing == target_side && reachable(robot, start_pose, start_side, target_pose, reach2) {
-            let d = start_pose.position().sub(target_pose.position()).norm();
+            let d = (start_pose.position() - target_pose.position()).norm();
             vec![(Node::GOAL, lattice.cost(d))]
         } else {
             let mut v: Vec<(Node, u64)> = Vec::new();
@@ -1088,7 +1091,7 @@ pub fn plan_ara(
                 if collides(p, s, c, obstacles, robot) {
                     continue;
                 }
-                let dist = p.position().sub(start_pose.position()).norm();
+                let dist = (p.position() - start_pose.position()).norm();
                 v.push((node, lattice.cost(dist)));
             }
             v
@@ -1109,7 +1112,7 @@ pub fn plan_ara(
                 let pose = lattice.node_pose(*n);
                 let support = code_side(side);
                 if side != target_code && reachable(robot, pose, support, target_pose, reach2) {
-                    let d = pose.position().sub(target_pose.position()).norm();
+                    let d = (pose.position() - target_pose.position()).norm();
                     return vec![(Node::GOAL, lattice.cost(d))];
                 }
                 let new_kind = 1 - side;
