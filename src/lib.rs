@@ -1,10 +1,41 @@
 //! # footstepnet
 //!
 //! Fast on-line bipedal footstep planning and forecasting with a TD3 actor-critic, after
-//! *FootstepNet* (Gaspard, Passault, Daniel, Ly — IROS 2024).
+//! *FootstepNet: an Efficient Actor-Critic Method for Fast On-line Bipedal Footstep
+//! Planning and Forecasting* (Gaspard, Passault, Daniel, Ly — IROS 2024).
 //!
-//! Data flows one way: [`robot::RobotConfig`] → [`env`] (the footstep MDP) → policy →
-//! planner / forecast → output.
+//! Data flows one way: [`robot::RobotConfig`] → [`env`] (the footstep MDP of Sec. IV) →
+//! the trained policy ([`model::Model`]) → [`planner`] (roll-out of the actor) and
+//! [`forecast`] (the critic's estimate of the steps) → output ([`render`], JSON).
+//! Training lives in [`rl`], the ARA* baseline in [`search`], the paper's tables in
+//! [`experiments`].
+//!
+//! # Example: plan to a target and draw it
+//! ```
+//! use footstepnet::model::Model;
+//! use footstepnet::planner::{PlanRequest, Planner};
+//! use footstepnet::{Circle, Foot, Pose2};
+//!
+//! let model = Model::embedded()?; // the default model, trained for Sigmaban
+//! let mut planner = Planner::new(&model);
+//! let mut req = PlanRequest::new(
+//!     (Foot::Left, Pose2::new(-1.0, 0.4, 0.0)),  // current support foot
+//!     (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),  // where the right foot must end
+//! );
+//! req.obstacles.push(Circle::new(-0.5, 0.2, 0.1));
+//! let plan = planner.plan(&req)?;
+//! if plan.valid {
+//!     assert!(plan.reached && plan.problems.is_empty());
+//! }
+//! let steps = planner.forecast(req.start, req.target, &req.obstacles).steps;
+//! assert!(steps > 5.0);
+//! let svg = footstepnet::render::plan_svg(
+//!     planner.robot(), &plan.footsteps, Some(req.target), &req.obstacles, &[], true,
+//!     "FootstepNet", Some("a plan".into()),
+//! );
+//! assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
+//! # Ok::<(), footstepnet::Error>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod bench;
