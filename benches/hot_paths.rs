@@ -66,7 +66,7 @@ fn inference(c: &mut Criterion) {
     let start = (Foot::Left, Pose2::new(-1.2, 0.6, -0.5));
     let target = (Foot::Right, Pose2::new(0.0, 0.0, 0.0));
     let obstacles = [Circle::new(-0.55, 0.25, 0.15)];
-    let obs = Planner::observe(start, target, &obstacles);
+    let obs = planner.observe(start, target, &obstacles);
     c.bench_function("actor_one_footstep", |b| {
         b.iter(|| black_box(planner.act(black_box(&obs))));
     });

@@ -12,7 +12,10 @@ fn main() -> footstepnet::Result<()> {
     let candidates: Vec<(Foot, Pose2)> = (0..4)
         .map(|k| {
             let phi = f64::from(k) * std::f64::consts::FRAC_PI_2;
-            (Foot::Right, Pose2::new(0.3 - 0.3 * phi.cos(), -0.3 * phi.sin(), phi))
+            (
+                Foot::Right,
+                Pose2::new(0.3 - 0.3 * phi.cos(), -0.3 * phi.sin(), phi),
+            )
         })
         .collect();
     let (forecasts, best) = planner.forecast_candidates(start, &candidates, &[ball]);

@@ -6,7 +6,10 @@ use footstepnet::{Circle, Foot, Pose2};
 fn main() -> footstepnet::Result<()> {
     let path = std::env::args().nth(1).unwrap_or_else(|| "plan.svg".into());
     let mut planner = Planner::new(&Model::embedded()?);
-    let mut req = PlanRequest::new((Foot::Right, Pose2::new(-1.5, -0.2, 0.3)), (Foot::Left, Pose2::new(0.2, 0.3, 1.2)));
+    let mut req = PlanRequest::new(
+        (Foot::Right, Pose2::new(-1.5, -0.2, 0.3)),
+        (Foot::Left, Pose2::new(0.2, 0.3, 1.2)),
+    );
     req.obstacles.push(Circle::new(-0.6, 0.05, 0.2));
     let plan = planner.plan(&req)?;
     let svg = footstepnet::render::plan_svg(

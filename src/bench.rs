@@ -114,7 +114,7 @@ pub fn inference_us(model: &crate::model::Model, total: Duration) -> [f64; 4] {
         || {
             let (s, t) = scenes[k % scenes.len()];
             k += 1;
-            let o = Planner::observe(s, t, &obstacles);
+            let o = planner.observe(s, t, &obstacles);
             black_box(planner.act(black_box(&o)));
         },
         10_000,

@@ -50,6 +50,18 @@ impl StepsFromQ {
         Self { a, b }
     }
 
+    /// The modelled return `Σ` (positive) of an episode of `t` steps with initial shaping
+    /// `s0` (interpolated between integer step counts).
+    #[must_use]
+    pub fn modelled_return(&self, t: Real, s0: Real) -> Real {
+        let t = t.clamp(1.0, MAX_T as Real);
+        let lo = (t.floor() as usize).clamp(1, MAX_T);
+        let hi = (lo + 1).min(MAX_T);
+        let f = |i: usize| self.a[i] + s0 * self.b[i];
+        let w = t - lo as Real;
+        f(lo) * (1.0 - w) + f(hi) * w
+    }
+
     /// Steps `T ≥ 1` whose predicted return matches `neg_q = −Q`, for initial shaping `s0`.
     /// Returns 1 for `neg_q ≤ 0`, and saturates at 1000 steps.
     #[must_use]
@@ -142,7 +154,7 @@ impl Planner {
                 }
                 let q = Real::from(q);
                 Forecast {
-                    steps: self.steps_inv.steps(-q, s0),
+                    steps: self.calibrated(q, s0),
                     q,
                 }
             })
@@ -168,16 +180,39 @@ impl Planner {
         target: (Foot, Pose2),
         obstacles: &[Circle],
     ) -> Forecast {
-        let obs = Self::observe(support, target, obstacles);
+        let obs = self.observe(support, target, obstacles);
         if self.is_reached(&obs) {
             return Forecast { steps: 0.0, q: 0.0 };
         }
         let q = self.q_of(&obs);
         let s0 = self.initial_shaping(&obs);
         Forecast {
-            steps: self.steps_inv.steps(-q, s0),
+            steps: self.calibrated(q, s0),
             q,
         }
+    }
+
+    /// Steps from a critic value with the model's calibration `[k, c]`:
+    /// `inverse(−Q / k, S0) + c` (at least 1 step).
+    #[inline]
+    fn calibrated(&self, q: Real, s0: Real) -> Real {
+        let [k, c] = self.calibration;
+        (self.steps_inv.steps(-q / k, s0) + c).max(1.0)
+    }
+
+    /// The critic's raw `Q(s, π(s))` and the initial shaping `S0` (for fitting a
+    /// calibration); `None` when the target is already reached.
+    pub fn q_and_shaping(
+        &mut self,
+        support: (Foot, Pose2),
+        target: (Foot, Pose2),
+        obstacles: &[Circle],
+    ) -> Option<(Real, Real)> {
+        let obs = self.observe(support, target, obstacles);
+        if self.is_reached(&obs) {
+            return None;
+        }
+        Some((self.q_of(&obs), self.initial_shaping(&obs)))
     }
 
     /// Forecasts every candidate target and returns them with the index of the best
@@ -203,6 +238,98 @@ impl Planner {
             .map(|(i, _)| i);
         (out, best)
     }
+}
+
+/// How well a calibration fits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CalibrationReport {
+    /// Roll-outs used (valid ones).
+    pub episodes: usize,
+    /// `[k, c]` fitted.
+    pub calibration: [Real; 2],
+    /// Mean |estimate − steps| / steps before calibration.
+    pub relative_error_before: Real,
+    /// ... and after.
+    pub relative_error_after: Real,
+}
+
+/// Fits the forecast calibration `[k, c]` on roll-outs of the model from `episodes`
+/// starts of its own training scene (half of them with the obstacle removed).
+///
+/// TD3's critic is pessimistic (clipped double Q, smoothed target policy): its `−Q`
+/// exceeds the return of the actor's own roll-out by a roughly constant factor. `k` is the
+/// median of `−Q` over the modelled return of the roll-out's actual step count (see the
+/// module docs); `c` is then the median remaining error in steps. Medians keep the few
+/// very long roll-outs from dominating.
+///
+/// # Errors
+/// [`crate::Error::Model`] when fewer than 20 roll-outs succeed.
+pub fn calibrate(
+    model: &crate::model::Model,
+    episodes: usize,
+    seed: u64,
+) -> crate::Result<CalibrationReport> {
+    use crate::env::FootstepEnv;
+    use crate::planner::PlanRequest;
+    use rand::SeedableRng;
+    let mut planner = Planner::new(model);
+    planner.calibration = [1.0, 0.0];
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut env = FootstepEnv::new(model.meta.env.clone(), &mut rng)?;
+    // (−Q, S0, actual steps)
+    let mut pts: Vec<(Real, Real, Real)> = Vec::with_capacity(episodes);
+    for i in 0..episodes {
+        env.reset(&mut rng);
+        let start = (env.support_foot(), env.support_pose());
+        let target = (env.target_foot(), env.target_pose());
+        let obstacles: Vec<Circle> = if i % 2 == 0 {
+            env.obstacle().into_iter().collect()
+        } else {
+            Vec::new()
+        };
+        let mut req = PlanRequest::new(start, target);
+        req.obstacles.clone_from(&obstacles);
+        let Ok(plan) = planner.plan(&req) else {
+            continue;
+        };
+        if !plan.valid || plan.steps == 0 {
+            continue;
+        }
+        if let Some((q, s0)) = planner.q_and_shaping(start, target, &obstacles) {
+            pts.push((-q, s0, plan.steps as Real));
+        }
+    }
+    if pts.len() < 20 {
+        return Err(crate::Error::Model(format!(
+            "calibration needs at least 20 successful roll-outs, got {}",
+            pts.len()
+        )));
+    }
+    let median = |mut v: Vec<Real>| {
+        v.sort_by(Real::total_cmp);
+        v[v.len() / 2]
+    };
+    let inv = &planner.steps_inv;
+    let k = median(
+        pts.iter()
+            .map(|p| p.0 / inv.modelled_return(p.2, p.1))
+            .collect(),
+    )
+    .max(1e-3);
+    let c = median(pts.iter().map(|p| p.2 - inv.steps(p.0 / k, p.1)).collect());
+    let n = pts.len() as Real;
+    let err = |k: Real, c: Real| {
+        pts.iter()
+            .map(|p| ((inv.steps(p.0 / k, p.1) + c).max(1.0) - p.2).abs() / p.2)
+            .sum::<Real>()
+            / n
+    };
+    Ok(CalibrationReport {
+        episodes: pts.len(),
+        calibration: [k, c],
+        relative_error_before: err(1.0, 0.0),
+        relative_error_after: err(k, c),
+    })
 }
 
 #[cfg(test)]

@@ -133,6 +133,18 @@ enum Command {
         #[command(subcommand)]
         which: ExperimentCmd,
     },
+    /// Fit the forecast calibration of a model on roll-outs and store it in its model.json.
+    Calibrate {
+        /// Model folder (rewritten in place, atomically).
+        #[arg(long)]
+        model: PathBuf,
+        /// Roll-outs to fit on.
+        #[arg(long, default_value_t = 2000)]
+        episodes: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
     /// Export a model's actor and critic as ONNX files (ONNX Runtime, OpenVINO).
     Export {
         /// Output folder: actor.onnx, critic.onnx, reference.json.
@@ -407,12 +419,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 obstacle_radius,
                 ..Default::default()
             };
-            let scale = m.meta.action_scale;
             let mut scratch = Vec::new();
-            let mut out = [0.0f32; 3];
             let (r, _) = footstepnet::eval::evaluate(&cfg, &opts, episodes, seed, |o| {
-                m.actor.forward_one(o, &mut out, &mut scratch);
-                std::array::from_fn(|k| f64::from(out[k]) * scale[k])
+                m.policy_action(o, &mut scratch)
             })?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
@@ -673,6 +682,27 @@ fn run(cli: Cli) -> Result<ExitCode> {
             })
         }
         Command::Experiment { which } => cli_experiments::run(which),
+        Command::Calibrate {
+            model,
+            episodes,
+            seed,
+        } => {
+            let mut m = footstepnet::model::Model::load(&model)
+                .with_context(|| format!("loading the model {}", model.display()))?;
+            let r = footstepnet::forecast::calibrate(&m, episodes, seed)?;
+            m.meta.forecast_calibration = Some(r.calibration);
+            m.save(&model)?;
+            println!(
+                "calibration k = {:.4}, c = {:.3} on {} roll-outs: mean relative error {:.2} % -> {:.2} %; saved in {}",
+                r.calibration[0],
+                r.calibration[1],
+                r.episodes,
+                r.relative_error_before * 100.0,
+                r.relative_error_after * 100.0,
+                model.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Export { onnx, model } => {
             let m = load_model(model.as_ref())?;
             footstepnet::export::onnx::write_onnx_dir(

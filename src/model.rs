@@ -49,6 +49,10 @@ pub struct ModelMeta {
     pub training_steps: u64,
     /// The last evaluation during training, if any.
     pub last_evaluation: Option<EvalReport>,
+    /// Forecast calibration `[k, c]`: steps = inverse(−Q / k) + c, fitted on roll-outs
+    /// ([`crate::forecast::calibrate`]); `None`: the analytic inversion alone.
+    #[serde(default)]
+    pub forecast_calibration: Option<[f64; 2]>,
     /// Version of footstepnet that wrote the file.
     pub created_by: String,
 }
@@ -114,6 +118,13 @@ impl ModelMeta {
                 return Err(bad(format!(
                     "action_scale {:?} does not match the robot's action box {hi:?}",
                     self.action_scale
+                )));
+            }
+        }
+        if let Some(c) = self.forecast_calibration {
+            if !(c[0].is_finite() && c[1].is_finite() && c[0] > 0.0) {
+                return Err(bad(format!(
+                    "forecast_calibration {c:?} must be finite with a > 0"
                 )));
             }
         }
@@ -274,8 +285,35 @@ impl Model {
             critic: critic.clone(),
             training_steps,
             last_evaluation,
+            forecast_calibration: None,
             created_by: format!("footstepnet {}", env!("CARGO_PKG_VERSION")),
         }
+    }
+
+    /// Whether observations without an obstacle must be given a radius-0 stand-in
+    /// ([`crate::env::obs::fill_absent_obstacle`]): true when every episode of the training
+    /// scene held an obstacle, so the reference's all-zero "no obstacle" encoding was never
+    /// seen in training. The planner, the forecast and `eval` apply it.
+    #[must_use]
+    pub fn needs_obstacle_stand_in(&self) -> bool {
+        self.meta.env.obstacle.is_some()
+    }
+
+    /// The actor's raw action for an environment observation, in physical units (applies
+    /// the stand-in obstacle when the model needs it).
+    #[must_use]
+    pub fn policy_action(
+        &self,
+        obs: &crate::env::Obs,
+        scratch: &mut Vec<f32>,
+    ) -> [f64; ACTION_DIM] {
+        let mut o = *obs;
+        if self.needs_obstacle_stand_in() {
+            crate::env::obs::fill_absent_obstacle(&mut o);
+        }
+        let mut out = [0.0f32; ACTION_DIM];
+        self.actor.forward_one(&o, &mut out, scratch);
+        std::array::from_fn(|k| f64::from(out[k]) * self.meta.action_scale[k])
     }
 
     /// Checks that this model was trained for `robot` (same geometry and limits).

@@ -148,6 +148,8 @@ pub struct Planner {
     pub(crate) scratch: InferScratch,
     pub(crate) steps_inv: crate::forecast::StepsFromQ,
     clip: sim::StepClip,
+    pub(crate) stand_in: bool,
+    pub(crate) calibration: [Real; 2],
 }
 
 impl Planner {
@@ -163,6 +165,8 @@ impl Planner {
             scratch: InferScratch::default(),
             steps_inv: crate::forecast::StepsFromQ::new(model.meta.gamma),
             clip: sim::StepClip::new(&model.meta.robot),
+            stand_in: model.needs_obstacle_stand_in(),
+            calibration: model.meta.forecast_calibration.unwrap_or([1.0, 0.0]),
         }
     }
 
@@ -172,14 +176,24 @@ impl Planner {
         &self.robot
     }
 
-    /// The observation of a support foot for a target and the obstacle nearest to it.
+    /// The observation of a support foot for a target and the obstacle nearest to it, as
+    /// this model reads it (see [`Model::needs_obstacle_stand_in`]).
     #[inline]
     #[must_use]
-    pub fn observe(support: (Foot, Pose2), target: (Foot, Pose2), obstacles: &[Circle]) -> Obs {
+    pub fn observe(
+        &self,
+        support: (Foot, Pose2),
+        target: (Foot, Pose2),
+        obstacles: &[Circle],
+    ) -> Obs {
         let (s, c) = support.1.theta.sin_cos();
         let (ts, tc) = target.1.theta.sin_cos();
         let near = nearest(support.1, obstacles);
-        encode_with_trig(support.1, s, c, support.0, target.1, ts, tc, target.0, near)
+        let mut o = encode_with_trig(support.1, s, c, support.0, target.1, ts, tc, target.0, near);
+        if self.stand_in {
+            crate::env::obs::fill_absent_obstacle(&mut o);
+        }
+        o
     }
 
     /// The actor's raw action for an observation (physical units, mirrored frame).
@@ -211,7 +225,7 @@ impl Planner {
         target: (Foot, Pose2),
         obstacles: &[Circle],
     ) -> Footstep {
-        let obs = Self::observe(support, target, obstacles);
+        let obs = self.observe(support, target, obstacles);
         let a = self.act(&obs);
         let d = self.clip.clip(support.0, a);
         let (s, c) = support.1.theta.sin_cos();
@@ -235,12 +249,12 @@ impl Planner {
             foot: cur.0,
             pose: cur.1,
         });
-        let mut reached = self.is_reached(&Self::observe(cur, req.target, &req.obstacles));
+        let mut reached = self.is_reached(&self.observe(cur, req.target, &req.obstacles));
         while !reached && footsteps.len() <= cap {
             let f = self.next_footstep(cur, req.target, &req.obstacles);
             footsteps.push(f);
             cur = (f.foot, f.pose);
-            reached = self.is_reached(&Self::observe(cur, req.target, &req.obstacles));
+            reached = self.is_reached(&self.observe(cur, req.target, &req.obstacles));
         }
         let mut problems = check_plan(&self.robot, &footsteps, &req.obstacles);
         if !reached && req.horizon.is_none() {

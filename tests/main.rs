@@ -1,5 +1,6 @@
 //! Integration tests: one binary.
 mod cli;
+mod forecast;
 mod geometry;
 mod parity;
 mod protocol;

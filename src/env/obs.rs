@@ -115,6 +115,24 @@ pub fn encode(
     )
 }
 
+/// Where [`fill_absent_obstacle`] puts its stand-in: this far in front of the target, m
+/// (the `general` scene's ball-in-front placement).
+pub const STAND_IN_DISTANCE: Real = 0.3;
+
+/// Replaces the "no obstacle" encoding (entries 5–7 all zero) by a radius-0 obstacle
+/// [`STAND_IN_DISTANCE`] in front of the target, for models trained on scenes that always
+/// hold an obstacle (such as `general`, where a radius of 0 is in the training range but
+/// an obstacle sitting exactly on the support foot is not). A radius-0 circle changes no
+/// collision. Mirror-consistent: it is computed from the mirrored target entries.
+#[inline]
+pub fn fill_absent_obstacle(obs: &mut Obs) {
+    if obs[5] == 0.0 && obs[6] == 0.0 && obs[7] == 0.0 {
+        let d = STAND_IN_DISTANCE as f32;
+        obs[5] = obs[0] + d * obs[2];
+        obs[6] = obs[1] + d * obs[3];
+    }
+}
+
 /// Distance to the target read from an observation: `‖obs[0..2]‖`.
 #[inline]
 #[must_use]

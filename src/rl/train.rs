@@ -360,6 +360,9 @@ pub fn train(
             append_csv(&csv_path, &rec, c.episodes)?;
             let mut model = model;
             model.meta.last_evaluation = Some(report.clone());
+            if let Ok(c) = crate::forecast::calibrate(&model, 600, config.eval_seed ^ 0xC0FFEE) {
+                model.meta.forecast_calibration = Some(c.calibration);
+            }
             model.save(&out.join("model"))?;
             let score = (report.success_rate, -nan_to(report.mean_steps, 1e9));
             if c.best.is_none_or(|b| score > b) {
@@ -437,12 +440,9 @@ pub fn evaluate_model(
     episodes: usize,
     seed: u64,
 ) -> Result<(EvalReport, Vec<crate::eval::EpisodeOutcome>)> {
-    let scale = model.meta.action_scale;
     let mut scratch = Vec::new();
-    let mut out = [0.0f32; ACTION_DIM];
     evaluate(env, &ResetOptions::default(), episodes, seed, |o| {
-        model.actor.forward_one(o, &mut out, &mut scratch);
-        std::array::from_fn(|k| Real::from(out[k]) * scale[k])
+        model.policy_action(o, &mut scratch)
     })
 }
 
