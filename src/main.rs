@@ -93,6 +93,10 @@ enum Command {
         /// Step cap of a full roll-out.
         #[arg(long, default_value_t = 200)]
         max_steps: usize,
+        /// Roll-outs to try: 1 is the paper's deterministic roll-out; K > 1 adds K−1
+        /// perturbed ones and keeps the shortest valid plan.
+        #[arg(long, default_value_t = 1)]
+        rollouts: usize,
         /// Write an SVG picture of the plan.
         #[arg(long)]
         svg: Option<PathBuf>,
@@ -441,6 +445,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             scene,
             horizon,
             max_steps,
+            rollouts,
             svg,
             numbers,
             json,
@@ -459,6 +464,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 obstacles: sc.obstacles.clone(),
                 horizon,
                 max_steps,
+                rollouts,
+                seed: 0,
             };
             let plan = planner.plan(&req)?;
             let fc = planner.forecast(sc.start, target, &sc.obstacles);

@@ -48,7 +48,18 @@ pub struct PlanRequest {
     pub horizon: Option<usize>,
     /// Step cap of a full roll-out (default 200).
     pub max_steps: usize,
+    /// Roll-outs to try (default 1: the paper's deterministic roll-out). With `K > 1`,
+    /// `K − 1` further roll-outs perturb the actor's actions with Gaussian noise
+    /// (σ = [`ROLLOUT_NOISE`] of the action scale, seeded by `seed`) and the valid plan with
+    /// the fewest steps is kept — never worse than the deterministic one. With a horizon,
+    /// the best full plan is cut to `H` footsteps.
+    pub rollouts: usize,
+    /// Seed of the perturbed roll-outs.
+    pub seed: u64,
 }
+
+/// Noise of the extra roll-outs, as a fraction of the action scale.
+pub const ROLLOUT_NOISE: f32 = 0.15;
 
 impl PlanRequest {
     /// A full roll-out request without obstacles.
@@ -60,6 +71,8 @@ impl PlanRequest {
             obstacles: Vec::new(),
             horizon: None,
             max_steps: 200,
+            rollouts: 1,
+            seed: 0,
         }
     }
 
@@ -116,6 +129,12 @@ impl PlanRequest {
         }
         if self.horizon == Some(0) {
             return Err(Error::InvalidInput("horizon must be >= 1".into()));
+        }
+        if self.rollouts == 0 || self.rollouts > 10_000 {
+            return Err(Error::InvalidInput(format!(
+                "rollouts must be in 1..=10000, got {}",
+                self.rollouts
+            )));
         }
         Ok(())
     }
@@ -241,20 +260,34 @@ impl Planner {
     /// [`Error::InvalidInput`] for non-finite numbers or a start/target inside an
     /// obstacle. Failing to reach is not an error: the plan says `valid: false`.
     pub fn plan(&mut self, req: &PlanRequest) -> Result<Plan> {
+        use rand::SeedableRng;
         req.validate(&self.robot)?;
-        let cap = req.horizon.unwrap_or(req.max_steps);
-        let mut footsteps = Vec::with_capacity(cap.min(256) + 1);
-        let mut cur = req.start;
-        footsteps.push(Footstep {
-            foot: cur.0,
-            pose: cur.1,
-        });
-        let mut reached = self.is_reached(&self.observe(cur, req.target, &req.obstacles));
-        while !reached && footsteps.len() <= cap {
-            let f = self.next_footstep(cur, req.target, &req.obstacles);
-            footsteps.push(f);
-            cur = (f.foot, f.pose);
-            reached = self.is_reached(&self.observe(cur, req.target, &req.obstacles));
+        let full = req.rollouts > 1;
+        let cap = if full {
+            req.max_steps
+        } else {
+            req.horizon.unwrap_or(req.max_steps)
+        };
+        let (mut footsteps, mut reached) = self.rollout(req, cap, None);
+        if full {
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(req.seed);
+            let mut best_ok =
+                reached && check_plan(&self.robot, &footsteps, &req.obstacles).is_empty();
+            for _ in 1..req.rollouts {
+                let (f, r) = self.rollout(req, cap, Some(&mut rng));
+                let ok = r && check_plan(&self.robot, &f, &req.obstacles).is_empty();
+                if ok && (!best_ok || f.len() < footsteps.len()) {
+                    footsteps = f;
+                    reached = r;
+                    best_ok = true;
+                }
+            }
+            if let Some(h) = req.horizon {
+                if footsteps.len() > h + 1 {
+                    footsteps.truncate(h + 1);
+                    reached = false;
+                }
+            }
         }
         let mut problems = check_plan(&self.robot, &footsteps, &req.obstacles);
         if !reached && req.horizon.is_none() {
@@ -267,6 +300,44 @@ impl Planner {
             valid: problems.is_empty(),
             problems,
         })
+    }
+
+    /// One roll-out of at most `cap` steps; with `noise`, actions are perturbed.
+    fn rollout(
+        &mut self,
+        req: &PlanRequest,
+        cap: usize,
+        mut noise: Option<&mut rand_xoshiro::Xoshiro256PlusPlus>,
+    ) -> (Vec<Footstep>, bool) {
+        use rand_distr::{Distribution, StandardNormal};
+        let mut footsteps = Vec::with_capacity(cap.min(256) + 1);
+        let mut cur = req.start;
+        footsteps.push(Footstep {
+            foot: cur.0,
+            pose: cur.1,
+        });
+        let mut obs = self.observe(cur, req.target, &req.obstacles);
+        let mut reached = self.is_reached(&obs);
+        while !reached && footsteps.len() <= cap {
+            let mut a = self.act(&obs);
+            if let Some(rng) = noise.as_deref_mut() {
+                for (k, v) in a.iter_mut().enumerate() {
+                    let z: f32 = StandardNormal.sample(rng);
+                    *v += Real::from(ROLLOUT_NOISE * z) * self.scale[k];
+                }
+            }
+            let d = self.clip.clip(cur.0, a);
+            let (s, c) = cur.1.theta.sin_cos();
+            let f = Footstep {
+                foot: cur.0.other(),
+                pose: sim::place_foot(&self.robot, cur.1, s, c, cur.0, d),
+            };
+            footsteps.push(f);
+            cur = (f.foot, f.pose);
+            obs = self.observe(cur, req.target, &req.obstacles);
+            reached = self.is_reached(&obs);
+        }
+        (footsteps, reached)
     }
 }
 
@@ -337,6 +408,36 @@ pub fn check_plan(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Model;
+
+    #[test]
+    fn more_rollouts_never_plan_longer() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        for (i, (sx, sy, st)) in [(-1.5, 0.7, 2.0), (1.2, -1.0, 0.3), (0.4, 1.6, -2.5)]
+            .into_iter()
+            .enumerate()
+        {
+            let mut req = PlanRequest::new(
+                (Foot::Left, Pose2::new(sx, sy, st)),
+                (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+            );
+            req.obstacles.push(Circle::new(0.3, 0.0, 0.1));
+            let one = p.plan(&req).unwrap();
+            req.rollouts = 16;
+            req.seed = i as u64;
+            let many = p.plan(&req).unwrap();
+            assert!(many.valid, "{:?}", many.problems);
+            if one.valid {
+                assert!(many.steps <= one.steps, "{} > {}", many.steps, one.steps);
+            }
+            // Deterministic for a seed.
+            assert_eq!(p.plan(&req).unwrap(), many);
+            // A horizon cuts the best plan.
+            req.horizon = Some(5);
+            let h = p.plan(&req).unwrap();
+            assert_eq!(h.footsteps[..], many.footsteps[..6]);
+        }
+    }
 
     #[test]
     fn check_plan_catches_bad_steps() {

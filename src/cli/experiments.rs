@@ -280,6 +280,17 @@ fn table1_markdown(
     s.push_str(&row("FootstepNet fewer steps [%]", &|c| {
         fmt(c.fewer_steps_pct, 2)
     }));
+    s.push_str(&row(
+        "FootstepNet, 16 roll-outs: mean steps / equal or better [%] / fewer steps [%]",
+        &|c| {
+            format!(
+                "{} / {} / {}",
+                fmt(c.best_of_16_mean_steps, 1),
+                fmt(c.best_of_16_equal_or_better_pct, 1),
+                fmt(c.best_of_16_fewer_steps_pct, 2)
+            )
+        },
+    ));
     s.push_str(&row("ARA* failures / FootstepNet failures", &|c| {
         format!("{} / {}", c.ara_failures, c.footstepnet_failures)
     }));

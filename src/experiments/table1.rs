@@ -40,6 +40,8 @@ pub struct Table1Episode {
     pub footstepnet: Option<usize>,
     /// FootstepNet's footsteps.
     pub footstepnet_plan: Vec<(crate::geom::Foot, crate::geom::Pose2)>,
+    /// FootstepNet with 16 roll-outs (the shortest valid kept).
+    pub footstepnet16: Option<usize>,
     /// ARA* with set A′.
     pub ara_a: AraOutcome,
     /// ARA* with set B′.
@@ -75,6 +77,13 @@ pub struct Table1Column {
     pub footstepnet_failures: usize,
     /// Mean ARA* wall time per episode, s.
     pub ara_mean_time_s: Real,
+    /// FootstepNet with 16 roll-outs: mean steps over the episodes where it and ARA*
+    /// succeeded.
+    pub best_of_16_mean_steps: Real,
+    /// ... equal or better than ARA*, %.
+    pub best_of_16_equal_or_better_pct: Real,
+    /// ... fewer steps than ARA*, %.
+    pub best_of_16_fewer_steps_pct: Real,
 }
 
 /// The paper's situations and radii for Table I.
@@ -173,6 +182,9 @@ pub fn run_situation(
                 let footstepnet_plan = plan
                     .map(|p| p.footsteps.iter().map(|f| (f.foot, f.pose)).collect())
                     .unwrap_or_default();
+                req.rollouts = 16;
+                req.seed = i;
+                let footstepnet16 = pl.plan(&req).ok().filter(|p| p.valid).map(|p| p.steps);
                 let ara_a = ara(&ep, pl, FootstepSet::A, ara_limit);
                 let ara_b = ara(&ep, pl, FootstepSet::B, ara_limit);
                 progress();
@@ -181,6 +193,7 @@ pub fn run_situation(
                     episode: ep,
                     footstepnet,
                     footstepnet_plan,
+                    footstepnet16,
                     ara_a,
                     ara_b,
                 }
@@ -192,23 +205,18 @@ pub fn run_situation(
 /// The two columns (sets A and B) of one situation.
 #[must_use]
 pub fn summarize(situation: Situation, radius: Real, eps: &[Table1Episode]) -> [Table1Column; 2] {
-    let col = |set: &str, pick: &dyn Fn(&Table1Episode) -> &AraOutcome| {
-        let mut ara_steps = Vec::new();
-        let mut fsn_steps = Vec::new();
-        let mut better = 0usize;
-        let mut ara_fail = 0usize;
-        let mut fsn_fail = 0usize;
-        let mut time = 0.0;
+    // (ARA* steps, FootstepNet steps) where both succeeded, equal-or-better count, and the
+    // failure counts, for one FootstepNet variant against one ARA* set.
+    let compare = |fsn: &dyn Fn(&Table1Episode) -> Option<usize>,
+                   pick: &dyn Fn(&Table1Episode) -> &AraOutcome| {
+        let (mut a, mut f, mut better, mut ara_fail, mut fsn_fail) =
+            (Vec::new(), Vec::new(), 0usize, 0usize, 0usize);
         for e in eps {
-            let a = pick(e);
-            time += a.time_s;
-            match (e.footstepnet, a.steps) {
-                (Some(f), Some(s)) => {
-                    ara_steps.push(s);
-                    fsn_steps.push(f);
-                    if f <= s {
-                        better += 1;
-                    }
+            match (fsn(e), pick(e).steps) {
+                (Some(x), Some(y)) => {
+                    a.push(y);
+                    f.push(x);
+                    better += usize::from(x <= y);
                 }
                 (Some(_), None) => {
                     better += 1;
@@ -221,8 +229,17 @@ pub fn summarize(situation: Situation, radius: Real, eps: &[Table1Episode]) -> [
                 }
             }
         }
+        (a, f, better, ara_fail, fsn_fail)
+    };
+    let n = eps.len().max(1) as Real;
+    let col = |set: &str, pick: &dyn Fn(&Table1Episode) -> &AraOutcome| {
+        let (ara_steps, fsn_steps, better, ara_fail, fsn_fail) = compare(&|e| e.footstepnet, pick);
+        let (a16, f16, better16, _, _) = compare(&|e| e.footstepnet16, pick);
+        let time: Real = eps.iter().map(|e| pick(e).time_s).sum();
         let (am, asd) = mean_sd(&ara_steps);
         let (fm, fsd) = mean_sd(&fsn_steps);
+        let (am16, _) = mean_sd(&a16);
+        let (fm16, _) = mean_sd(&f16);
         Table1Column {
             situation,
             obstacle_radius: radius,
@@ -232,18 +249,21 @@ pub fn summarize(situation: Situation, radius: Real, eps: &[Table1Episode]) -> [
             ara_sd_steps: asd,
             footstepnet_mean_steps: fm,
             footstepnet_sd_steps: fsd,
-            equal_or_better_pct: 100.0 * better as Real / eps.len().max(1) as Real,
+            equal_or_better_pct: 100.0 * better as Real / n,
             fewer_steps_pct: 100.0 * (am - fm) / am,
             ara_failures: ara_fail,
             footstepnet_failures: fsn_fail,
-            ara_mean_time_s: time / eps.len().max(1) as Real,
+            ara_mean_time_s: time / n,
+            best_of_16_mean_steps: fm16,
+            best_of_16_equal_or_better_pct: 100.0 * better16 as Real / n,
+            best_of_16_fewer_steps_pct: 100.0 * (am16 - fm16) / am16,
         }
     };
     [col("A", &|e| &e.ara_a), col("B", &|e| &e.ara_b)]
 }
 
 /// The per-episode CSV header.
-pub const CSV_HEADER: &str = "situation,obstacle_radius,episode,start_foot,start_x,start_y,start_theta,target_foot,target_x,target_y,target_theta,footstepnet_steps,ara_a_steps,ara_a_time_s,ara_a_eps,ara_b_steps,ara_b_time_s,ara_b_eps";
+pub const CSV_HEADER: &str = "situation,obstacle_radius,episode,start_foot,start_x,start_y,start_theta,target_foot,target_x,target_y,target_theta,footstepnet_steps,footstepnet16_steps,ara_a_steps,ara_a_time_s,ara_a_eps,ara_b_steps,ara_b_time_s,ara_b_eps";
 
 /// One CSV row of an episode.
 #[must_use]
@@ -252,7 +272,7 @@ pub fn csv_row(i: usize, radius: Real, e: &Table1Episode) -> String {
     let f = |v: Option<Real>| v.map_or(String::new(), |x| format!("{x:.2}"));
     let (s, t) = (e.episode.start, e.episode.target);
     format!(
-        "{},{radius},{i},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.4},{},{},{:.3},{},{},{:.3},{}",
+        "{},{radius},{i},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.4},{},{},{},{:.3},{},{},{:.3},{}",
         e.situation.name(),
         s.0,
         s.1.x,
@@ -263,6 +283,7 @@ pub fn csv_row(i: usize, radius: Real, e: &Table1Episode) -> String {
         t.1.y,
         t.1.theta,
         o(e.footstepnet),
+        o(e.footstepnet16),
         o(e.ara_a.steps),
         e.ara_a.time_s,
         f(e.ara_a.eps_bound),
