@@ -140,8 +140,77 @@ mod tests {
     }
 
     #[test]
+    fn planner_with_one_rollout_equals_the_actor_in_the_env() {
+        let m = crate::model::Model::embedded().unwrap();
+        let cfg = EnvConfig::preset("any").unwrap();
+        let opts = ResetOptions::default();
+        let mut scratch = Vec::new();
+        let (a, oa) = evaluate(&cfg, &opts, 40, 5, |o| m.policy_action(o, &mut scratch)).unwrap();
+        let mut p = crate::planner::Planner::new(&m);
+        let (b, ob) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 1).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(oa, ob);
+        let (c, _) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 8).unwrap();
+        assert!(c.success_rate >= b.success_rate);
+    }
+
+    #[test]
     fn mean_sd_values() {
         let (m, s) = mean_sd(&[1.0, 2.0, 3.0]);
         assert!((m - 2.0).abs() < 1e-12 && (s - 1.0).abs() < 1e-12);
     }
+}
+
+/// Evaluates the planner (with `rollouts` roll-outs per plan, see
+/// [`crate::planner::PlanRequest::rollouts`]) on the same episodes as [`evaluate`]: episode
+/// `i` starts from the reset of seed `seed + i`, and a plan counts as reached when it
+/// places the target foot within the scene's time limit. Collisions use the exact test.
+/// With `rollouts == 1` this equals [`evaluate`] of the model's actor under the exact
+/// collision model, except that an episode starting with a foot inside the obstacle (the
+/// reference scenes allow it) counts as a collision without a plan.
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_planner(
+    config: &EnvConfig,
+    options: &ResetOptions,
+    episodes: usize,
+    seed: u64,
+    planner: &mut crate::planner::Planner,
+    rollouts: usize,
+) -> Result<(EvalReport, Vec<EpisodeOutcome>)> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut env = FootstepEnv::new(config.clone(), &mut rng)?;
+    let limit = config.max_episode_steps.unwrap_or(1000) as usize;
+    let mut outcomes = Vec::with_capacity(episodes);
+    for i in 0..episodes {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed.wrapping_add(i as u64));
+        env.reset_with(&mut rng, options)?;
+        let mut req = crate::planner::PlanRequest::new(
+            (env.support_foot(), env.support_pose()),
+            (env.target_foot(), env.target_pose()),
+        );
+        req.obstacles = env.obstacle().into_iter().collect();
+        req.max_steps = limit;
+        req.rollouts = rollouts;
+        req.seed = i as u64;
+        // The reference scenes may start a foot inside the obstacle: no plan, a failure.
+        let Ok(plan) = planner.plan(&req) else {
+            outcomes.push(EpisodeOutcome {
+                steps: 0,
+                reached: false,
+                collided: true,
+                truncated: false,
+            });
+            continue;
+        };
+        let collided = plan.problems.iter().any(|p| p.contains("collides"));
+        outcomes.push(EpisodeOutcome {
+            steps: plan.steps as u32,
+            reached: plan.reached,
+            collided,
+            truncated: !plan.reached,
+        });
+    }
+    Ok((summarize(&outcomes), outcomes))
 }

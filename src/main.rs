@@ -79,6 +79,10 @@ enum Command {
         /// First episode seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Evaluate the planner with K roll-outs per episode (shortest valid kept) instead of
+        /// the actor alone (exact collision test).
+        #[arg(long)]
+        rollouts: Option<usize>,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -411,6 +415,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             collision,
             episodes,
             seed,
+            rollouts,
             json,
         } => {
             let m = load_model(model.as_ref())?;
@@ -423,10 +428,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 obstacle_radius,
                 ..Default::default()
             };
-            let mut scratch = Vec::new();
-            let (r, _) = footstepnet::eval::evaluate(&cfg, &opts, episodes, seed, |o| {
-                m.policy_action(o, &mut scratch)
-            })?;
+            let (r, _) = if let Some(k) = rollouts {
+                let mut planner = footstepnet::planner::Planner::new(&m);
+                footstepnet::eval::evaluate_planner(&cfg, &opts, episodes, seed, &mut planner, k)?
+            } else {
+                let mut scratch = Vec::new();
+                footstepnet::eval::evaluate(&cfg, &opts, episodes, seed, |o| {
+                    m.policy_action(o, &mut scratch)
+                })?
+            };
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
