@@ -16,11 +16,8 @@
 //! cost arithmetic saturates at `u64::MAX`; a state whose `g` would saturate
 //! is never updated, so path costs should stay well below `u64::MAX`.
 //!
-//! (Not compiled as a doctest, since the module path depends on the host
-//! crate; the same code runs as the unit test `doc_example`.)
-//!
-//! ```ignore
-//! use crate::search::ara::{ara_star, AraConfig};
+//! ```
+//! use footstepnet::search::ara::{ara_star, AraConfig};
 //! // Walk on the integer line from 0 to 10 with steps of +1 (cost 2) or +3 (cost 5).
 //! let config = AraConfig { time_limit: None, ..AraConfig::default() };
 //! let (solution, stats) = ara_star(
@@ -38,9 +35,7 @@
 //! assert!(stats.rounds_completed >= 1);
 //! ```
 
-use std::cmp::Ordering;
-use std::collections::hash_map::Entry;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hash, Hasher};
 use std::time::{Duration, Instant};
 
@@ -116,9 +111,6 @@ impl Hasher for FxHasher {
 }
 
 type FxBuild = BuildHasherDefault<FxHasher>;
-
-/// Marker for "no parent" / "no state".
-const NONE: usize = usize::MAX;
 
 /// Configuration of an ARA* search.
 #[derive(Debug, Clone, PartialEq)]
@@ -288,60 +280,309 @@ where
     FS: FnMut(&N) -> bool,
     FC: FnMut(&AraSolution<N>),
 {
+    let mut successors = successors;
+    ara_star_indexed(
+        start,
+        HashIndex::default(),
+        |n: &N, out: &mut Vec<(N, u64)>| out.extend(successors(n)),
+        heuristic,
+        success,
+        config,
+        on_solution,
+    )
+}
+
+/// Same as [`ara_star_with`], with the state index supplied by the caller and a
+/// successor function that appends the neighbours of `n` (with edge costs) to `out`
+/// (given empty) instead of returning them, so that no allocation is needed per
+/// expansion. Results are identical to [`ara_star_with`] for the same successors (in
+/// the same order), whatever the index.
+///
+/// # Panics
+///
+/// Panics if `config` is invalid (see [`AraConfig::validate`]), or if more than
+/// `u32::MAX - 1` states are generated.
+pub fn ara_star_indexed<N, I, FN, FH, FS, FC>(
+    start: &N,
+    index: I,
+    successors: FN,
+    heuristic: FH,
+    success: FS,
+    config: &AraConfig,
+    on_solution: FC,
+) -> (Option<AraSolution<N>>, AraStats)
+where
+    N: Clone,
+    I: StateIndex<N>,
+    FN: FnMut(&N, &mut Vec<(N, u64)>),
+    FH: FnMut(&N) -> u64,
+    FS: FnMut(&N) -> bool,
+    FC: FnMut(&AraSolution<N>),
+{
     if let Err(e) = config.validate() {
         panic!("invalid AraConfig: {e}");
     }
-    let mut search = Search::new(start, successors, heuristic, success, config);
+    let mut search = Search::new(start, index, successors, heuristic, success, config);
     search.run(on_solution)
 }
 
-/// Per-state search data.
-struct State<N> {
-    node: N,
-    /// Best known cost from the start.
-    g: u64,
-    /// Value of `g` when the state was last expanded (`u64::MAX` if never).
-    v: u64,
-    /// Heuristic, computed once.
-    h: u64,
-    /// Back-pointer (`NONE` for the start and unreached states).
-    parent: usize,
-    /// Cost of the edge `parent -> self`.
-    parent_cost: u64,
-    /// Round in which the state was last closed (0: never).
-    closed_round: u32,
-    /// Whether the state is currently in OPEN (heap entries of states not in
-    /// OPEN, or with an outdated `g`, are stale).
-    in_open: bool,
-    /// Whether the state is in INCONS.
-    in_incons: bool,
-    /// Cached `success(node)`.
-    is_goal: bool,
+/// Maps search nodes to *slots*, for [`ara_star_indexed`]: small integers, equal for
+/// equal nodes and distinct for distinct ones, handed out on first request. The search
+/// keeps the data it reads on every generated successor in an array indexed by slot, so
+/// an index that gives nearby slots to states that are often generated together (for
+/// example the headings of one lattice cell) makes it faster; slots may be left unused.
+///
+/// [`HashIndex`] works for any `N: Eq + Hash + Clone`. The index only affects speed and
+/// memory, never the result (ties are broken by order of creation, not by slot).
+pub trait StateIndex<N> {
+    /// The slot of `node`, allocated if `node` has none yet.
+    fn slot(&mut self, node: &N) -> u32;
+    /// One more than the largest slot handed out so far.
+    fn slot_count(&self) -> usize;
 }
 
-/// Entry of the OPEN heap. Ordered so that the `BinaryHeap` (a max-heap) pops
-/// the smallest key first; ties are broken in favour of the larger `g`
-/// (deeper states), which tends to reach goals sooner.
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct HeapEntry {
-    key: u64,
-    g: u64,
-    idx: usize,
+/// The generic [`StateIndex`]: a hash map with a fast non-cryptographic hasher, slots
+/// in order of first request.
+pub struct HashIndex<N> {
+    map: HashMap<N, u32, FxBuild>,
 }
 
-impl Ord for HeapEntry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .key
-            .cmp(&self.key)
-            .then_with(|| self.g.cmp(&other.g))
-            .then_with(|| other.idx.cmp(&self.idx))
+impl<N> Default for HashIndex<N> {
+    fn default() -> Self {
+        Self {
+            map: HashMap::default(),
+        }
     }
 }
 
-impl PartialOrd for HeapEntry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
+impl<N: Eq + Hash + Clone> StateIndex<N> for HashIndex<N> {
+    #[inline]
+    fn slot(&mut self, node: &N) -> u32 {
+        if let Some(&slot) = self.map.get(node) {
+            return slot;
+        }
+        let slot = u32::try_from(self.map.len()).expect("ARA*: too many states");
+        self.map.insert(node.clone(), slot);
+        slot
+    }
+
+    #[inline]
+    fn slot_count(&self) -> usize {
+        self.map.len()
+    }
+}
+
+/// Per-state data read on every generated successor, indexed by slot (24 bytes). The
+/// node, back-pointer and edge cost live in arrays indexed by id (order of creation).
+#[derive(Clone, Copy)]
+struct Hot {
+    /// Best known cost from the start.
+    g: u64,
+    /// Heuristic, computed once.
+    h: u64,
+    /// Id of the state (`NO_ID`: the slot holds no state yet).
+    id: u32,
+    /// Round (modulo renumbering, see `start_round`) in which the state was last
+    /// closed (0: never).
+    closed_round: u16,
+    /// `IN_OPEN | IN_INCONS | IS_GOAL`.
+    flags: u8,
+}
+
+impl Hot {
+    const EMPTY: Hot = Hot {
+        g: u64::MAX,
+        h: 0,
+        id: NO_ID,
+        closed_round: 0,
+        flags: 0,
+    };
+}
+
+/// The state is currently in OPEN (heap entries of states not in OPEN, or with an
+/// outdated `g`, are stale).
+const IN_OPEN: u8 = 1;
+/// The state is in INCONS.
+const IN_INCONS: u8 = 2;
+/// Cached `success(node)`.
+const IS_GOAL: u8 = 4;
+
+/// Back-pointer of a state.
+#[derive(Clone, Copy)]
+struct Back {
+    /// Cost of the edge `parent -> self`.
+    cost: u64,
+    /// Id of the parent state (`NO_ID` for the start and unreached states).
+    parent: u32,
+}
+
+/// Hints the CPU to fetch the cache line of `p` (a no-op elsewhere than x86-64). The
+/// per-state arrays are accessed in a random order: fetching the lines of all the
+/// successors of a state at once overlaps the cache misses.
+#[inline(always)]
+fn prefetch<T>(p: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults (any address is allowed) and SSE is part of the
+    // x86-64 baseline.
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>(std::ptr::from_ref(p).cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
+/// Marker for "no state" in the `u32` ids.
+const NO_ID: u32 = u32::MAX;
+
+/// Entry of the OPEN heap, a min-heap on `(key, !g, id)`: smallest key first, ties
+/// broken in favour of the larger `g` (deeper states, which tends to reach goals
+/// sooner), then of the older state. The order is total over the valid entries, so
+/// the sequence of expansions does not depend on the heap's implementation.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct HeapEntry {
+    key: u64,
+    /// `!g`, so that a larger `g` sorts first.
+    ng: u64,
+    /// Id of the state (order of creation).
+    idx: u32,
+    /// Its slot.
+    slot: u32,
+}
+
+impl HeapEntry {
+    #[inline]
+    fn new(key: u64, g: u64, hot: &Hot, slot: u32) -> Self {
+        Self {
+            key,
+            ng: !g,
+            idx: hot.id,
+            slot,
+        }
+    }
+
+    #[inline]
+    fn g(self) -> u64 {
+        !self.ng
+    }
+
+    /// Pops before `other`.
+    #[inline]
+    fn before(self, other: Self) -> bool {
+        let a = (u128::from(self.key) << 64) | u128::from(self.ng);
+        let b = (u128::from(other.key) << 64) | u128::from(other.ng);
+        a < b || (a == b && self.idx < other.idx)
+    }
+}
+
+/// Arity of the OPEN heap: a 4-ary heap is half as deep as a binary one, and the
+/// four children of a node are adjacent in memory (fewer cache misses per pop).
+const ARITY: usize = 4;
+
+/// `ARITY`-ary min-heap of [`HeapEntry`].
+#[derive(Default)]
+struct OpenHeap {
+    data: Vec<HeapEntry>,
+}
+
+impl OpenHeap {
+    fn from_vec(data: Vec<HeapEntry>) -> Self {
+        let mut heap = Self { data };
+        let n = heap.data.len();
+        if n > 1 {
+            for i in (0..=(n - 2) / ARITY).rev() {
+                heap.sift_down(i);
+            }
+        }
+        heap
+    }
+
+    #[inline]
+    fn peek(&self) -> Option<HeapEntry> {
+        self.data.first().copied()
+    }
+
+    #[inline]
+    fn push(&mut self, e: HeapEntry) {
+        self.data.push(e);
+        let n = self.data.len();
+        self.sift_up(n - 1, e);
+    }
+
+    /// Moves `e` (to be placed at the hole `pos`) up to its place.
+    #[inline]
+    fn sift_up(&mut self, mut pos: usize, e: HeapEntry) {
+        while pos > 0 {
+            let parent = (pos - 1) / ARITY;
+            let p = self.data[parent];
+            if !e.before(p) {
+                break;
+            }
+            self.data[pos] = p;
+            pos = parent;
+        }
+        self.data[pos] = e;
+    }
+
+    /// Index of the smallest of the children `first..first + ARITY` (clipped to the
+    /// length), `first < len`.
+    #[inline]
+    fn min_child(&self, first: usize) -> usize {
+        let end = (first + ARITY).min(self.data.len());
+        let mut best = first;
+        for c in first + 1..end {
+            if self.data[c].before(self.data[best]) {
+                best = c;
+            }
+        }
+        best
+    }
+
+    /// Sift-down of the element at `pos`.
+    fn sift_down(&mut self, mut pos: usize) {
+        let e = self.data[pos];
+        loop {
+            let first = ARITY * pos + 1;
+            if first >= self.data.len() {
+                break;
+            }
+            let child = self.min_child(first);
+            if !self.data[child].before(e) {
+                break;
+            }
+            self.data[pos] = self.data[child];
+            pos = child;
+        }
+        self.data[pos] = e;
+    }
+
+    /// Removes the smallest entry.
+    #[inline]
+    fn pop(&mut self) {
+        let Some(last) = self.data.pop() else {
+            return;
+        };
+        let n = self.data.len();
+        if n == 0 {
+            return;
+        }
+        // Move the hole at the root down to a leaf along the smallest children, then
+        // put `last` there and sift it up (fewer comparisons than a classic sift-down).
+        let mut pos = 0;
+        loop {
+            let first = ARITY * pos + 1;
+            if first >= n {
+                break;
+            }
+            let child = self.min_child(first);
+            self.data[pos] = self.data[child];
+            pos = child;
+        }
+        self.sift_up(pos, last);
+    }
+
+    fn into_vec(self) -> Vec<HeapEntry> {
+        self.data
     }
 }
 
@@ -352,6 +593,7 @@ impl PartialOrd for HeapEntry {
     clippy::cast_possible_truncation,
     clippy::cast_sign_loss
 )]
+#[inline]
 fn key(g: u64, h: u64, eps: f64) -> u64 {
     // `eps >= 1` is guaranteed by validation, so `eps <= 1.0` means exactly
     // 1.0: use the integer value to avoid any float rounding.
@@ -372,34 +614,51 @@ enum RoundEnd {
     OutOfBudget,
 }
 
-struct Search<'c, N, FN, FH, FS> {
+struct Search<'c, N, I, FN, FH, FS> {
     successors: FN,
     heuristic: FH,
     success: FS,
     config: &'c AraConfig,
-    states: Vec<State<N>>,
-    index: HashMap<N, usize, FxBuild>,
-    open: BinaryHeap<HeapEntry>,
-    incons: Vec<usize>,
+    /// Indexed by slot.
+    hot: Vec<Hot>,
+    /// Indexed by id.
+    back: Vec<Back>,
+    nodes: Vec<N>,
+    index: I,
+    /// Reused successor buffer.
+    buf: Vec<(N, u64)>,
+    /// Slots of the successors in `buf`.
+    slots: Vec<u32>,
+    open: OpenHeap,
+    /// Slots.
+    incons: Vec<u32>,
     eps: f64,
-    /// Current round number, starting at 1.
-    round: u32,
-    /// State satisfying `success` with the smallest `g` (`NONE` if none yet).
-    best_goal: usize,
+    /// Current round number, starting at 1, renumbered to 1 when it would overflow.
+    round: u16,
+    /// Slot of the state satisfying `success` with the smallest `g` (`NO_ID` if none
+    /// yet).
+    best_goal: u32,
     started: Instant,
     deadline: Option<Instant>,
     stats: AraStats,
 }
 
-impl<'c, N, FN, IN, FH, FS> Search<'c, N, FN, FH, FS>
+impl<'c, N, I, FN, FH, FS> Search<'c, N, I, FN, FH, FS>
 where
-    N: Eq + Hash + Clone,
-    FN: FnMut(&N) -> IN,
-    IN: IntoIterator<Item = (N, u64)>,
+    N: Clone,
+    I: StateIndex<N>,
+    FN: FnMut(&N, &mut Vec<(N, u64)>),
     FH: FnMut(&N) -> u64,
     FS: FnMut(&N) -> bool,
 {
-    fn new(start: &N, successors: FN, heuristic: FH, success: FS, config: &'c AraConfig) -> Self {
+    fn new(
+        start: &N,
+        index: I,
+        successors: FN,
+        heuristic: FH,
+        success: FS,
+        config: &'c AraConfig,
+    ) -> Self {
         let started = Instant::now();
         let deadline = if config.search_until_first_solution {
             None
@@ -412,66 +671,84 @@ where
             heuristic,
             success,
             config,
-            states: Vec::new(),
-            index: HashMap::default(),
-            open: BinaryHeap::new(),
+            hot: Vec::new(),
+            back: Vec::new(),
+            nodes: Vec::new(),
+            index,
+            buf: Vec::new(),
+            slots: Vec::new(),
+            open: OpenHeap::default(),
             incons: Vec::new(),
             eps: config.initial_eps,
             round: 1,
-            best_goal: NONE,
+            best_goal: NO_ID,
             started,
             deadline,
             stats: AraStats::default(),
         };
-        let s = search.state_index(start.clone());
-        search.states[s].g = 0;
-        if search.states[s].is_goal {
+        let s = search.slot(start);
+        search.create(s, start);
+        search.hot[s as usize].g = 0;
+        if search.hot[s as usize].flags & IS_GOAL != 0 {
             search.best_goal = s;
         }
         search.push_open(s);
         search
     }
 
-    /// Index of `node`, creating its state (and evaluating `heuristic` and
-    /// `success` on it) if it was never seen.
-    fn state_index(&mut self, node: N) -> usize {
-        match self.index.entry(node) {
-            Entry::Occupied(e) => *e.get(),
-            Entry::Vacant(e) => {
-                let idx = self.states.len();
-                let h = (self.heuristic)(e.key());
-                let is_goal = (self.success)(e.key());
-                self.states.push(State {
-                    node: e.key().clone(),
-                    g: u64::MAX,
-                    v: u64::MAX,
-                    h,
-                    parent: NONE,
-                    parent_cost: 0,
-                    closed_round: 0,
-                    in_open: false,
-                    in_incons: false,
-                    is_goal,
-                });
-                e.insert(idx);
-                idx
-            }
+    /// Slot of `node` (its state may not exist yet).
+    #[inline(always)]
+    fn slot(&mut self, node: &N) -> u32 {
+        let slot = self.index.slot(node);
+        if slot as usize >= self.hot.len() {
+            self.grow(slot);
         }
+        slot
+    }
+
+    /// Makes room in `hot` for `slot` and the slots the index handed out.
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self, slot: u32) {
+        let n = self.index.slot_count().max(slot as usize + 1);
+        self.hot.resize(n, Hot::EMPTY);
+    }
+
+    /// Creates the state of `node` at its (empty) slot, evaluating `heuristic` and
+    /// `success` on it.
+    #[inline(never)]
+    fn create(&mut self, slot: u32, node: &N) {
+        let id = u32::try_from(self.nodes.len())
+            .ok()
+            .filter(|&id| id != NO_ID)
+            .expect("ARA*: too many states for u32 ids");
+        let h = (self.heuristic)(node);
+        let is_goal = (self.success)(node);
+        self.hot[slot as usize] = Hot {
+            g: u64::MAX,
+            h,
+            id,
+            closed_round: 0,
+            flags: if is_goal { IS_GOAL } else { 0 },
+        };
+        self.back.push(Back {
+            cost: 0,
+            parent: NO_ID,
+        });
+        self.nodes.push(node.clone());
     }
 
     /// Inserts (or re-keys) `idx` in OPEN. States with an infinite heuristic
     /// are never put in OPEN, so they are never expanded.
-    fn push_open(&mut self, idx: usize) {
-        let st = &mut self.states[idx];
+    #[inline]
+    fn push_open(&mut self, slot: u32) {
+        let st = &mut self.hot[slot as usize];
         if st.h == u64::MAX {
             return;
         }
-        st.in_open = true;
-        self.open.push(HeapEntry {
-            key: key(st.g, st.h, self.eps),
-            g: st.g,
-            idx,
-        });
+        st.flags |= IN_OPEN;
+        self.open
+            .push(HeapEntry::new(key(st.g, st.h, self.eps), st.g, st, slot));
     }
 
     fn out_of_time(&self) -> bool {
@@ -479,10 +756,11 @@ where
     }
 
     /// Smallest valid OPEN entry, discarding stale ones.
+    #[inline]
     fn peek_open(&mut self) -> Option<HeapEntry> {
-        while let Some(&top) = self.open.peek() {
-            let st = &self.states[top.idx];
-            if st.in_open && st.g == top.g {
+        while let Some(top) = self.open.peek() {
+            let st = &self.hot[top.slot as usize];
+            if st.flags & IN_OPEN != 0 && st.g == top.g() {
                 return Some(top);
             }
             self.open.pop();
@@ -496,7 +774,7 @@ where
             let Some(top) = self.peek_open() else {
                 return RoundEnd::Completed;
             };
-            if self.best_goal != NONE && self.states[self.best_goal].g <= top.key {
+            if self.best_goal != NO_ID && self.hot[self.best_goal as usize].g <= top.key {
                 return RoundEnd::Completed;
             }
             if self
@@ -510,105 +788,134 @@ where
                 return RoundEnd::OutOfBudget;
             }
             self.open.pop();
-            self.expand(top.idx);
+            // The next top is often still the top after this expansion: fetch its data
+            // while expanding.
+            if let Some(next) = self.open.peek() {
+                prefetch(&self.hot[next.slot as usize]);
+                prefetch(&self.nodes[next.idx as usize]);
+            }
+            self.expand(top.slot, top.idx);
         }
     }
 
-    fn expand(&mut self, s: usize) {
+    /// Expands the state of id `s_id` at slot `s`.
+    fn expand(&mut self, s: u32, s_id: u32) {
         self.stats.expansions += 1;
-        let st = &mut self.states[s];
-        st.in_open = false;
-        st.v = st.g;
+        let st = &mut self.hot[s as usize];
+        st.flags &= !IN_OPEN;
         st.closed_round = self.round;
-        let v = st.v;
-        for (node, cost) in (self.successors)(&self.states[s].node) {
-            let t = self.state_index(node);
-            let new_g = v.saturating_add(cost);
-            if self.states[t].g <= new_g {
+        let v = st.g;
+        let mut buf = std::mem::take(&mut self.buf);
+        let mut slots = std::mem::take(&mut self.slots);
+        buf.clear();
+        slots.clear();
+        (self.successors)(&self.nodes[s_id as usize], &mut buf);
+        // First all the slots, fetching their data (the misses overlap), then the
+        // updates, creating new states in successor order.
+        for (node, _) in &buf {
+            let t = self.slot(node);
+            prefetch(&self.hot[t as usize]);
+            slots.push(t);
+        }
+        for (&t, (node, cost)) in slots.iter().zip(&buf) {
+            if self.hot[t as usize].id == NO_ID {
+                self.create(t, node);
+            }
+            let new_g = v.saturating_add(*cost);
+            let tt = &mut self.hot[t as usize];
+            if tt.g <= new_g {
                 continue;
             }
-            if self.states[t].is_goal
-                && (self.best_goal == NONE || new_g < self.states[self.best_goal].g)
+            if tt.flags & IS_GOAL != 0
+                && (self.best_goal == NO_ID || new_g < self.hot[self.best_goal as usize].g)
             {
                 self.best_goal = t;
             }
-            let tt = &mut self.states[t];
+            let tt = &mut self.hot[t as usize];
             tt.g = new_g;
-            tt.parent = s;
-            tt.parent_cost = cost;
+            self.back[tt.id as usize] = Back {
+                cost: *cost,
+                parent: s_id,
+            };
             if tt.closed_round == self.round {
-                if !tt.in_incons {
-                    tt.in_incons = true;
+                if tt.flags & IN_INCONS == 0 {
+                    tt.flags |= IN_INCONS;
                     self.incons.push(t);
                 }
             } else {
                 self.push_open(t);
             }
         }
+        self.buf = buf;
+        self.slots = slots;
     }
 
     /// Starts a new round at the current `eps`: OPEN := OPEN ∪ INCONS with
     /// keys recomputed, INCONS emptied, closed flags cleared.
     fn start_round(&mut self) {
-        self.round += 1;
+        if self.round == u16::MAX {
+            // Renumber: no state is closed in the new round.
+            for st in &mut self.hot {
+                st.closed_round = 0;
+            }
+            self.round = 1;
+        } else {
+            self.round += 1;
+        }
         let old = std::mem::take(&mut self.open).into_vec();
         let mut entries = Vec::with_capacity(old.len() + self.incons.len());
-        for e in old {
-            let st = &self.states[e.idx];
+        for (i, &e) in old.iter().enumerate() {
+            if let Some(ahead) = old.get(i + 16) {
+                prefetch(&self.hot[ahead.slot as usize]);
+            }
+            let st = &self.hot[e.slot as usize];
             // Valid entries are unique per state (a state's g strictly
             // decreases with every push within a round).
-            if st.in_open && st.g == e.g {
-                entries.push(HeapEntry {
-                    key: key(st.g, st.h, self.eps),
-                    g: st.g,
-                    idx: e.idx,
-                });
+            if st.flags & IN_OPEN != 0 && st.g == e.g() {
+                entries.push(HeapEntry::new(key(st.g, st.h, self.eps), st.g, st, e.slot));
             }
         }
-        for idx in std::mem::take(&mut self.incons) {
-            let st = &mut self.states[idx];
-            st.in_incons = false;
+        for slot in std::mem::take(&mut self.incons) {
+            let st = &mut self.hot[slot as usize];
             // An INCONS state is closed, hence not in OPEN: no duplicate.
-            st.in_open = true;
-            entries.push(HeapEntry {
-                key: key(st.g, st.h, self.eps),
-                g: st.g,
-                idx,
-            });
+            st.flags = (st.flags & !IN_INCONS) | IN_OPEN;
+            entries.push(HeapEntry::new(key(st.g, st.h, self.eps), st.g, st, slot));
         }
-        self.open = BinaryHeap::from(entries);
+        self.open = OpenHeap::from_vec(entries);
     }
 
-    /// Path from the start to `goal` through the back-pointers, and its cost.
-    fn extract(&self, goal: usize) -> (Vec<N>, u64) {
+    /// Path from the start to the state at slot `goal` through the back-pointers, and
+    /// its cost.
+    fn extract(&self, goal: u32) -> (Vec<N>, u64) {
         let mut idxs = Vec::new();
         let mut cost = 0u64;
-        let mut cur = goal;
-        while cur != NONE {
+        let mut cur = self.hot[goal as usize].id;
+        while cur != NO_ID {
             assert!(
-                idxs.len() <= self.states.len(),
+                idxs.len() <= self.nodes.len(),
                 "cycle in ARA* back-pointers"
             );
             idxs.push(cur);
-            cost = cost.saturating_add(self.states[cur].parent_cost);
-            cur = self.states[cur].parent;
+            let b = self.back[cur as usize];
+            cost = cost.saturating_add(b.cost);
+            cur = b.parent;
         }
         let path = idxs
             .iter()
             .rev()
-            .map(|&i| self.states[i].node.clone())
+            .map(|&i| self.nodes[i as usize].clone())
             .collect();
         (path, cost)
     }
 
     /// Updates `best` with the current best goal if that is at least as good.
     fn update_best(&self, best: &mut Option<AraSolution<N>>, eps_bound: Option<f64>) {
-        if self.best_goal == NONE {
+        if self.best_goal == NO_ID {
             return;
         }
         // The back-pointer path costs at most g(goal); it may cost less when
         // states on it improved after their expansion.
-        let g = self.states[self.best_goal].g;
+        let g = self.hot[self.best_goal as usize].g;
         if let Some(b) = best.as_mut() {
             if b.cost < g {
                 // The known path is strictly better than anything the current
@@ -648,7 +955,7 @@ where
                 RoundEnd::Completed => {
                     self.stats.rounds_completed += 1;
                     eps_satisfied = Some(self.eps);
-                    if self.best_goal == NONE {
+                    if self.best_goal == NO_ID {
                         // A completed round explored everything reachable
                         // (with finite heuristic): no later round can find a
                         // solution.

@@ -47,7 +47,7 @@ use crate::env::sim::{displacement_between, place_foot};
 use crate::error::{Error, Result};
 use crate::geom::{foot_collides_trig, wrap_angle, Circle, CollisionModel, Foot, Pose2, Real};
 use crate::robot::RobotConfig;
-use crate::search::ara::{ara_star_with, AraConfig};
+use crate::search::ara::{ara_star_indexed, AraConfig, StateIndex};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::time::{Duration, Instant};
@@ -633,6 +633,102 @@ impl Lattice {
     }
 }
 
+/// Largest number of `(cell, side, heading group)` entries of a dense [`LatticeIndex`]
+/// (64 MB); a larger scene indexes its states by hashing only.
+const MAX_DENSE_INDEX_ENTRIES: i64 = 16_000_000;
+
+/// Headings per slot group of [`LatticeIndex`]. A lattice cell is typically reached
+/// with a few neighbouring headings only: groups of 8 are about 70 % full.
+const HEADING_GROUP: usize = 8;
+
+/// The ARA* state index of the lattice. Over the heuristic grid widened by one step (no
+/// state outside it is ever generated, since states off the grid are never expanded),
+/// a dense array gives per `(cell, side, heading group)` the first of
+/// [`HEADING_GROUP`] consecutive slots, allocated on first use; START, GOAL and (in
+/// principle) any other state get single slots through a hash map. Speed and memory
+/// only: any index gives the same plans.
+struct LatticeIndex {
+    /// Cell of the first entry of `groups`.
+    i0: i32,
+    j0: i32,
+    /// Size of the indexed area, cells.
+    w: u32,
+    h: u32,
+    /// Heading groups per (cell, side).
+    per_side: usize,
+    /// Per `(cell, side, group)`: 1 + its first slot, 0 if none yet.
+    groups: Vec<u32>,
+    /// Outside the dense area.
+    other: std::collections::HashMap<Node, u32>,
+    /// Slots handed out.
+    next: u32,
+}
+
+impl LatticeIndex {
+    fn new(i0: i64, j0: i64, w: i64, h: i64, bins: i64) -> Self {
+        let per_side = (bins as usize).div_ceil(HEADING_GROUP);
+        let dense = w > 0
+            && h > 0
+            && w.saturating_mul(h).saturating_mul(2 * per_side as i64) <= MAX_DENSE_INDEX_ENTRIES
+            && i32::try_from(i0).is_ok()
+            && i32::try_from(j0).is_ok()
+            && i32::try_from(i0 + w).is_ok()
+            && i32::try_from(j0 + h).is_ok();
+        let (w, h) = if dense { (w, h) } else { (0, 0) };
+        Self {
+            i0: i0 as i32,
+            j0: j0 as i32,
+            w: w as u32,
+            h: h as u32,
+            per_side,
+            groups: vec![0; (w * h) as usize * 2 * per_side],
+            other: std::collections::HashMap::new(),
+            next: 0,
+        }
+    }
+
+    fn take(&mut self, n: u32) -> u32 {
+        let first = self.next;
+        self.next = first
+            .checked_add(n)
+            .filter(|&e| e < u32::MAX)
+            .expect("too many lattice states");
+        first
+    }
+}
+
+impl StateIndex<Node> for LatticeIndex {
+    #[inline]
+    fn slot(&mut self, n: &Node) -> u32 {
+        // Negative offsets wrap to large unsigned values.
+        let x = n.i.wrapping_sub(self.i0) as u32;
+        let y = n.j.wrapping_sub(self.j0) as u32;
+        if n.kind <= LEFT && x < self.w && y < self.h {
+            let k = usize::from(n.k);
+            let g = ((y as usize * self.w as usize + x as usize) * 2 + usize::from(n.kind))
+                * self.per_side
+                + k / HEADING_GROUP;
+            let mut first = self.groups[g];
+            if first == 0 {
+                first = self.take(HEADING_GROUP as u32) + 1;
+                self.groups[g] = first;
+            }
+            first - 1 + (k % HEADING_GROUP) as u32
+        } else if let Some(&s) = self.other.get(n) {
+            s
+        } else {
+            let s = self.take(1);
+            self.other.insert(*n, s);
+            s
+        }
+    }
+
+    #[inline]
+    fn slot_count(&self) -> usize {
+        self.next as usize
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // Heuristic
 
@@ -989,6 +1085,57 @@ fn collides(pose: Pose2, sin: Real, cos: Real, obstacles: &[Circle], robot: &Rob
     })
 }
 
+/// [`collides`] for the lattice successors, with a bounding-circle pre-test: a foot
+/// whose centre is farther than `radius + half diagonal` (plus a margin far above the
+/// rounding error) from an obstacle's centre cannot touch it, and the exact test would
+/// say so too, so the answers are the same.
+struct LatticeCollider<'a> {
+    obstacles: &'a [Circle],
+    /// Per obstacle, the squared distance beyond which the foot is clear.
+    clear2: Vec<Real>,
+    length: Real,
+    width: Real,
+}
+
+impl<'a> LatticeCollider<'a> {
+    fn new(obstacles: &'a [Circle], robot: &RobotConfig) -> Self {
+        let half_diag = 0.5 * robot.foot_length.hypot(robot.foot_width);
+        let clear2 = obstacles
+            .iter()
+            .map(|o| {
+                let r = o.radius + half_diag + 1e-6;
+                r * r
+            })
+            .collect();
+        Self {
+            obstacles,
+            clear2,
+            length: robot.foot_length,
+            width: robot.foot_width,
+        }
+    }
+
+    /// Does a foot centred at `(x, y)` with heading `(sin, cos)` collide?
+    #[inline]
+    fn collides(&self, x: Real, y: Real, sin: Real, cos: Real) -> bool {
+        // The exact test only uses the position of the pose and the given sin / cos.
+        let pose = Pose2::new(x, y, 0.0);
+        self.obstacles.iter().zip(&self.clear2).any(|(o, &c2)| {
+            let (dx, dy) = (o.center.x - x, o.center.y - y);
+            dx * dx + dy * dy <= c2
+                && foot_collides_trig(
+                    pose,
+                    sin,
+                    cos,
+                    self.length,
+                    self.width,
+                    o,
+                    CollisionModel::Exact,
+                )
+        })
+    }
+}
+
 /// Is `to` one feasible step (our ellipsoid) from the support foot `from` of side `side`?
 fn reachable(robot: &RobotConfig, from: Pose2, side: Foot, to: Pose2, reach2: Real) -> bool {
     let (dx, dy) = (to.x - from.x, to.y - from.y);
@@ -1104,35 +1251,39 @@ pub fn plan_ara(
     let target_code = side_code(target_side);
     let bins = lattice.bins;
 
-    let successors = |n: &Node| -> Vec<(Node, u64)> {
-        match n.kind {
-            GOAL => Vec::new(),
-            START => start_succ.clone(),
-            side => {
-                let pose = lattice.node_pose(*n);
-                let support = code_side(side);
-                if side != target_code && reachable(robot, pose, support, target_pose, reach2) {
-                    let d = (pose.position() - target_pose.position()).norm();
-                    return vec![(Node::GOAL, lattice.cost(d))];
-                }
-                let new_kind = 1 - side;
-                let offs = &lattice.table[side as usize * bins as usize + usize::from(n.k)];
-                let mut out = Vec::with_capacity(offs.len());
-                for o in offs {
-                    let k = (i64::from(n.k) + i64::from(o.dk)).rem_euclid(bins) as u16;
-                    let m = Node {
-                        i: n.i + o.di,
-                        j: n.j + o.dj,
-                        k,
-                        kind: new_kind,
-                    };
+    let collider = LatticeCollider::new(obstacles, robot);
+    let successors = |n: &Node, out: &mut Vec<(Node, u64)>| match n.kind {
+        GOAL => {}
+        START => out.extend_from_slice(&start_succ),
+        side => {
+            let pose = lattice.node_pose(*n);
+            let support = code_side(side);
+            if side != target_code && reachable(robot, pose, support, target_pose, reach2) {
+                let d = (pose.position() - target_pose.position()).norm();
+                out.push((Node::GOAL, lattice.cost(d)));
+                return;
+            }
+            let new_kind = 1 - side;
+            let offs = &lattice.table[side as usize * bins as usize + usize::from(n.k)];
+            let cell = lattice.cell;
+            for o in offs {
+                let k = (i64::from(n.k) + i64::from(o.dk)).rem_euclid(bins) as u16;
+                let m = Node {
+                    i: n.i + o.di,
+                    j: n.j + o.dj,
+                    k,
+                    kind: new_kind,
+                };
+                if !obstacles.is_empty() {
+                    // The position of `lattice.node_pose(m)`.
+                    let x = (f64::from(m.i) + 0.5) * cell;
+                    let y = (f64::from(m.j) + 0.5) * cell;
                     let (s, c) = lattice.trig[usize::from(k)];
-                    if collides(lattice.node_pose(m), s, c, obstacles, robot) {
+                    if collider.collides(x, y, s, c) {
                         continue;
                     }
-                    out.push((m, o.cost));
                 }
-                out
+                out.push((m, o.cost));
             }
         }
     };
@@ -1149,9 +1300,27 @@ pub fn plan_ara(
             ),
         }
     };
+    // Lattice states are at most one step outside the heuristic grid (states outside it
+    // are never expanded).
+    let reach_cells = lattice
+        .table
+        .iter()
+        .flatten()
+        .map(|o| i64::from(o.di.abs().max(o.dj.abs())))
+        .max()
+        .unwrap_or(0)
+        + 1;
+    let index = LatticeIndex::new(
+        hgrid.x0 - reach_cells,
+        hgrid.y0 - reach_cells,
+        hgrid.w + 2 * reach_cells,
+        hgrid.h + 2 * reach_cells,
+        bins,
+    );
     let mut history = Vec::new();
-    let (solution, stats) = ara_star_with(
+    let (solution, stats) = ara_star_indexed(
         &Node::START,
+        index,
         successors,
         heuristic,
         |n: &Node| n.kind == GOAL,
