@@ -364,6 +364,7 @@ pub fn train(
                 model.meta.forecast_calibration = Some(c.calibration);
             }
             model.save(&out.join("model"))?;
+            model.save(&out.join("snapshots").join(c.steps.to_string()))?;
             let score = (report.success_rate, -nan_to(report.mean_steps, 1e9));
             if c.best.is_none_or(|b| score > b) {
                 c.best = Some(score);
