@@ -121,46 +121,6 @@ pub fn mean_sd(v: &[Real]) -> (Real, Real) {
     (mean, var.sqrt())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn standing_still_truncates_everything() {
-        let cfg = EnvConfig::preset("any").unwrap();
-        let opts = ResetOptions {
-            start_foot_pose: Some([1.0, 1.0, 0.0]),
-            ..Default::default()
-        };
-        let (r, _) = evaluate(&cfg, &opts, 5, 0, |_| [0.0; 3]).unwrap();
-        assert_eq!(r.episodes, 5);
-        assert_eq!(r.success_rate, 0.0);
-        assert_eq!(r.truncation_rate, 1.0);
-        assert!(r.mean_steps.is_nan());
-    }
-
-    #[test]
-    fn planner_with_one_rollout_equals_the_actor_in_the_env() {
-        let m = crate::model::Model::embedded().unwrap();
-        let cfg = EnvConfig::preset("any").unwrap();
-        let opts = ResetOptions::default();
-        let mut scratch = Vec::new();
-        let (a, oa) = evaluate(&cfg, &opts, 40, 5, |o| m.policy_action(o, &mut scratch)).unwrap();
-        let mut p = crate::planner::Planner::new(&m);
-        let (b, ob) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 1).unwrap();
-        assert_eq!(a, b);
-        assert_eq!(oa, ob);
-        let (c, _) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 8).unwrap();
-        assert!(c.success_rate >= b.success_rate);
-    }
-
-    #[test]
-    fn mean_sd_values() {
-        let (m, s) = mean_sd(&[1.0, 2.0, 3.0]);
-        assert!((m - 2.0).abs() < 1e-12 && (s - 1.0).abs() < 1e-12);
-    }
-}
-
 /// Evaluates the planner (with `rollouts` roll-outs per plan, see
 /// [`crate::planner::PlanRequest::rollouts`]) on the same episodes as [`evaluate`]: episode
 /// `i` starts from the reset of seed `seed + i`, and a plan counts as reached when it
@@ -213,4 +173,44 @@ pub fn evaluate_planner(
         });
     }
     Ok((summarize(&outcomes), outcomes))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn standing_still_truncates_everything() {
+        let cfg = EnvConfig::preset("any").unwrap();
+        let opts = ResetOptions {
+            start_foot_pose: Some([1.0, 1.0, 0.0]),
+            ..Default::default()
+        };
+        let (r, _) = evaluate(&cfg, &opts, 5, 0, |_| [0.0; 3]).unwrap();
+        assert_eq!(r.episodes, 5);
+        assert_eq!(r.success_rate, 0.0);
+        assert_eq!(r.truncation_rate, 1.0);
+        assert!(r.mean_steps.is_nan());
+    }
+
+    #[test]
+    fn planner_with_one_rollout_equals_the_actor_in_the_env() {
+        let m = crate::model::Model::embedded().unwrap();
+        let cfg = EnvConfig::preset("any").unwrap();
+        let opts = ResetOptions::default();
+        let mut scratch = Vec::new();
+        let (a, oa) = evaluate(&cfg, &opts, 40, 5, |o| m.policy_action(o, &mut scratch)).unwrap();
+        let mut p = crate::planner::Planner::new(&m);
+        let (b, ob) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 1).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(oa, ob);
+        let (c, _) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 8).unwrap();
+        assert!(c.success_rate >= b.success_rate);
+    }
+
+    #[test]
+    fn mean_sd_values() {
+        let (m, s) = mean_sd(&[1.0, 2.0, 3.0]);
+        assert!((m - 2.0).abs() < 1e-12 && (s - 1.0).abs() < 1e-12);
+    }
 }

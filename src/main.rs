@@ -331,6 +331,23 @@ fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
     })
 }
 
+/// The human-readable footstep table of `plan` and `ara`.
+fn print_footsteps(footsteps: &[footstepnet::planner::Footstep]) {
+    println!(
+        "{:>4}  {:<5}  {:>8} {:>8} {:>8}",
+        "step", "foot", "x [m]", "y [m]", "θ [deg]"
+    );
+    for (i, f) in footsteps.iter().enumerate() {
+        println!(
+            "{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}",
+            f.foot.as_str(),
+            f.pose.x,
+            f.pose.y,
+            f.pose.theta.to_degrees()
+        );
+    }
+}
+
 fn pose_json(p: footstepnet::Pose2) -> serde_json::Value {
     serde_json::json!([p.x, p.y, p.theta])
 }
@@ -503,19 +520,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 });
                 println!("{v}");
             } else {
-                println!(
-                    "{:>4}  {:<5}  {:>8} {:>8} {:>8}",
-                    "step", "foot", "x [m]", "y [m]", "θ [deg]"
-                );
-                for (i, f) in plan.footsteps.iter().enumerate() {
-                    println!(
-                        "{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}",
-                        f.foot.as_str(),
-                        f.pose.x,
-                        f.pose.y,
-                        f.pose.theta.to_degrees()
-                    );
-                }
+                print_footsteps(&plan.footsteps);
                 println!(
                     "{} steps, target {}, plan {}; the critic forecast {:.1} steps",
                     plan.steps,
@@ -669,15 +674,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 });
                 println!("{v}");
             } else {
-                for (i, f) in footsteps.iter().enumerate() {
-                    println!(
-                        "{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}",
-                        f.foot.as_str(),
-                        f.pose.x,
-                        f.pose.y,
-                        f.pose.theta.to_degrees()
-                    );
-                }
+                print_footsteps(&footsteps);
                 match &plan {
                     Some(p) => println!(
                         "{} steps in {:.3} s (ε bound {}), plan {}",

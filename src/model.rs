@@ -235,7 +235,7 @@ impl Model {
     /// # Errors
     /// [`Error::Model`] if serialisation fails (a shape bug).
     pub fn to_bytes(&self) -> Result<(Vec<u8>, String)> {
-        let mut owned: Vec<(String, Vec<usize>, Vec<f32>)> = Vec::new();
+        let mut owned: Vec<NamedTensor> = Vec::new();
         for (name, net) in [
             ("actor", &self.actor),
             ("critic1", &self.critic1),
@@ -243,15 +243,7 @@ impl Model {
         ] {
             push_mlp(&mut owned, name, net);
         }
-        let tensors: Vec<NamedTensor<'_>> = owned
-            .iter()
-            .map(|(n, s, d)| NamedTensor {
-                name: n.clone(),
-                shape: s.clone(),
-                data: d,
-            })
-            .collect();
-        let bytes = crate::tensors::to_bytes(&tensors, None).map_err(bad)?;
+        let bytes = crate::tensors::to_bytes(&owned, None).map_err(bad)?;
         let json = serde_json::to_string_pretty(&self.meta).map_err(|e| bad(e.to_string()))?;
         Ok((bytes, json))
     }
@@ -333,7 +325,7 @@ impl Model {
 }
 
 /// Appends an MLP's tensors (PyTorch layout) under `prefix`.
-pub(crate) fn push_mlp(out: &mut Vec<(String, Vec<usize>, Vec<f32>)>, prefix: &str, net: &Mlp) {
+pub(crate) fn push_mlp(out: &mut Vec<NamedTensor>, prefix: &str, net: &Mlp) {
     for (i, l) in net.layout().iter().enumerate() {
         out.push((
             format!("{prefix}.{i}.weight"),

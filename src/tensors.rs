@@ -3,15 +3,8 @@
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use std::collections::HashMap;
 
-/// A named f32 tensor to write.
-pub struct NamedTensor<'a> {
-    /// Tensor name.
-    pub name: String,
-    /// Shape.
-    pub shape: Vec<usize>,
-    /// Row-major values.
-    pub data: &'a [f32],
-}
+/// A named f32 tensor to write: name, shape, row-major values.
+pub type NamedTensor = (String, Vec<usize>, Vec<f32>);
 
 /// Serialises tensors (and optional string metadata) to safetensors bytes.
 ///
@@ -19,18 +12,18 @@ pub struct NamedTensor<'a> {
 /// A message if a shape does not match its data length.
 #[allow(clippy::implicit_hasher)] // the safetensors crate takes a std HashMap
 pub fn to_bytes(
-    tensors: &[NamedTensor<'_>],
+    tensors: &[NamedTensor],
     metadata: Option<HashMap<String, String>>,
 ) -> Result<Vec<u8>, String> {
     let bytes: Vec<Vec<u8>> = tensors
         .iter()
-        .map(|t| t.data.iter().flat_map(|v| v.to_le_bytes()).collect())
+        .map(|t| t.2.iter().flat_map(|v| v.to_le_bytes()).collect())
         .collect();
     let mut views = Vec::with_capacity(tensors.len());
     for (t, b) in tensors.iter().zip(&bytes) {
-        let v = TensorView::new(Dtype::F32, t.shape.clone(), b)
-            .map_err(|e| format!("tensor {}: {e}", t.name))?;
-        views.push((t.name.clone(), v));
+        let v = TensorView::new(Dtype::F32, t.1.clone(), b)
+            .map_err(|e| format!("tensor {}: {e}", t.0))?;
+        views.push((t.0.clone(), v));
     }
     safetensors::serialize(views, metadata).map_err(|e| e.to_string())
 }

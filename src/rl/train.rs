@@ -3,8 +3,11 @@
 //!
 //! A run folder holds `config.toml` (the training config), `progress.csv` (one row per
 //! evaluation), `checkpoint.safetensors` (weights, optimiser states, replay buffer, random
-//! states, counters; one file, replaced atomically), `model/` (the latest evaluated model)
-//! and `best/` (the best evaluated model: highest success rate, then fewest mean steps).
+//! states, counters; one file, replaced atomically), `model/` (the latest evaluated model),
+//! `best/` (the best evaluated model: highest success rate, then fewest mean steps),
+//! `snapshots/STEPS/` (the model at every evaluation, about 64 KB each, for choosing one
+//! on other scenes afterwards) and `curves.svg`. Models are calibrated for forecasting at
+//! each evaluation ([`crate::forecast::calibrate`], 600 roll-outs).
 //! On `--resume` training continues from the checkpoint; the episodes in progress when the
 //! run was killed restart from a reset, and evaluation rows logged after the checkpoint are
 //! dropped and redone.
@@ -492,7 +495,7 @@ fn truncate_csv(path: &Path, steps: u64) -> Result<()> {
     write_atomic(path, out.as_bytes())
 }
 
-fn adam_tensors(out: &mut Vec<(String, Vec<usize>, Vec<f32>)>, name: &str, a: &Adam) {
+fn adam_tensors(out: &mut Vec<NamedTensor>, name: &str, a: &Adam) {
     let (m, v, _) = a.state();
     out.push((format!("{name}.m"), vec![m.len()], m.to_vec()));
     out.push((format!("{name}.v"), vec![v.len()], v.to_vec()));
@@ -543,15 +546,7 @@ fn save_checkpoint(
         "state".to_string(),
         serde_json::to_string(&state).map_err(|e| Error::Checkpoint(e.to_string()))?,
     );
-    let tensors: Vec<NamedTensor<'_>> = owned
-        .iter()
-        .map(|(n, s, d)| NamedTensor {
-            name: n.clone(),
-            shape: s.clone(),
-            data: d,
-        })
-        .collect();
-    let bytes = crate::tensors::to_bytes(&tensors, Some(meta)).map_err(Error::Checkpoint)?;
+    let bytes = crate::tensors::to_bytes(&owned, Some(meta)).map_err(Error::Checkpoint)?;
     write_atomic(path, &bytes)
 }
 
