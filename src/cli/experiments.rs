@@ -126,19 +126,13 @@ pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
             )?;
             let wall = started.elapsed().as_secs_f64();
             let md = table1_markdown(&columns, episodes, seed, ara_time_limit, wall);
-            footstepnet::error::write_atomic(&out.join("table1.md"), md.as_bytes())?;
-            let v = serde_json::json!({ "columns": columns });
-            footstepnet::error::write_atomic(
-                &out.join("table1.json"),
-                serde_json::to_string_pretty(&v)?.as_bytes(),
-            )?;
-            if json {
-                println!("{v}");
-            } else {
-                print!("{md}");
-                println!("files in {}", out.display());
-            }
-            Ok(ExitCode::SUCCESS)
+            write_outputs(
+                &out,
+                "table1",
+                &md,
+                &serde_json::json!({ "columns": columns }),
+                json,
+            )
         }
         ExperimentCmd::Table2 {
             episodes,
@@ -174,21 +168,37 @@ pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
             }
             let wall = started.elapsed().as_secs_f64();
             let md = table2_markdown(&columns, episodes, seed, wall);
-            footstepnet::error::write_atomic(&out.join("table2.md"), md.as_bytes())?;
-            let v = serde_json::json!({ "columns": columns });
-            footstepnet::error::write_atomic(
-                &out.join("table2.json"),
-                serde_json::to_string_pretty(&v)?.as_bytes(),
-            )?;
-            if json {
-                println!("{v}");
-            } else {
-                print!("{md}");
-                println!("files in {}", out.display());
-            }
-            Ok(ExitCode::SUCCESS)
+            write_outputs(
+                &out,
+                "table2",
+                &md,
+                &serde_json::json!({ "columns": columns }),
+                json,
+            )
         }
     }
+}
+
+/// Writes `NAME.md` and `NAME.json` into `out` and prints one of them.
+fn write_outputs(
+    out: &Path,
+    name: &str,
+    md: &str,
+    v: &serde_json::Value,
+    json: bool,
+) -> Result<ExitCode> {
+    footstepnet::error::write_atomic(&out.join(format!("{name}.md")), md.as_bytes())?;
+    footstepnet::error::write_atomic(
+        &out.join(format!("{name}.json")),
+        serde_json::to_string_pretty(v)?.as_bytes(),
+    )?;
+    if json {
+        println!("{v}");
+    } else {
+        print!("{md}");
+        println!("files in {}", out.display());
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn figure2(
