@@ -180,15 +180,12 @@ impl Planner {
         target: (Foot, Pose2),
         obstacles: &[Circle],
     ) -> Forecast {
-        let obs = self.observe(support, target, obstacles);
-        if self.is_reached(&obs) {
-            return Forecast { steps: 0.0, q: 0.0 };
-        }
-        let q = self.q_of(&obs);
-        let s0 = self.initial_shaping(&obs);
-        Forecast {
-            steps: self.calibrated(q, s0),
-            q,
+        match self.q_and_shaping(support, target, obstacles) {
+            None => Forecast { steps: 0.0, q: 0.0 },
+            Some((q, s0)) => Forecast {
+                steps: self.calibrated(q, s0),
+                q,
+            },
         }
     }
 

@@ -246,7 +246,14 @@ impl Planner {
     ) -> Footstep {
         let obs = self.observe(support, target, obstacles);
         let a = self.act(&obs);
-        let d = self.clip.clip(support.0, a);
+        self.place(support, a)
+    }
+
+    /// The footstep a raw action (physical units, mirrored frame) takes from `support`:
+    /// clipped into the feasible set, placed from the neutral pose.
+    #[inline]
+    fn place(&self, support: (Foot, Pose2), action: [Real; 3]) -> Footstep {
+        let d = self.clip.clip(support.0, action);
         let (s, c) = support.1.theta.sin_cos();
         Footstep {
             foot: support.0.other(),
@@ -326,12 +333,7 @@ impl Planner {
                     *v += Real::from(ROLLOUT_NOISE * z) * self.scale[k];
                 }
             }
-            let d = self.clip.clip(cur.0, a);
-            let (s, c) = cur.1.theta.sin_cos();
-            let f = Footstep {
-                foot: cur.0.other(),
-                pose: sim::place_foot(&self.robot, cur.1, s, c, cur.0, d),
-            };
+            let f = self.place(cur, a);
             footsteps.push(f);
             cur = (f.foot, f.pose);
             obs = self.observe(cur, req.target, &req.obstacles);

@@ -27,7 +27,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
 /// A training run's configuration (the `train --config` TOML).
@@ -634,14 +634,4 @@ fn load_checkpoint(
     c.wall_s = state.wall_s;
     c.best = state.best;
     Ok(())
-}
-
-/// The run folder's files.
-#[must_use]
-pub fn run_files(out: &Path) -> [PathBuf; 3] {
-    [
-        out.join("checkpoint.safetensors"),
-        out.join("progress.csv"),
-        out.join("best"),
-    ]
 }
