@@ -54,6 +54,19 @@ pub struct Td3Config {
     pub gradient_steps: i64,
     /// Adam's β1, β2, ε.
     pub adam: AdamConfig,
+    /// Learn on the steps the robot can take (our change; `false`, the paper's SB3 TD3,
+    /// by default). The environment projects every action of the box onto the feasible
+    /// ellipsoid of Eq. (1), so in SB3's TD3 the critic learns a Q that is constant along
+    /// rays outside it and the actor drifts to the box's corners, where tanh saturates:
+    /// (0.08 m, 0.04 m, 20°) executes as (0.046 m, 0.023 m, 11.5°), and the shipped
+    /// session-1 model walked with such zig-zag steps. With `true`, stored exploration
+    /// actions and target-policy actions are projected as the environment executes them,
+    /// the critic judges the projected actor output in the actor update, and the actor
+    /// pays `action_penalty` · (ellipsoid norm − 1)² beyond the ellipsoid. See
+    /// docs/decisions.md.
+    pub feasible_actions: bool,
+    /// Weight of the out-of-ellipsoid penalty of `feasible_actions`. 1.
+    pub action_penalty: f32,
 }
 
 /// How a quantity evolves over training.
@@ -109,6 +122,8 @@ impl Default for Td3Config {
             train_freq_unit: TrainFreqUnit::Episode,
             gradient_steps: -1,
             adam: AdamConfig::default(),
+            feasible_actions: false,
+            action_penalty: 1.0,
         }
     }
 }
@@ -179,6 +194,7 @@ impl Td3Config {
             }
         }
         check_positive("td3.adam.eps", f64::from(self.adam.eps))?;
+        check_non_negative("td3.action_penalty", f64::from(self.action_penalty))?;
         Ok(())
     }
 
@@ -219,6 +235,77 @@ impl Td3Config {
         let critic1 = self.critic_config().init(rng);
         let critic2 = self.critic_config().init(rng);
         Ok(Td3::from_networks(self.clone(), actor, critic1, critic2))
+    }
+}
+
+/// The robot's feasible step set (the ellipsoid of Eq. (1)) in the actor's scaled action
+/// units (the action box mapped to `[-1, 1]³`), for [`Td3Config::feasible_actions`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeasibleSet {
+    /// Semi-axes in scaled units: x forward, x backward, y, θ.
+    semi_axes: [f32; 4],
+}
+
+impl FeasibleSet {
+    /// The ellipsoid of `robot` in units of its action box.
+    #[must_use]
+    pub fn of_robot(robot: &crate::robot::RobotConfig) -> Self {
+        let (_, hi) = robot.action_box();
+        Self {
+            semi_axes: [
+                (robot.max_forward / hi[0]) as f32,
+                (robot.max_backward / hi[0]) as f32,
+                (robot.max_lateral / hi[1]) as f32,
+                (robot.max_rotation() / hi[2]) as f32,
+            ],
+        }
+    }
+
+    /// Per-axis semi-axes for an action (x by the sign of `u[0]`, as the environment).
+    #[inline]
+    fn axes(&self, u: &[f32]) -> [f32; 3] {
+        let ax = if u[0] >= 0.0 {
+            self.semi_axes[0]
+        } else {
+            self.semi_axes[1]
+        };
+        [ax, self.semi_axes[2], self.semi_axes[3]]
+    }
+
+    /// The ellipsoid norm of a scaled action (≤ 1: feasible).
+    #[inline]
+    #[must_use]
+    pub fn norm(&self, u: &[f32]) -> f32 {
+        let ax = self.axes(u);
+        ((u[0] / ax[0]).powi(2) + (u[1] / ax[1]).powi(2) + (u[2] / ax[2]).powi(2)).sqrt()
+    }
+
+    /// Projects a scaled action of the box onto the ellipsoid as the environment does
+    /// (radially; unchanged inside).
+    #[inline]
+    pub fn project(&self, u: &mut [f32]) {
+        let e = self.norm(u);
+        if e > 1.0 {
+            u.iter_mut().for_each(|v| *v /= e);
+        }
+    }
+
+    /// The gradient of `L(project(u))` with respect to `u` given `g = ∂L/∂project(u)`,
+    /// plus the penalty `w · max(0, norm(u) − 1)²`'s gradient; returns the penalty.
+    #[inline]
+    fn backward(&self, u: &[f32], g: &mut [f32], w: f32) -> f32 {
+        let e = self.norm(u);
+        if e <= 1.0 {
+            return 0.0;
+        }
+        let ax = self.axes(u);
+        // ∂e/∂u_k = u_k / (a_k² e); ∂(u/e)/∂u = I/e − u (∂e/∂u)ᵀ / e².
+        let de: [f32; 3] = std::array::from_fn(|k| u[k] / (ax[k] * ax[k] * e));
+        let ug: f32 = (0..3).map(|k| u[k] * g[k]).sum();
+        for k in 0..3 {
+            g[k] = g[k] / e - de[k] * ug / (e * e) + 2.0 * w * (e - 1.0) * de[k];
+        }
+        w * (e - 1.0) * (e - 1.0)
     }
 }
 
@@ -294,6 +381,8 @@ pub struct Td3 {
     pub critic2: Critic,
     /// Critic updates done so far.
     pub n_updates: u64,
+    /// The feasible set actions are projected onto ([`Td3Config::feasible_actions`]).
+    pub feasible: Option<FeasibleSet>,
     actor_grads: Vec<f32>,
     actor_cache: MlpCache,
     actor_target_cache: MlpCache,
@@ -325,6 +414,7 @@ impl Td3 {
             actor,
             config,
             n_updates: 0,
+            feasible: None,
             actor_grads: vec![0.0; na],
             actor_cache: MlpCache::new(),
             actor_target_cache: MlpCache::new(),
@@ -363,6 +453,10 @@ impl Td3 {
                 self.next_in
                     .push((next_a[i * ACTION_DIM + k] + eps).clamp(-1.0, 1.0));
             }
+            if let Some(f) = &self.feasible {
+                let at = self.next_in.len() - ACTION_DIM;
+                f.project(&mut self.next_in[at..]);
+            }
         }
         let (c1, c2) = (&mut self.critic1, &mut self.critic2);
         let next_in = &self.next_in;
@@ -394,7 +488,11 @@ impl Td3 {
     }
 
     fn actor_update(&mut self, obs: &[f32], n: usize, lr: f32) -> f32 {
-        let a = self.actor.forward(obs, n, &mut self.actor_cache).to_vec();
+        let raw = self.actor.forward(obs, n, &mut self.actor_cache).to_vec();
+        let mut a = raw.clone();
+        if let Some(f) = &self.feasible {
+            a.chunks_exact_mut(ACTION_DIM).for_each(|u| f.project(u));
+        }
         build_critic_input(&mut self.critic_in, obs, &a, n);
         let q = self
             .critic1
@@ -411,6 +509,16 @@ impl Td3 {
             ga[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(
                 &gin[i * (OBS_DIM + ACTION_DIM) + OBS_DIM..(i + 1) * (OBS_DIM + ACTION_DIM)],
             );
+        }
+        let mut loss = loss;
+        if let Some(f) = &self.feasible {
+            let w = self.config.action_penalty / n as f32;
+            for (u, g) in raw
+                .chunks_exact(ACTION_DIM)
+                .zip(ga.chunks_exact_mut(ACTION_DIM))
+            {
+                loss += f64::from(f.backward(u, g, w));
+            }
         }
         self.actor_grads.iter_mut().for_each(|x| *x = 0.0);
         self.actor.backward(
@@ -489,6 +597,63 @@ mod tests {
             (a[0] - 0.5).abs() < 0.15 && (a[1] + 0.5).abs() < 0.15 && a[2].abs() < 0.15,
             "{a:?}"
         );
+    }
+
+    /// The projection matches the environment's clip, and its backward pass (with the
+    /// penalty) matches finite differences of `L(u) = c·project(u) + w·(norm(u) − 1)₊²`.
+    #[test]
+    fn feasible_set_projects_like_the_environment_with_exact_gradients() {
+        let robot = crate::robot::RobotConfig::default();
+        let f = FeasibleSet::of_robot(&robot);
+        let (_, hi) = robot.action_box();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let c = [0.7f32, -1.3, 0.4];
+        let w = 0.8f32;
+        let loss = |u: &[f32; 3]| -> f64 {
+            let mut p = *u;
+            f.project(&mut p);
+            let e = f64::from(f.norm(u));
+            (0..3).map(|k| f64::from(c[k] * p[k])).sum::<f64>()
+                + f64::from(w) * (e - 1.0).max(0.0).powi(2)
+        };
+        let mut outside = 0;
+        for _ in 0..500 {
+            let u: [f32; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+            // Same step as the environment's clip (physical units).
+            let mut p = u;
+            f.project(&mut p);
+            let d = robot.clip_step(std::array::from_fn(|k| f64::from(u[k]) * hi[k]));
+            for k in 0..3 {
+                assert!(
+                    (f64::from(p[k]) * hi[k] - d[k]).abs() < 1e-6 * hi[k],
+                    "{u:?}"
+                );
+            }
+            if f.norm(&u) < 1.01 || u[0].abs() < 0.01 {
+                continue; // keep the finite differences off the kinks
+            }
+            outside += 1;
+            let mut g = c;
+            let pen = f.backward(&u, &mut g, w);
+            assert!(pen > 0.0);
+            for k in 0..3 {
+                let h = 1e-3f32;
+                let (mut up, mut dn) = (u, u);
+                up[k] += h;
+                dn[k] -= h;
+                let fd = (loss(&up) - loss(&dn)) / (2.0 * f64::from(h));
+                assert!(
+                    (fd - f64::from(g[k])).abs() < 2e-3,
+                    "{u:?} axis {k}: {fd} vs {}",
+                    g[k]
+                );
+            }
+        }
+        assert!(outside > 100);
+        // Inside: identity and no penalty.
+        let mut g = c;
+        assert_eq!(f.backward(&[0.2, 0.1, -0.1], &mut g, w), 0.0);
+        assert_eq!(g, c);
     }
 
     #[test]

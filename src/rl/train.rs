@@ -208,6 +208,9 @@ pub fn train(
 
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.seed);
     let mut td3 = config.td3.init(&mut rng)?;
+    if config.td3.feasible_actions {
+        td3.feasible = Some(super::td3::FeasibleSet::of_robot(&env_cfg.robot));
+    }
     let mut buffer = ReplayBuffer::new(config.td3.buffer_size);
     let mut venv = VecEnv::new(&env_cfg, config.n_envs, config.seed.wrapping_add(1))?;
     let mut c = Counters {
@@ -281,6 +284,10 @@ pub fn train(
                 }
                 a
             };
+            let mut a = a;
+            if let Some(f) = &td3.feasible {
+                f.project(&mut a);
+            }
             scaled[i] = a;
             actions[i] = std::array::from_fn(|k| Real::from(a[k] * scale[k]));
         }
