@@ -286,7 +286,9 @@ impl FeasibleSet {
     pub fn project(&self, u: &mut [f32]) {
         let e = self.norm(u);
         if e > 1.0 {
-            u.iter_mut().for_each(|v| *v /= e);
+            for v in u.iter_mut() {
+                *v /= e;
+            }
         }
     }
 
