@@ -122,12 +122,14 @@ pub fn mean_sd(v: &[Real]) -> (Real, Real) {
 }
 
 /// Evaluates the planner (with `rollouts` roll-outs per plan, see
-/// [`crate::planner::PlanRequest::rollouts`]) on the same episodes as [`evaluate`]: episode
+/// [`crate::planner::PlanRequest::rollouts`], and its collision guard when `guard`, see
+/// [`crate::planner::PlanRequest::guard`]) on the same episodes as [`evaluate`]: episode
 /// `i` starts from the reset of seed `seed + i`, and a plan counts as reached when it
 /// places the target foot within the scene's time limit. Collisions use the exact test.
-/// With `rollouts == 1` this equals [`evaluate`] of the model's actor under the exact
-/// collision model, except that an episode starting with a foot inside the obstacle (the
-/// reference scenes allow it) counts as a collision without a plan.
+/// An episode whose start foot overlaps the obstacle (the reference scenes allow it) is
+/// planned as the environment runs it ([`crate::planner::PlanRequest::allow_start_in_obstacle`]).
+/// With `rollouts == 1` and no guard this equals [`evaluate`] of the model's actor under
+/// the exact collision model.
 ///
 /// # Errors
 /// As [`evaluate`].
@@ -138,6 +140,7 @@ pub fn evaluate_planner(
     seed: u64,
     planner: &mut crate::planner::Planner,
     rollouts: usize,
+    guard: bool,
 ) -> Result<(EvalReport, Vec<EpisodeOutcome>)> {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut env = FootstepEnv::new(config.clone(), &mut rng)?;
@@ -154,7 +157,10 @@ pub fn evaluate_planner(
         req.max_steps = limit;
         req.rollouts = rollouts;
         req.seed = i as u64;
-        // The reference scenes may start a foot inside the obstacle: no plan, a failure.
+        req.guard = guard;
+        req.allow_start_in_obstacle = true;
+        // A target the obstacle blocks (random-target scenes allow it) cannot be reached
+        // without a collision: no plan, a failure counted as a collision.
         let Ok(plan) = planner.plan(&req) else {
             outcomes.push(EpisodeOutcome {
                 steps: 0,
@@ -201,10 +207,10 @@ mod tests {
         let mut scratch = Vec::new();
         let (a, oa) = evaluate(&cfg, &opts, 40, 5, |o| m.policy_action(o, &mut scratch)).unwrap();
         let mut p = crate::planner::Planner::new(&m);
-        let (b, ob) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 1).unwrap();
+        let (b, ob) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 1, false).unwrap();
         assert_eq!(a, b);
         assert_eq!(oa, ob);
-        let (c, _) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 8).unwrap();
+        let (c, _) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 8, true).unwrap();
         assert!(c.success_rate >= b.success_rate);
     }
 

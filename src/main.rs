@@ -79,10 +79,13 @@ enum Command {
         /// First episode seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Evaluate the planner with K roll-outs per episode (shortest valid kept) instead of
-        /// the actor alone (exact collision test).
+        /// Evaluate the planner with K roll-outs per episode (shortest valid kept) and its
+        /// collision guard instead of the actor alone (exact collision test).
         #[arg(long)]
         rollouts: Option<usize>,
+        /// With --rollouts: turn the planner's collision guard off.
+        #[arg(long, requires = "rollouts")]
+        no_guard: bool,
         /// Print one JSON object.
         #[arg(long)]
         json: bool,
@@ -101,6 +104,11 @@ enum Command {
         /// perturbed ones and keeps the shortest valid plan.
         #[arg(long, default_value_t = 1)]
         rollouts: usize,
+        /// Turn the collision guard off (the paper's plain roll-out): by default a step of
+        /// the actor that would hit an obstacle is replaced by the clear candidate step the
+        /// critic values most.
+        #[arg(long)]
+        no_guard: bool,
         /// Write an SVG picture of the plan.
         #[arg(long)]
         svg: Option<PathBuf>,
@@ -433,6 +441,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             episodes,
             seed,
             rollouts,
+            no_guard,
             json,
         } => {
             let m = load_model(model.as_ref())?;
@@ -447,7 +456,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
             };
             let (r, _) = if let Some(k) = rollouts {
                 let mut planner = footstepnet::planner::Planner::new(&m);
-                footstepnet::eval::evaluate_planner(&cfg, &opts, episodes, seed, &mut planner, k)?
+                footstepnet::eval::evaluate_planner(
+                    &cfg,
+                    &opts,
+                    episodes,
+                    seed,
+                    &mut planner,
+                    k,
+                    !no_guard,
+                )?
             } else {
                 let mut scratch = Vec::new();
                 footstepnet::eval::evaluate(&cfg, &opts, episodes, seed, |o| {
@@ -473,6 +490,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             horizon,
             max_steps,
             rollouts,
+            no_guard,
             svg,
             numbers,
             json,
@@ -493,6 +511,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 max_steps,
                 rollouts,
                 seed: 0,
+                guard: !no_guard,
+                allow_start_in_obstacle: false,
             };
             let plan = planner.plan(&req)?;
             let fc = planner.forecast(sc.start, target, &sc.obstacles);

@@ -56,7 +56,26 @@ pub struct PlanRequest {
     pub rollouts: usize,
     /// Seed of the perturbed roll-outs.
     pub seed: u64,
+    /// The collision guard (default on; off is the paper's plain roll-out). When the
+    /// actor's footstep would overlap an obstacle (any of them, exact test — the policy
+    /// itself only sees the nearest one), the planner takes instead the collision-free
+    /// candidate step with the highest critic value `Q(s, a)`, among a fixed lattice of
+    /// [`GUARD_LATTICE`]³ displacements spanning the feasible set and the actor's step
+    /// shortened to 3/4, 1/2 and 1/4. If every candidate collides the actor's step is
+    /// kept and the plan is reported invalid. A step that does not collide is never
+    /// changed, so the guard costs nothing on obstacle-free paths.
+    pub guard: bool,
+    /// Accept a start foot that overlaps an obstacle (default `false`: an error, the
+    /// scene is usually wrong). The start footstep is where the robot stands, so it is
+    /// never checked; every new footstep still must be clear. The reference scenes let an
+    /// episode start there (2.5 % of `any-withball` episodes with a 0.25 m ball), and
+    /// [`crate::eval::evaluate_planner`] plans them as the environment runs them.
+    pub allow_start_in_obstacle: bool,
 }
+
+/// Points per axis of the collision guard's candidate lattice (see
+/// [`PlanRequest::guard`]).
+pub const GUARD_LATTICE: usize = 5;
 
 /// Noise of the extra roll-outs, as a fraction of the action scale.
 pub const ROLLOUT_NOISE: f32 = 0.15;
@@ -73,6 +92,8 @@ impl PlanRequest {
             max_steps: 200,
             rollouts: 1,
             seed: 0,
+            guard: true,
+            allow_start_in_obstacle: false,
         }
     }
 
@@ -101,13 +122,15 @@ impl PlanRequest {
             o.validate()
                 .map_err(|e| Error::InvalidInput(format!("obstacle {i}: {e}")))?;
             let p = self.start.1;
-            if foot_collides(
-                p,
-                robot.foot_length,
-                robot.foot_width,
-                o,
-                CollisionModel::Exact,
-            ) {
+            if !self.allow_start_in_obstacle
+                && foot_collides(
+                    p,
+                    robot.foot_length,
+                    robot.foot_width,
+                    o,
+                    CollisionModel::Exact,
+                )
+            {
                 return Err(Error::InvalidInput(format!(
                     "the start foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
                     p.x, p.y, o.center.x, o.center.y, o.radius
@@ -169,6 +192,8 @@ pub struct Planner {
     clip: sim::StepClip,
     pub(crate) stand_in: bool,
     pub(crate) calibration: [Real; 2],
+    /// The guard's candidate lattice, scaled actions.
+    guard_lattice: Vec<[f32; 3]>,
 }
 
 impl Planner {
@@ -186,6 +211,7 @@ impl Planner {
             clip: sim::StepClip::new(&model.meta.robot),
             stand_in: model.needs_obstacle_stand_in(),
             calibration: model.meta.forecast_calibration.unwrap_or([1.0, 0.0]),
+            guard_lattice: guard_lattice(),
         }
     }
 
@@ -333,7 +359,12 @@ impl Planner {
                     *v += Real::from(ROLLOUT_NOISE * z) * self.scale[k];
                 }
             }
-            let f = self.place(cur, a);
+            let mut f = self.place(cur, a);
+            if req.guard && collides_any(&self.robot, f.pose, &req.obstacles) {
+                if let Some(g) = self.guarded_step(cur, &obs, a, &req.obstacles) {
+                    f = g;
+                }
+            }
             footsteps.push(f);
             cur = (f.foot, f.pose);
             obs = self.observe(cur, req.target, &req.obstacles);
@@ -341,6 +372,76 @@ impl Planner {
         }
         (footsteps, reached)
     }
+}
+
+impl Planner {
+    /// The collision guard's replacement for a colliding step `a` from `cur` (see
+    /// [`PlanRequest::guard`]): the clear candidate with the highest `Q(obs, a)`.
+    fn guarded_step(
+        &mut self,
+        cur: (Foot, Pose2),
+        obs: &Obs,
+        a: [Real; 3],
+        obstacles: &[Circle],
+    ) -> Option<Footstep> {
+        let shortened = [0.75, 0.5, 0.25].map(|s| a.map(|v| v * s));
+        let lattice = std::mem::take(&mut self.guard_lattice);
+        let mut best: Option<(f32, Footstep)> = None;
+        let physical = lattice
+            .iter()
+            .map(|u| std::array::from_fn(|k| Real::from(u[k]) * self.scale[k]))
+            .chain(shortened);
+        for cand in physical {
+            let f = self.place(cur, cand);
+            if collides_any(&self.robot, f.pose, obstacles) {
+                continue;
+            }
+            // The critic judges the executed (clipped) step in the policy's frame
+            // (right support: no mirroring), in scaled units.
+            let d = self.clip.clip(Foot::Right, cand);
+            let mut x = [0.0f32; 11];
+            x[..8].copy_from_slice(obs);
+            for k in 0..3 {
+                x[8 + k] = (d[k] / self.scale[k]) as f32;
+            }
+            let mut q = [0.0f32; 1];
+            self.critic.forward(&x, &mut q, &mut self.scratch);
+            if best.is_none_or(|(bq, _)| q[0] > bq) {
+                best = Some((q[0], f));
+            }
+        }
+        self.guard_lattice = lattice;
+        best.map(|(_, f)| f)
+    }
+}
+
+/// The guard's lattice: `GUARD_LATTICE` values per axis over the action box, in scaled
+/// units (the environment's clip brings them into the feasible set).
+fn guard_lattice() -> Vec<[f32; 3]> {
+    let n = GUARD_LATTICE;
+    let v = |i: usize| -1.0 + 2.0 * i as f32 / (n - 1) as f32;
+    let mut out = Vec::with_capacity(n * n * n);
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                out.push([v(i), v(j), v(k)]);
+            }
+        }
+    }
+    out
+}
+
+/// Does a foot at `pose` overlap any obstacle (exact test)?
+fn collides_any(robot: &RobotConfig, pose: Pose2, obstacles: &[Circle]) -> bool {
+    obstacles.iter().any(|o| {
+        foot_collides(
+            pose,
+            robot.foot_length,
+            robot.foot_width,
+            o,
+            CollisionModel::Exact,
+        )
+    })
 }
 
 /// The obstacle nearest to a foot (by distance to its edge).
@@ -439,6 +540,61 @@ mod tests {
             let h = p.plan(&req).unwrap();
             assert_eq!(h.footsteps[..], many.footsteps[..6]);
         }
+    }
+
+    /// The guard replaces a colliding step by a clear, feasible one, and leaves plans
+    /// whose steps are all clear untouched.
+    #[test]
+    fn collision_guard_replaces_only_colliding_steps() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let start = (Foot::Right, Pose2::new(0.0, 0.0, 0.0));
+        let target = (Foot::Left, Pose2::new(1.5, 0.3, 0.2));
+        let obs = p.observe(start, target, &[]);
+        let a = p.act(&obs);
+        let step = p.place(start, a);
+        // A small obstacle under the toe of the actor's footstep.
+        let (sn, cs) = step.pose.theta.sin_cos();
+        let wall = [Circle::new(
+            step.pose.x + 0.06 * cs,
+            step.pose.y + 0.06 * sn,
+            0.02,
+        )];
+        assert!(collides_any(&p.robot, step.pose, &wall));
+        let g = p
+            .guarded_step(start, &obs, a, &wall)
+            .expect("a clear candidate");
+        assert!(!collides_any(&p.robot, g.pose, &wall));
+        let plan = [
+            Footstep {
+                foot: start.0,
+                pose: start.1,
+            },
+            g,
+        ];
+        assert!(check_plan(&p.robot, &plan, &wall).is_empty());
+
+        let mut changed = 0;
+        for i in 0..30u64 {
+            let y = -1.5 + 0.1 * i as Real;
+            let mut req = PlanRequest::new(
+                (Foot::Left, Pose2::new(-1.4, y, 0.1 * i as Real)),
+                (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+            );
+            req.obstacles = vec![Circle::new(0.3, 0.0, 0.25), Circle::new(-0.7, 0.4, 0.15)];
+            req.guard = false;
+            let plain = p.plan(&req).unwrap();
+            req.guard = true;
+            let guarded = p.plan(&req).unwrap();
+            let collides = |pl: &Plan| pl.problems.iter().any(|m| m.contains("collides"));
+            if collides(&plain) {
+                changed += 1;
+                assert_ne!(plain.footsteps, guarded.footsteps);
+            } else {
+                assert_eq!(plain, guarded, "episode {i}");
+            }
+        }
+        // Two obstacles while the policy sees only the nearest: some plain roll-outs hit.
+        assert!(changed > 0);
     }
 
     #[test]

@@ -291,7 +291,7 @@ fn table1_markdown(
         fmt(c.fewer_steps_pct, 2)
     }));
     s.push_str(&row(
-        "FootstepNet, 16 roll-outs: mean steps / equal or better [%] / fewer steps [%]",
+        "FootstepNet, 16 roll-outs + guard: mean steps / equal or better [%] / fewer steps [%]",
         &|c| {
             format!(
                 "{} / {} / {}",

@@ -40,7 +40,7 @@ pub struct Table1Episode {
     pub footstepnet: Option<usize>,
     /// FootstepNet's footsteps.
     pub footstepnet_plan: Vec<(crate::geom::Foot, crate::geom::Pose2)>,
-    /// FootstepNet with 16 roll-outs (the shortest valid kept).
+    /// Our planner: 16 roll-outs (the shortest valid kept) and the collision guard.
     pub footstepnet16: Option<usize>,
     /// ARA* with set A′.
     pub ara_a: AraOutcome,
@@ -177,6 +177,7 @@ pub fn run_situation(
                 let ep = sample_episode(situation, radius, &robot, &mut episode_rng(seed, i));
                 let mut req = PlanRequest::new(ep.start, ep.target);
                 req.obstacles.clone_from(&ep.obstacles);
+                req.guard = false; // the paper's plain roll-out
                 let plan = pl.plan(&req).ok();
                 let footstepnet = plan.as_ref().filter(|p| p.valid).map(|p| p.steps);
                 let footstepnet_plan = plan
@@ -184,6 +185,7 @@ pub fn run_situation(
                     .unwrap_or_default();
                 req.rollouts = 16;
                 req.seed = i;
+                req.guard = true; // our planner: 16 roll-outs and the collision guard
                 let footstepnet16 = pl.plan(&req).ok().filter(|p| p.valid).map(|p| p.steps);
                 let ara_a = ara(&ep, pl, FootstepSet::A, ara_limit);
                 let ara_b = ara(&ep, pl, FootstepSet::B, ara_limit);

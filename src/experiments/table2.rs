@@ -128,6 +128,7 @@ pub fn run_column(
                 for &c in &cands {
                     let mut req = PlanRequest::new(ep.start, c);
                     req.obstacles.clone_from(&ep.obstacles);
+                    req.guard = false; // the forecast estimates the plain roll-out
                     let ok = pl.plan(&req).ok().filter(|p| p.valid).map(|p| p.steps);
                     steps.push(ok);
                     forecast.push(pl.forecast(ep.start, c, &ep.obstacles).steps);
