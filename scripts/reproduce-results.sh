@@ -11,7 +11,7 @@ B=./target/release/footstepnet
 mkdir -p results
 {
   for args in "--preset any" "--preset any-withball --obstacle-radius 0.25" "--preset any-obstacle-multigoal"; do
-    for k in "" "--rollouts 16"; do
+    for k in "" "--rollouts 1" "--rollouts 16"; do
       echo "eval $args $k: $($B eval $args --episodes 1000 --seed 0 $k --json)"
     done
   done
