@@ -286,6 +286,7 @@ pub fn calibrate(
         };
         let mut req = PlanRequest::new(start, target);
         req.obstacles.clone_from(&obstacles);
+        req.guard = false; // the critic values the actor's own roll-out
         let Ok(plan) = planner.plan(&req) else {
             continue;
         };

@@ -217,6 +217,7 @@ fn figure2(
         .map_or(0, |x| x.0);
     let mut req = footstepnet::planner::PlanRequest::new(e.episode.start, e.candidates[best]);
     req.obstacles.clone_from(&e.episode.obstacles);
+    req.guard = false; // as the table
     let plan = pl.plan(&req)?;
     let scene = Scene {
         robot: planner.robot().clone(),
