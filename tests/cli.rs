@@ -158,3 +158,24 @@ fn export_writes_onnx_files() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Every shipped training config parses and validates, and the default one is the
+/// feasible-actions setup the embedded model was trained with.
+#[test]
+fn shipped_training_configs_are_valid() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let c = footstepnet::rl::train::TrainConfig::from_toml_file(&path)
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            if path.ends_with("default.toml") {
+                assert!(c.td3.feasible_actions);
+                assert_eq!(c.env, "general");
+            }
+            n += 1;
+        }
+    }
+    assert!(n >= 3, "configs/ holds {n} configs");
+}

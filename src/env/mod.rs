@@ -151,6 +151,11 @@ pub struct RewardConfig {
     pub distance_weight: Real,
     /// w2, per radian of heading error (0.05: the reference's 0.1 · error / 2).
     pub angle_weight: Real,
+    /// Safety margin, m (0: the reference). A step whose foot comes within this distance
+    /// of an obstacle (overlaps the circle grown by it) pays `collision_penalty`, which
+    /// teaches a policy to keep clear by that much; `StepInfo::collision` still reports
+    /// only real overlaps, so evaluation is unchanged.
+    pub collision_margin: Real,
 }
 
 impl Default for RewardConfig {
@@ -161,6 +166,7 @@ impl Default for RewardConfig {
             shaping: true,
             distance_weight: 0.1,
             angle_weight: 0.05,
+            collision_margin: 0.0,
         }
     }
 }
@@ -368,6 +374,7 @@ impl EnvConfig {
         check_non_negative("reward.collision_penalty", r.collision_penalty)?;
         check_non_negative("reward.distance_weight", r.distance_weight)?;
         check_non_negative("reward.angle_weight", r.angle_weight)?;
+        check_non_negative("reward.collision_margin", r.collision_margin)?;
         if self.max_episode_steps == Some(0) {
             return Err(Error::config("max_episode_steps", "must be >= 1"));
         }
@@ -680,6 +687,20 @@ impl FootstepEnv {
                 self.config.collision,
             )
         });
+        let margin = self.config.reward.collision_margin;
+        let penalized = collision
+            || (margin > 0.0
+                && self.obstacle.as_ref().is_some_and(|c| {
+                    crate::geom::foot_collides_trig(
+                        self.support,
+                        self.sin,
+                        self.cos,
+                        robot.foot_length,
+                        robot.foot_width,
+                        &Circle::new(c.center.x, c.center.y, c.radius + margin),
+                        self.config.collision,
+                    )
+                }));
         let info = StepInfo {
             collision,
             support_foot: self.support_foot,
@@ -693,7 +714,7 @@ impl FootstepEnv {
             0.0
         } else {
             let r = &self.config.reward;
-            let base = if collision {
+            let base = if penalized {
                 r.collision_penalty
             } else {
                 r.step_penalty
@@ -944,6 +965,36 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus as Rng64;
+
+    /// The collision margin penalises a near miss without reporting a collision.
+    #[test]
+    fn collision_margin_penalises_near_misses_only() {
+        let mut rng = Rng64::seed_from_u64(0);
+        let mut cfg = EnvConfig::preset("any-withball").unwrap();
+        let run = |cfg: &EnvConfig, gap: Real, rng: &mut Rng64| {
+            let mut env = FootstepEnv::new(cfg.clone(), rng).unwrap();
+            // Right support at the origin; a zero step puts the left foot at (0, 0.15);
+            // the circle sits `gap` beyond that foot's toe.
+            env.set_state(
+                Pose2::new(0.0, 0.0, 0.0),
+                Foot::Right,
+                Pose2::new(1.5, 0.0, 0.0),
+                Foot::Right,
+            );
+            env.set_obstacle(Some(Circle::new(0.07 + gap + 0.1, 0.15, 0.1)));
+            let s = env.step([0.0; 3]);
+            (s.reward, s.info.collision)
+        };
+        let (r0, c0) = run(&cfg, 0.01, &mut rng);
+        assert!(!c0 && r0 > -2.0, "{r0}");
+        cfg.reward.collision_margin = 0.02;
+        let (r1, c1) = run(&cfg, 0.01, &mut rng);
+        assert!(!c1 && r1 < -9.0, "{r1}");
+        let (r2, c2) = run(&cfg, 0.03, &mut rng);
+        assert!(!c2 && r2 > -2.0, "{r2}");
+        let (r3, c3) = run(&cfg, -0.01, &mut rng);
+        assert!(c3 && r3 < -9.0, "{r3}");
+    }
 
     #[test]
     fn rotate_trig_matches_sin_cos() {

@@ -14,7 +14,7 @@
 
 use super::replay::{Batch, ReplayBuffer};
 use super::td3::{Td3, Td3Config, TrainFreqUnit};
-use crate::env::{EnvConfig, ResetOptions, VecEnv, ACTION_DIM};
+use crate::env::{EnvConfig, ResetOptions, RewardConfig, VecEnv, ACTION_DIM};
 use crate::error::{check_positive, write_atomic, Error, Result};
 use crate::eval::{evaluate, EvalReport};
 use crate::geom::{CollisionModel, Real};
@@ -40,6 +40,8 @@ pub struct TrainConfig {
     pub collision: CollisionModel,
     /// The robot (default Sigmaban).
     pub robot: RobotConfig,
+    /// The reward, replacing the scene's (`None`: the preset's, i.e. the paper's).
+    pub reward: Option<RewardConfig>,
     /// Parallel environments collecting experience.
     pub n_envs: usize,
     /// Total environment steps (the schedules' horizon).
@@ -64,6 +66,7 @@ impl Default for TrainConfig {
             env: "general".into(),
             collision: CollisionModel::Exact,
             robot: RobotConfig::default(),
+            reward: None,
             n_envs: 1,
             n_timesteps: 10_000_000,
             seed: 0,
@@ -101,6 +104,9 @@ impl TrainConfig {
             EnvConfig::preset(&self.env).map_err(|err| Error::config("env", err.to_string()))?;
         e.collision = self.collision;
         e.robot = self.robot.clone();
+        if let Some(r) = &self.reward {
+            e.reward = r.clone();
+        }
         Ok(e)
     }
 
