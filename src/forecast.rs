@@ -139,6 +139,9 @@ impl Planner {
         let mut act = vec![0.0f32; n * ACTION_DIM];
         self.actor
             .forward_batch(&obs, n, &mut act, &mut self.scratch);
+        if let Some(f) = &self.feasible {
+            act.chunks_exact_mut(ACTION_DIM).for_each(|u| f.project(u));
+        }
         let mut x = Vec::with_capacity(n * (OBS_DIM + ACTION_DIM));
         for i in 0..n {
             x.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
@@ -164,6 +167,9 @@ impl Planner {
     fn q_of(&mut self, obs: &crate::env::Obs) -> Real {
         let mut a = [0.0f32; 3];
         self.actor.forward(obs, &mut a, &mut self.scratch);
+        if let Some(f) = &self.feasible {
+            f.project(&mut a);
+        }
         let mut x = [0.0f32; 11];
         x[..8].copy_from_slice(obs);
         x[8..].copy_from_slice(&a);

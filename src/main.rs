@@ -750,6 +750,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 "wrote {0}/actor.onnx (obs[batch,8] -> action, action_physical), {0}/critic.onnx (obs, action -> q) and {0}/reference.json; check with: python3 scripts/onnx_check.py {0}",
                 onnx.display()
             );
+            if m.meta.feasible_actions {
+                println!(
+                    "note: this model's critic was trained on actions projected onto the feasible ellipsoid: before feeding actor.onnx's `action` to critic.onnx, divide it by its ellipsoid norm sqrt((x/a)^2 + y^2 + theta^2), a = {:.4} for x >= 0 and {:.4} for x < 0 (scaled units), when that exceeds 1",
+                    m.meta.robot.max_forward / m.meta.action_scale[0],
+                    m.meta.robot.max_backward / m.meta.action_scale[0],
+                );
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench { json, seconds } => {

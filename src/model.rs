@@ -53,6 +53,11 @@ pub struct ModelMeta {
     /// ([`crate::forecast::calibrate`]); `None`: the analytic inversion alone.
     #[serde(default)]
     pub forecast_calibration: Option<[f64; 2]>,
+    /// The critics were trained on actions projected onto the feasible ellipsoid
+    /// ([`crate::rl::td3::Td3Config::feasible_actions`]): the forecast projects the actor's
+    /// output the same way before the critic reads it (files without the field: `false`).
+    #[serde(default)]
+    pub feasible_actions: bool,
     /// Version of footstepnet that wrote the file.
     pub created_by: String,
 }
@@ -278,6 +283,7 @@ impl Model {
             training_steps,
             last_evaluation,
             forecast_calibration: None,
+            feasible_actions: false,
             created_by: format!("footstepnet {}", env!("CARGO_PKG_VERSION")),
         }
     }

@@ -194,6 +194,8 @@ pub struct Planner {
     pub(crate) calibration: [Real; 2],
     /// The guard's candidate lattice, scaled actions.
     guard_lattice: Vec<[f32; 3]>,
+    /// Project actor outputs before the critic ([`crate::model::ModelMeta::feasible_actions`]).
+    pub(crate) feasible: Option<crate::robot::FeasibleSet>,
 }
 
 impl Planner {
@@ -212,6 +214,10 @@ impl Planner {
             stand_in: model.needs_obstacle_stand_in(),
             calibration: model.meta.forecast_calibration.unwrap_or([1.0, 0.0]),
             guard_lattice: guard_lattice(),
+            feasible: model
+                .meta
+                .feasible_actions
+                .then(|| crate::robot::FeasibleSet::of_robot(&model.meta.robot)),
         }
     }
 

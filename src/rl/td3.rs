@@ -7,6 +7,7 @@ use crate::env::{ACTION_DIM, OBS_DIM};
 use crate::error::{check_non_negative, check_positive, Error, Result};
 use crate::nn::adam::{Adam, AdamConfig};
 use crate::nn::mlp::{Activation, Mlp, MlpCache, MlpConfig};
+pub use crate::robot::FeasibleSet;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
@@ -235,79 +236,6 @@ impl Td3Config {
         let critic1 = self.critic_config().init(rng);
         let critic2 = self.critic_config().init(rng);
         Ok(Td3::from_networks(self.clone(), actor, critic1, critic2))
-    }
-}
-
-/// The robot's feasible step set (the ellipsoid of Eq. (1)) in the actor's scaled action
-/// units (the action box mapped to `[-1, 1]³`), for [`Td3Config::feasible_actions`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FeasibleSet {
-    /// Semi-axes in scaled units: x forward, x backward, y, θ.
-    semi_axes: [f32; 4],
-}
-
-impl FeasibleSet {
-    /// The ellipsoid of `robot` in units of its action box.
-    #[must_use]
-    pub fn of_robot(robot: &crate::robot::RobotConfig) -> Self {
-        let (_, hi) = robot.action_box();
-        Self {
-            semi_axes: [
-                (robot.max_forward / hi[0]) as f32,
-                (robot.max_backward / hi[0]) as f32,
-                (robot.max_lateral / hi[1]) as f32,
-                (robot.max_rotation() / hi[2]) as f32,
-            ],
-        }
-    }
-
-    /// Per-axis semi-axes for an action (x by the sign of `u[0]`, as the environment).
-    #[inline]
-    fn axes(&self, u: &[f32]) -> [f32; 3] {
-        let ax = if u[0] >= 0.0 {
-            self.semi_axes[0]
-        } else {
-            self.semi_axes[1]
-        };
-        [ax, self.semi_axes[2], self.semi_axes[3]]
-    }
-
-    /// The ellipsoid norm of a scaled action (≤ 1: feasible).
-    #[inline]
-    #[must_use]
-    pub fn norm(&self, u: &[f32]) -> f32 {
-        let ax = self.axes(u);
-        ((u[0] / ax[0]).powi(2) + (u[1] / ax[1]).powi(2) + (u[2] / ax[2]).powi(2)).sqrt()
-    }
-
-    /// Projects a scaled action of the box onto the ellipsoid as the environment does
-    /// (radially; unchanged inside).
-    #[inline]
-    pub fn project(&self, u: &mut [f32]) {
-        let e = self.norm(u);
-        if e > 1.0 {
-            for v in u.iter_mut() {
-                *v /= e;
-            }
-        }
-    }
-
-    /// The gradient of `L(project(u))` with respect to `u` given `g = ∂L/∂project(u)`,
-    /// plus the penalty `w · max(0, norm(u) − 1)²`'s gradient; returns the penalty.
-    #[inline]
-    fn backward(&self, u: &[f32], g: &mut [f32], w: f32) -> f32 {
-        let e = self.norm(u);
-        if e <= 1.0 {
-            return 0.0;
-        }
-        let ax = self.axes(u);
-        // ∂e/∂u_k = u_k / (a_k² e); ∂(u/e)/∂u = I/e − u (∂e/∂u)ᵀ / e².
-        let de: [f32; 3] = std::array::from_fn(|k| u[k] / (ax[k] * ax[k] * e));
-        let ug: f32 = (0..3).map(|k| u[k] * g[k]).sum();
-        for k in 0..3 {
-            g[k] = g[k] / e - de[k] * ug / (e * e) + 2.0 * w * (e - 1.0) * de[k];
-        }
-        w * (e - 1.0) * (e - 1.0)
     }
 }
 

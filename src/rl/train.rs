@@ -431,16 +431,18 @@ fn snapshot(
     steps: u64,
     eval: Option<EvalReport>,
 ) -> Model {
+    let mut meta = Model::make_meta(
+        &config.env,
+        env,
+        f64::from(config.td3.gamma),
+        td3.actor.config(),
+        td3.critic1.net.config(),
+        steps,
+        eval,
+    );
+    meta.feasible_actions = config.td3.feasible_actions;
     Model {
-        meta: Model::make_meta(
-            &config.env,
-            env,
-            f64::from(config.td3.gamma),
-            td3.actor.config(),
-            td3.critic1.net.config(),
-            steps,
-            eval,
-        ),
+        meta,
         actor: td3.actor.clone(),
         critic1: td3.critic1.net.clone(),
         critic2: td3.critic2.net.clone(),
