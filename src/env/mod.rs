@@ -156,6 +156,12 @@ pub struct RewardConfig {
     /// teaches a policy to keep clear by that much; `StepInfo::collision` still reports
     /// only real overlaps, so evaluation is unchanged.
     pub collision_margin: Real,
+    /// Charge `collision_penalty` on the step that reaches the target when its foot
+    /// collides (or comes within `collision_margin`), instead of the reference's reward 0
+    /// (`false`). The episode still ends there. Without it, reaching the target with the
+    /// toe in the ball in front of it (situation FO) is free, and a policy learns to do
+    /// exactly that.
+    pub penalize_reaching_collision: bool,
 }
 
 impl Default for RewardConfig {
@@ -167,6 +173,7 @@ impl Default for RewardConfig {
             distance_weight: 0.1,
             angle_weight: 0.05,
             collision_margin: 0.0,
+            penalize_reaching_collision: false,
         }
     }
 }
@@ -711,7 +718,11 @@ impl FootstepEnv {
         let ang = crate::geom::wrap_angle(self.target.theta - theta).abs();
         let reached = o[4] == 1.0 && dist < robot.distance_tolerance && ang < self.angle_tol;
         let reward = if reached {
-            0.0
+            if penalized && self.config.reward.penalize_reaching_collision {
+                -self.config.reward.collision_penalty
+            } else {
+                0.0
+            }
         } else {
             let r = &self.config.reward;
             let base = if penalized {
@@ -994,6 +1005,35 @@ mod tests {
         assert!(!c2 && r2 > -2.0, "{r2}");
         let (r3, c3) = run(&cfg, -0.01, &mut rng);
         assert!(c3 && r3 < -9.0, "{r3}");
+    }
+
+    /// Reaching the target with a colliding foot is free in the reference, and costs the
+    /// collision penalty with `penalize_reaching_collision`.
+    #[test]
+    fn reaching_collision_penalty() {
+        let mut rng = Rng64::seed_from_u64(0);
+        let mut cfg = EnvConfig::preset("any-withball").unwrap();
+        let run = |cfg: &EnvConfig, r: Real, rng: &mut Rng64| {
+            let mut env = FootstepEnv::new(cfg.clone(), rng).unwrap();
+            // A zero step from right support at the origin reaches a left target at (0, 0.15)
+            env.set_state(
+                Pose2::new(0.0, 0.0, 0.0),
+                Foot::Right,
+                Pose2::new(0.0, 0.15, 0.0),
+                Foot::Left,
+            );
+            env.set_obstacle(Some(Circle::new(0.3, 0.15, r)));
+            let s = env.step([0.0; 3]);
+            assert!(s.terminated);
+            (s.reward, s.info.collision)
+        };
+        assert_eq!(run(&cfg, 0.25, &mut rng), (0.0, true));
+        assert_eq!(run(&cfg, 0.2, &mut rng), (0.0, false));
+        cfg.reward.penalize_reaching_collision = true;
+        assert_eq!(run(&cfg, 0.25, &mut rng), (-10.0, true));
+        assert_eq!(run(&cfg, 0.2, &mut rng), (0.0, false));
+        cfg.reward.collision_margin = 0.08;
+        assert_eq!(run(&cfg, 0.2, &mut rng), (-10.0, false));
     }
 
     #[test]
