@@ -19,10 +19,18 @@ pub struct EvalReport {
     pub collision_rate: Real,
     /// Fraction of episodes cut by the time limit.
     pub truncation_rate: Real,
-    /// Mean steps over successful episodes (NaN serialises as null when none).
+    /// Mean steps over successful episodes (NaN, written as JSON null, when none).
+    #[serde(deserialize_with = "nan_from_null")]
     pub mean_steps: Real,
-    /// Sample standard deviation of steps over successful episodes.
+    /// Sample standard deviation of steps over successful episodes (NaN/null with fewer
+    /// than two).
+    #[serde(deserialize_with = "nan_from_null")]
     pub sd_steps: Real,
+}
+
+/// Reads a number or `null` (how JSON writes NaN) as NaN.
+fn nan_from_null<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Real, D::Error> {
+    Ok(Option::<Real>::deserialize(d)?.unwrap_or(Real::NAN))
 }
 
 /// One evaluated episode.
@@ -184,6 +192,24 @@ pub fn evaluate_planner(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A report without successes (NaN means) survives a JSON round trip.
+    #[test]
+    fn nan_statistics_round_trip_through_json() {
+        let r = EvalReport {
+            episodes: 3,
+            success_rate: 0.0,
+            collision_rate: 0.0,
+            truncation_rate: 1.0,
+            mean_steps: Real::NAN,
+            sd_steps: Real::NAN,
+        };
+        let text = serde_json::to_string(&r).unwrap();
+        assert!(text.contains("\"mean_steps\":null"), "{text}");
+        let back: EvalReport = serde_json::from_str(&text).unwrap();
+        assert!(back.mean_steps.is_nan() && back.sd_steps.is_nan());
+        assert_eq!(back.episodes, 3);
+    }
 
     #[test]
     fn standing_still_truncates_everything() {

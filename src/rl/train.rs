@@ -193,6 +193,59 @@ struct Counters {
 
 const CSV_HEADER: &str = "steps,wall_s,episodes,success_rate,collision_rate,truncation_rate,mean_steps,sd_steps,critic_loss,learning_rate,noise_std";
 
+/// Exclusive use of a run folder by one training process: `DIR/train.lock` holds the
+/// owner's process id, is created atomically and removed when the run ends. A lock whose
+/// process is gone (a killed run; checked through `/proc` on Linux) is taken over.
+struct RunLock {
+    path: std::path::PathBuf,
+}
+
+impl RunLock {
+    fn acquire(dir: &Path) -> Result<Self> {
+        use std::io::Write;
+        let path = dir.join("train.lock");
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    write!(f, "{}", std::process::id()).map_err(|e| Error::io(&path, e))?;
+                    return Ok(Self { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let pid = std::fs::read_to_string(&path).unwrap_or_default();
+                    let pid = pid.trim();
+                    let alive = !pid.is_empty()
+                        && (!Path::new("/proc/self").exists()
+                            || Path::new("/proc").join(pid).exists());
+                    if alive {
+                        return Err(Error::Checkpoint(format!(
+                            "{} is in use by another training process (pid {pid}); wait for it, or delete {} if no such process runs",
+                            dir.display(),
+                            path.display()
+                        )));
+                    }
+                    // Stale: its process is gone.
+                    std::fs::remove_file(&path).map_err(|e| Error::io(&path, e))?;
+                }
+                Err(e) => return Err(Error::io(&path, e)),
+            }
+        }
+        Err(Error::Checkpoint(format!(
+            "could not take {}",
+            path.display()
+        )))
+    }
+}
+
+impl Drop for RunLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
 /// Trains (or resumes) a run in `out`.
 ///
 /// # Errors
@@ -207,6 +260,7 @@ pub fn train(
     config.validate()?;
     let env_cfg = config.env_config()?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let _lock = RunLock::acquire(out)?;
     let ckpt_path = out.join("checkpoint.safetensors");
     let cfg_path = out.join("config.toml");
     let csv_path = out.join("progress.csv");
@@ -649,4 +703,107 @@ fn load_checkpoint(
     c.wall_s = state.wall_s;
     c.best = state.best;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tiny() -> TrainConfig {
+        TrainConfig {
+            n_timesteps: 3_000,
+            seed: 7,
+            eval_freq: 1_000,
+            eval_episodes: 3,
+            checkpoint_freq: 1_000,
+            td3: Td3Config {
+                net_arch: vec![8, 8],
+                learning_starts: 500,
+                batch_size: 16,
+                buffer_size: 5_000,
+                feasible_actions: true,
+                ..Td3Config::default()
+            },
+            ..TrainConfig::default()
+        }
+    }
+
+    fn temp_dir(tag: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("fsn-train-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    /// Dies (panics) right after the checkpoint at `at` steps, like a killed run.
+    struct DieAt(u64);
+    impl TrainObserver for DieAt {
+        fn on_checkpoint(&mut self, steps: u64) {
+            assert!(steps != self.0, "killed");
+        }
+    }
+
+    /// A run killed after a checkpoint resumes from it and finishes with one CSV row per
+    /// evaluation; a fresh run refuses a folder that holds one, and a resume refuses
+    /// another config.
+    #[test]
+    fn a_killed_run_resumes_from_its_checkpoint() {
+        let dir = temp_dir("resume");
+        let cfg = tiny();
+        let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            train(&cfg, &dir, false, &mut DieAt(2_000))
+        }));
+        assert!(killed.is_err());
+        assert!(!dir.join("train.lock").exists(), "the lock is released");
+        let e = train(&cfg, &dir, false, &mut NoObserver).unwrap_err();
+        assert!(e.to_string().contains("--resume"), "{e}");
+        let other = TrainConfig {
+            seed: 8,
+            ..cfg.clone()
+        };
+        let e = train(&other, &dir, true, &mut NoObserver).unwrap_err();
+        assert!(e.to_string().contains("another config"), "{e}");
+
+        struct Resumed(Option<u64>);
+        impl TrainObserver for Resumed {
+            fn on_resume(&mut self, steps: u64) {
+                self.0 = Some(steps);
+            }
+        }
+        let mut obs = Resumed(None);
+        let model = train(&cfg, &dir, true, &mut obs).unwrap();
+        assert_eq!(obs.0, Some(2_000));
+        assert_eq!(model.meta.training_steps, 3_000);
+        assert!(model.meta.feasible_actions);
+        let csv = std::fs::read_to_string(dir.join("progress.csv")).unwrap();
+        let steps: Vec<&str> = csv
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap())
+            .collect();
+        assert_eq!(steps, ["1000", "2000", "3000"]);
+        Model::load(&dir.join("model")).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// One process per run folder; a lock left by a dead process is taken over.
+    #[test]
+    fn run_folders_are_locked() {
+        let dir = temp_dir("lock");
+        std::fs::create_dir_all(&dir).unwrap();
+        let lock = RunLock::acquire(&dir).unwrap();
+        let e = RunLock::acquire(&dir).err().expect("second lock refused");
+        assert!(
+            e.to_string().contains("in use by another training process"),
+            "{e}"
+        );
+        drop(lock);
+        assert!(!dir.join("train.lock").exists());
+        if Path::new("/proc/self").exists() {
+            // No process has this id (above the kernel's pid_max).
+            std::fs::write(dir.join("train.lock"), "999999999").unwrap();
+            let l = RunLock::acquire(&dir).unwrap();
+            drop(l);
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
