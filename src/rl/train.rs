@@ -742,6 +742,14 @@ mod tests {
         }
     }
 
+    /// Records where a run resumed.
+    struct Resumed(Option<u64>);
+    impl TrainObserver for Resumed {
+        fn on_resume(&mut self, steps: u64) {
+            self.0 = Some(steps);
+        }
+    }
+
     /// A run killed after a checkpoint resumes from it and finishes with one CSV row per
     /// evaluation; a fresh run refuses a folder that holds one, and a resume refuses
     /// another config.
@@ -763,12 +771,6 @@ mod tests {
         let e = train(&other, &dir, true, &mut NoObserver).unwrap_err();
         assert!(e.to_string().contains("another config"), "{e}");
 
-        struct Resumed(Option<u64>);
-        impl TrainObserver for Resumed {
-            fn on_resume(&mut self, steps: u64) {
-                self.0 = Some(steps);
-            }
-        }
         let mut obs = Resumed(None);
         let model = train(&cfg, &dir, true, &mut obs).unwrap();
         assert_eq!(obs.0, Some(2_000));
