@@ -579,7 +579,6 @@ mod tests {
         ];
         assert!(check_plan(&p.robot, &plan, &wall).is_empty());
 
-        let mut changed = 0;
         for i in 0..30u64 {
             let y = -1.5 + 0.1 * i as Real;
             let mut req = PlanRequest::new(
@@ -591,16 +590,33 @@ mod tests {
             let plain = p.plan(&req).unwrap();
             req.guard = true;
             let guarded = p.plan(&req).unwrap();
-            let collides = |pl: &Plan| pl.problems.iter().any(|m| m.contains("collides"));
-            if collides(&plain) {
-                changed += 1;
-                assert_ne!(plain.footsteps, guarded.footsteps);
-            } else {
+            if !plain.problems.iter().any(|m| m.contains("collides")) {
                 assert_eq!(plain, guarded, "episode {i}");
             }
         }
-        // Two obstacles while the policy sees only the nearest: some plain roll-outs hit.
-        assert!(changed > 0);
+
+        // An actor that never moves (zero weights: tanh(0) = 0) puts its next foot on the
+        // neutral pose, which this obstacle cuts: the guard steps aside.
+        let mut m = Model::embedded().unwrap();
+        m.actor.params_mut().fill(0.0);
+        let mut still = Planner::new(&m);
+        let mut req = PlanRequest::new(
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Left, Pose2::new(1.0, 0.15, 0.0)),
+        );
+        req.obstacles = vec![Circle::new(0.0, 0.24, 0.06)];
+        req.horizon = Some(1);
+        req.guard = false;
+        let plain = still.plan(&req).unwrap();
+        assert_eq!(plain.footsteps[1].pose, Pose2::new(0.0, 0.15, 0.0));
+        assert!(plain
+            .problems
+            .iter()
+            .any(|m| m.contains("footstep 1 (left) collides")));
+        req.guard = true;
+        let guarded = still.plan(&req).unwrap();
+        assert!(guarded.valid, "{:?}", guarded.problems);
+        assert_ne!(guarded.footsteps[1].pose, plain.footsteps[1].pose);
     }
 
     #[test]

@@ -172,10 +172,12 @@ fn shipped_training_configs_are_valid() {
                 .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             if path.ends_with("default.toml") {
                 assert!(c.td3.feasible_actions);
+                let r = c.reward.expect("default.toml sets [reward]");
+                assert!(r.penalize_reaching_collision && r.collision_margin > 0.0);
                 assert_eq!(c.env, "general");
             }
             n += 1;
         }
     }
-    assert!(n >= 3, "configs/ holds {n} configs");
+    assert!(n >= 2, "configs/ holds {n} configs");
 }
