@@ -26,6 +26,18 @@ pub struct EvalReport {
     /// than two).
     #[serde(deserialize_with = "nan_from_null")]
     pub sd_steps: Real,
+    /// Fraction of episodes whose start foot already overlaps the obstacle (the reference
+    /// scenes allow it; only footsteps placed afterwards count as collisions, and some of
+    /// these episodes cannot avoid one).
+    #[serde(default)]
+    pub start_overlap_rate: Real,
+    /// Success rate over the other episodes (those with a clear start); NaN when none.
+    #[serde(default = "nan", deserialize_with = "nan_from_null")]
+    pub clear_start_success_rate: Real,
+}
+
+fn nan() -> Real {
+    Real::NAN
 }
 
 /// Reads a number or `null` (how JSON writes NaN) as NaN.
@@ -44,6 +56,8 @@ pub struct EpisodeOutcome {
     pub collided: bool,
     /// Cut by the time limit.
     pub truncated: bool,
+    /// The start foot overlapped the obstacle (exact test).
+    pub start_overlap: bool,
 }
 
 /// Runs one episode of `env` (already reset) with a deterministic `policy`, which maps an
@@ -52,6 +66,7 @@ pub fn run_episode(
     env: &mut TimeLimit<FootstepEnv>,
     policy: &mut impl FnMut(&Obs) -> [Real; 3],
 ) -> EpisodeOutcome {
+    let start_overlap = start_overlaps(&env.env);
     let mut obs = env.env.observation();
     let mut collided = false;
     loop {
@@ -65,6 +80,7 @@ pub fn run_episode(
                 reached: s.terminated,
                 collided,
                 truncated: s.truncated && !s.terminated,
+                start_overlap,
             };
         }
     }
@@ -94,6 +110,20 @@ pub fn evaluate(
     Ok((summarize(&outcomes), outcomes))
 }
 
+/// Whether the current support foot of `env` overlaps its obstacle (exact test).
+fn start_overlaps(env: &FootstepEnv) -> bool {
+    let r = &env.config().robot;
+    env.obstacle().is_some_and(|o| {
+        crate::geom::foot_collides(
+            env.support_pose(),
+            r.foot_length,
+            r.foot_width,
+            &o,
+            crate::geom::CollisionModel::Exact,
+        )
+    })
+}
+
 /// Aggregates outcomes. Success means reached without collision.
 #[must_use]
 pub fn summarize(outcomes: &[EpisodeOutcome]) -> EvalReport {
@@ -104,6 +134,8 @@ pub fn summarize(outcomes: &[EpisodeOutcome]) -> EvalReport {
         .map(|o| Real::from(o.steps))
         .collect();
     let (mean, sd) = mean_sd(&ok);
+    let clear: Vec<_> = outcomes.iter().filter(|o| !o.start_overlap).collect();
+    let clear_ok = clear.iter().filter(|o| o.reached && !o.collided).count();
     EvalReport {
         episodes: outcomes.len(),
         success_rate: ok.len() as Real / n,
@@ -111,6 +143,12 @@ pub fn summarize(outcomes: &[EpisodeOutcome]) -> EvalReport {
         truncation_rate: outcomes.iter().filter(|o| o.truncated).count() as Real / n,
         mean_steps: mean,
         sd_steps: sd,
+        start_overlap_rate: (outcomes.len() - clear.len()) as Real / n,
+        clear_start_success_rate: if clear.is_empty() {
+            Real::NAN
+        } else {
+            clear_ok as Real / clear.len() as Real
+        },
     }
 }
 
@@ -167,6 +205,7 @@ pub fn evaluate_planner(
         req.seed = i as u64;
         req.guard = guard;
         req.allow_start_in_obstacle = true;
+        let start_overlap = start_overlaps(&env);
         // A target the obstacle blocks (random-target scenes allow it) cannot be reached
         // without a collision: no plan, a failure counted as a collision.
         let Ok(plan) = planner.plan(&req) else {
@@ -175,6 +214,7 @@ pub fn evaluate_planner(
                 reached: false,
                 collided: true,
                 truncated: false,
+                start_overlap,
             });
             continue;
         };
@@ -184,6 +224,7 @@ pub fn evaluate_planner(
             reached: plan.reached,
             collided,
             truncated: !plan.reached,
+            start_overlap,
         });
     }
     Ok((summarize(&outcomes), outcomes))
@@ -203,11 +244,19 @@ mod tests {
             truncation_rate: 1.0,
             mean_steps: Real::NAN,
             sd_steps: Real::NAN,
+            start_overlap_rate: 0.0,
+            clear_start_success_rate: Real::NAN,
         };
         let text = serde_json::to_string(&r).unwrap();
         assert!(text.contains("\"mean_steps\":null"), "{text}");
         let back: EvalReport = serde_json::from_str(&text).unwrap();
         assert!(back.mean_steps.is_nan() && back.sd_steps.is_nan());
+        assert!(back.clear_start_success_rate.is_nan());
+        // Files written before the start-overlap fields still read.
+        let old = r#"{"episodes":2,"success_rate":1.0,"collision_rate":0.0,"truncation_rate":0.0,"mean_steps":3.0,"sd_steps":0.5}"#;
+        let back: EvalReport = serde_json::from_str(old).unwrap();
+        assert_eq!(back.start_overlap_rate, 0.0);
+        assert!(back.clear_start_success_rate.is_nan());
         assert_eq!(back.episodes, 3);
     }
 

@@ -482,6 +482,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     "steps (success)  {:.2} mean, {:.2} SD",
                     r.mean_steps, r.sd_steps
                 );
+                if r.start_overlap_rate > 0.0 {
+                    println!(
+                        "start in obstacle {:.2} % of episodes; success over the others {:.2} %",
+                        r.start_overlap_rate * 100.0,
+                        r.clear_start_success_rate * 100.0
+                    );
+                }
             }
             Ok(ExitCode::SUCCESS)
         }
