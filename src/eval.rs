@@ -254,9 +254,9 @@ mod tests {
         assert!(back.clear_start_success_rate.is_nan());
         // Files written before the start-overlap fields still read.
         let old = r#"{"episodes":2,"success_rate":1.0,"collision_rate":0.0,"truncation_rate":0.0,"mean_steps":3.0,"sd_steps":0.5}"#;
-        let back: EvalReport = serde_json::from_str(old).unwrap();
-        assert_eq!(back.start_overlap_rate, 0.0);
-        assert!(back.clear_start_success_rate.is_nan());
+        let before: EvalReport = serde_json::from_str(old).unwrap();
+        assert_eq!(before.start_overlap_rate, 0.0);
+        assert!(before.clear_start_success_rate.is_nan());
         assert_eq!(back.episodes, 3);
     }
 
