@@ -47,6 +47,7 @@ fn nan_from_null<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<
 
 /// One evaluated episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(clippy::struct_excessive_bools)] // independent outcome flags, not a state machine
 pub struct EpisodeOutcome {
     /// Steps taken.
     pub steps: u32,

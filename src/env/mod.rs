@@ -977,23 +977,28 @@ mod tests {
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus as Rng64;
 
+    /// From right support at the origin, a zero step (the left foot lands at (0, 0.15))
+    /// towards `target` next to `circle`.
+    fn zero_step(cfg: &EnvConfig, target: (Foot, Pose2), circle: Circle, rng: &mut Rng64) -> Step {
+        let mut env = FootstepEnv::new(cfg.clone(), rng).unwrap();
+        env.set_state(Pose2::new(0.0, 0.0, 0.0), Foot::Right, target.1, target.0);
+        env.set_obstacle(Some(circle));
+        env.step([0.0; 3])
+    }
+
     /// The collision margin penalises a near miss without reporting a collision.
     #[test]
     fn collision_margin_penalises_near_misses_only() {
         let mut rng = Rng64::seed_from_u64(0);
         let mut cfg = EnvConfig::preset("any-withball").unwrap();
+        // The circle sits `gap` beyond the toe of the left foot at (0, 0.15).
         let run = |cfg: &EnvConfig, gap: Real, rng: &mut Rng64| {
-            let mut env = FootstepEnv::new(cfg.clone(), rng).unwrap();
-            // Right support at the origin; a zero step puts the left foot at (0, 0.15);
-            // the circle sits `gap` beyond that foot's toe.
-            env.set_state(
-                Pose2::new(0.0, 0.0, 0.0),
-                Foot::Right,
-                Pose2::new(1.5, 0.0, 0.0),
-                Foot::Right,
+            let s = zero_step(
+                cfg,
+                (Foot::Right, Pose2::new(1.5, 0.0, 0.0)),
+                Circle::new(0.07 + gap + 0.1, 0.15, 0.1),
+                rng,
             );
-            env.set_obstacle(Some(Circle::new(0.07 + gap + 0.1, 0.15, 0.1)));
-            let s = env.step([0.0; 3]);
             (s.reward, s.info.collision)
         };
         let (r0, c0) = run(&cfg, 0.01, &mut rng);
@@ -1013,17 +1018,14 @@ mod tests {
     fn reaching_collision_penalty() {
         let mut rng = Rng64::seed_from_u64(0);
         let mut cfg = EnvConfig::preset("any-withball").unwrap();
+        // The zero step reaches a left target at (0, 0.15).
         let run = |cfg: &EnvConfig, r: Real, rng: &mut Rng64| {
-            let mut env = FootstepEnv::new(cfg.clone(), rng).unwrap();
-            // A zero step from right support at the origin reaches a left target at (0, 0.15)
-            env.set_state(
-                Pose2::new(0.0, 0.0, 0.0),
-                Foot::Right,
-                Pose2::new(0.0, 0.15, 0.0),
-                Foot::Left,
+            let s = zero_step(
+                cfg,
+                (Foot::Left, Pose2::new(0.0, 0.15, 0.0)),
+                Circle::new(0.3, 0.15, r),
+                rng,
             );
-            env.set_obstacle(Some(Circle::new(0.3, 0.15, r)));
-            let s = env.step([0.0; 3]);
             assert!(s.terminated);
             (s.reward, s.info.collision)
         };
