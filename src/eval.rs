@@ -113,16 +113,11 @@ pub fn evaluate(
 
 /// Whether the current support foot of `env` overlaps its obstacle (exact test).
 fn start_overlaps(env: &FootstepEnv) -> bool {
-    let r = &env.config().robot;
-    env.obstacle().is_some_and(|o| {
-        crate::geom::foot_collides(
-            env.support_pose(),
-            r.foot_length,
-            r.foot_width,
-            &o,
-            crate::geom::CollisionModel::Exact,
-        )
-    })
+    crate::planner::collides_any(
+        &env.config().robot,
+        env.support_pose(),
+        env.obstacle().as_slice(),
+    )
 }
 
 /// Aggregates outcomes. Success means reached without collision.

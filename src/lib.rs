@@ -59,3 +59,14 @@ pub mod tensors;
 pub use error::{Error, Result};
 pub use geom::{Circle, CollisionModel, Foot, Pose2, Real, Vec2};
 pub use robot::RobotConfig;
+
+#[cfg(test)]
+pub(crate) mod testutil {
+    /// An empty-to-be folder under the system's temp dir, unique per `tag` and process
+    /// (removed first if a previous run left it).
+    pub(crate) fn temp_dir(tag: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("fsn_{tag}_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+}

@@ -192,8 +192,6 @@ pub struct Planner {
     clip: sim::StepClip,
     pub(crate) stand_in: bool,
     pub(crate) calibration: [Real; 2],
-    /// The guard's candidate lattice, scaled actions.
-    guard_lattice: Vec<[f32; 3]>,
     /// Project actor outputs before the critic ([`crate::model::ModelMeta::feasible_actions`]).
     pub(crate) feasible: Option<crate::robot::FeasibleSet>,
 }
@@ -213,7 +211,6 @@ impl Planner {
             clip: sim::StepClip::new(&model.meta.robot),
             stand_in: model.needs_obstacle_stand_in(),
             calibration: model.meta.forecast_calibration.unwrap_or([1.0, 0.0]),
-            guard_lattice: guard_lattice(),
             feasible: model
                 .meta
                 .feasible_actions
@@ -391,12 +388,11 @@ impl Planner {
         obstacles: &[Circle],
     ) -> Option<Footstep> {
         let shortened = [0.75, 0.5, 0.25].map(|s| a.map(|v| v * s));
-        let lattice = std::mem::take(&mut self.guard_lattice);
-        let mut best: Option<(f32, Footstep)> = None;
-        let physical = lattice
-            .iter()
-            .map(|u| std::array::from_fn(|k| Real::from(u[k]) * self.scale[k]))
+        let scale = self.scale;
+        let physical = guard_lattice()
+            .map(|u| std::array::from_fn(|k| u[k] * scale[k]))
             .chain(shortened);
+        let mut best: Option<(f32, Footstep)> = None;
         for cand in physical {
             let f = self.place(cur, cand);
             if collides_any(&self.robot, f.pose, obstacles) {
@@ -416,29 +412,21 @@ impl Planner {
                 best = Some((q[0], f));
             }
         }
-        self.guard_lattice = lattice;
         best.map(|(_, f)| f)
     }
 }
 
 /// The guard's lattice: `GUARD_LATTICE` values per axis over the action box, in scaled
-/// units (the environment's clip brings them into the feasible set).
-fn guard_lattice() -> Vec<[f32; 3]> {
+/// units (the environment's clip brings them into the feasible set), the last axis
+/// varying fastest.
+fn guard_lattice() -> impl Iterator<Item = [Real; 3]> {
     let n = GUARD_LATTICE;
-    let v = |i: usize| -1.0 + 2.0 * i as f32 / (n - 1) as f32;
-    let mut out = Vec::with_capacity(n * n * n);
-    for i in 0..n {
-        for j in 0..n {
-            for k in 0..n {
-                out.push([v(i), v(j), v(k)]);
-            }
-        }
-    }
-    out
+    let v = move |i: usize| Real::from(-1.0 + 2.0 * i as f32 / (n - 1) as f32);
+    (0..n * n * n).map(move |c| [v(c / (n * n)), v(c / n % n), v(c % n)])
 }
 
 /// Does a foot at `pose` overlap any obstacle (exact test)?
-fn collides_any(robot: &RobotConfig, pose: Pose2, obstacles: &[Circle]) -> bool {
+pub(crate) fn collides_any(robot: &RobotConfig, pose: Pose2, obstacles: &[Circle]) -> bool {
     obstacles.iter().any(|o| {
         foot_collides(
             pose,

@@ -663,6 +663,7 @@ pub fn write_onnx_dir(
 mod tests {
     use super::*;
     use crate::nn::mlp::MlpConfig;
+    use crate::testutil::temp_dir;
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
     use std::collections::HashMap;
@@ -943,12 +944,6 @@ mod tests {
 
     const SCALE: [f64; 3] = [0.08, 0.04, 0.3];
 
-    fn temp_dir(tag: &str) -> std::path::PathBuf {
-        let d = std::env::temp_dir().join(format!("fsn_onnx_{tag}_{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        d
-    }
-
     fn parse_le_f32(raw: &[u8]) -> Vec<f32> {
         raw.chunks_exact(4)
             .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
@@ -1143,7 +1138,7 @@ mod tests {
     #[test]
     fn write_dir_rejects_bad_inputs() {
         let (actor, critic) = nets(7);
-        let d = temp_dir("bad");
+        let d = temp_dir("onnx_bad");
         let e = write_onnx_dir(&d, &critic, &actor, SCALE).unwrap_err();
         assert!(matches!(e, crate::Error::InvalidInput(_)), "{e}");
         let e = write_onnx_dir(&d, &actor, &critic, [f64::NAN, 1.0, 1.0]).unwrap_err();
@@ -1161,7 +1156,7 @@ mod tests {
         let keep = std::env::var_os("FSN_ONNX_EXPORT_DIR").map(std::path::PathBuf::from);
         let d = keep
             .clone()
-            .unwrap_or_else(|| temp_dir("dir").join("nested"));
+            .unwrap_or_else(|| temp_dir("onnx_dir").join("nested"));
         write_onnx_dir(&d, &actor, &critic, SCALE).unwrap();
         // Rewriting replaces the files in place.
         write_onnx_dir(&d, &actor, &critic, SCALE).unwrap();
@@ -1236,7 +1231,7 @@ mod tests {
             })
             .expect("onnx_check.py not found");
         let (actor, critic) = nets(9);
-        let d = temp_dir("py");
+        let d = temp_dir("onnx_py");
         write_onnx_dir(&d, &actor, &critic, SCALE).unwrap();
         let out = std::process::Command::new("python3")
             .arg(&script)

@@ -708,6 +708,7 @@ fn load_checkpoint(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testutil::temp_dir;
 
     fn tiny() -> TrainConfig {
         TrainConfig {
@@ -726,12 +727,6 @@ mod tests {
             },
             ..TrainConfig::default()
         }
-    }
-
-    fn temp_dir(tag: &str) -> std::path::PathBuf {
-        let d = std::env::temp_dir().join(format!("fsn-train-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        d
     }
 
     /// Dies (panics) right after the checkpoint at `at` steps, like a killed run.
@@ -755,7 +750,7 @@ mod tests {
     /// another config.
     #[test]
     fn a_killed_run_resumes_from_its_checkpoint() {
-        let dir = temp_dir("resume");
+        let dir = temp_dir("train_resume");
         let cfg = tiny();
         let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             train(&cfg, &dir, false, &mut DieAt(2_000))
@@ -790,7 +785,7 @@ mod tests {
     /// One process per run folder; a lock left by a dead process is taken over.
     #[test]
     fn run_folders_are_locked() {
-        let dir = temp_dir("lock");
+        let dir = temp_dir("train_lock");
         std::fs::create_dir_all(&dir).unwrap();
         let lock = RunLock::acquire(&dir).unwrap();
         let e = RunLock::acquire(&dir).err().expect("second lock refused");
