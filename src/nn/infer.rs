@@ -6,6 +6,7 @@
 //! construction) the kernels are compiled for those instructions; elsewhere a portable
 //! version runs. Results match [`Mlp::forward`] within 1e-5 (FMA changes rounding only).
 
+use super::matmul::gemm;
 use super::mlp::{Activation, Mlp};
 
 /// A frozen network laid out for single-sample inference.
@@ -111,7 +112,7 @@ impl InferenceMlp {
 
 impl InferenceMlp {
     /// Evaluates `n` samples at once (rows of `x`, `n × input`; `out` is `n × output`),
-    /// reusing each weight across the batch through `matrixmultiply`'s blocked sgemm.
+    /// reusing each weight across the batch through the blocked [`super::matmul::gemm`].
     /// Same results as `n` calls of [`InferenceMlp::forward`] to rounding.
     ///
     /// # Panics
@@ -133,26 +134,17 @@ impl InferenceMlp {
             for row in y.chunks_exact_mut(l.output) {
                 row.copy_from_slice(&l.b);
             }
-            // SAFETY: the slices hold n×input, input×output and n×output elements with the
-            // row-major strides given.
-            unsafe {
-                matrixmultiply::sgemm(
-                    n,
-                    l.input,
-                    l.output,
-                    1.0,
-                    cur.as_ptr(),
-                    l.input as isize,
-                    1,
-                    l.w.as_ptr(),
-                    l.output as isize,
-                    1,
-                    1.0,
-                    y.as_mut_ptr(),
-                    l.output as isize,
-                    1,
-                );
-            }
+            gemm(
+                n,
+                l.input,
+                l.output,
+                &cur[..n * l.input],
+                (l.input, 1),
+                &l.w,
+                (l.output, 1),
+                1.0,
+                y,
+            );
             let slope = self.slope;
             for v in y.iter_mut() {
                 *v = if *v > 0.0 { *v } else { *v * slope };
@@ -164,25 +156,17 @@ impl InferenceMlp {
             row.copy_from_slice(&l.b);
         }
         // The last layer is stored [out][in]: B[k][j] = w[j·in + k].
-        // SAFETY: as above, with B read through strides (1, in).
-        unsafe {
-            matrixmultiply::sgemm(
-                n,
-                l.input,
-                l.output,
-                1.0,
-                cur.as_ptr(),
-                l.input as isize,
-                1,
-                l.w.as_ptr(),
-                1,
-                l.input as isize,
-                1.0,
-                out.as_mut_ptr(),
-                l.output as isize,
-                1,
-            );
-        }
+        gemm(
+            n,
+            l.input,
+            l.output,
+            &cur[..n * l.input],
+            (l.input, 1),
+            &l.w,
+            (1, l.input),
+            1.0,
+            out,
+        );
         if self.tanh {
             for v in out.iter_mut() {
                 *v = v.tanh();

@@ -27,9 +27,10 @@
 //! Gradients are those of the *sum* over the batch; callers scale `grad_out`
 //! (e.g. by `1/n`) for a mean loss.
 //!
-//! Matrix products use the `matrixmultiply` crate's single-threaded `sgemm`
-//! (runtime-dispatched AVX/FMA kernels).
+//! Matrix products go through [`super::matmul::gemm`] (single-threaded, the `gemm`
+//! crate's runtime-dispatched AVX-512 / AVX2+FMA kernels).
 
+use super::matmul::gemm;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -405,10 +406,10 @@ impl Mlp {
     #[inline]
     fn hidden_act(&self, v: &mut [f32]) {
         let s = self.config.leaky_slope;
+        // Branch-free (the sign of a pre-activation is a coin flip, and a branch per
+        // element mispredicts half the time): vectorises to a compare and a blend.
         for x in v {
-            if *x < 0.0 {
-                *x *= s;
-            }
+            *x = if *x < 0.0 { *x * s } else { *x };
         }
     }
 
@@ -631,57 +632,10 @@ impl Mlp {
             // multiply by LeakyReLU'(z) of layer li-1, decided from its output
             // (valid because slope >= 0: y > 0 <=> z > 0).
             for (dv, &yv) in dprev[..n * l.input].iter_mut().zip(a.iter()) {
-                if yv <= 0.0 {
-                    *dv *= s;
-                }
+                *dv = if yv <= 0.0 { *dv * s } else { *dv };
             }
             std::mem::swap(&mut d, &mut dprev);
         }
-    }
-}
-
-/// `C[m, n] = A[m, k] · B[k, n] + beta · C`, `C` row-major contiguous,
-/// `A` and `B` given with (row stride, column stride).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn gemm(
-    m: usize,
-    k: usize,
-    n: usize,
-    a: &[f32],
-    (rsa, csa): (usize, usize),
-    b: &[f32],
-    (rsb, csb): (usize, usize),
-    beta: f32,
-    c: &mut [f32],
-) {
-    if m == 0 || n == 0 {
-        return;
-    }
-    assert!(c.len() >= m * n);
-    if k > 0 {
-        assert!(a.len() > (m - 1) * rsa + (k - 1) * csa);
-        assert!(b.len() > (k - 1) * rsb + (n - 1) * csb);
-    }
-    // SAFETY: bounds of every accessed element of a, b and c were checked above;
-    // c does not alias a or b (distinct borrows).
-    unsafe {
-        matrixmultiply::sgemm(
-            m,
-            k,
-            n,
-            1.0,
-            a.as_ptr(),
-            rsa as isize,
-            csa as isize,
-            b.as_ptr(),
-            rsb as isize,
-            csb as isize,
-            beta,
-            c.as_mut_ptr(),
-            n as isize,
-            1,
-        );
     }
 }
 

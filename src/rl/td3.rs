@@ -313,10 +313,8 @@ pub struct Td3 {
     pub n_updates: u64,
     /// The feasible set actions are projected onto ([`Td3Config::feasible_actions`]).
     pub feasible: Option<FeasibleSet>,
-    actor_grads: Vec<f32>,
-    actor_cache: MlpCache,
-    actor_target_cache: MlpCache,
-    pi_cache: MlpCache,
+    /// Buffers of the two halves of the batch (see [`Td3::train_step`]).
+    halves: [Half; 2],
     critic_in: Vec<f32>,
     next_in: Vec<f32>,
     y: Vec<f32>,
@@ -345,10 +343,7 @@ impl Td3 {
             config,
             n_updates: 0,
             feasible: None,
-            actor_grads: vec![0.0; na],
-            actor_cache: MlpCache::new(),
-            actor_target_cache: MlpCache::new(),
-            pi_cache: MlpCache::new(),
+            halves: [Half::new(na), Half::new(na)],
             critic_in: Vec::new(),
             next_in: Vec::new(),
             y: Vec::new(),
@@ -368,10 +363,26 @@ impl Td3 {
     pub fn train_step(&mut self, batch: &Batch, lr: f32, rng: &mut impl Rng) -> TrainLosses {
         let n = batch.len();
         let cfg = &self.config;
-        // Target actions with clipped smoothing noise.
-        let next_a = self
-            .actor_target
-            .forward(&batch.next_obs, n, &mut self.actor_target_cache);
+        // Target actions with clipped smoothing noise (the target actor runs on the two
+        // halves of the batch in parallel).
+        let h = split_point(n);
+        {
+            let (xa, xb) = batch.next_obs.split_at(h * OBS_DIM);
+            let [ha, hb] = &mut self.halves;
+            let at = &self.actor_target;
+            rayon::join(
+                || at.forward(xa, h, &mut ha.actor_cache).len(),
+                || at.forward(xb, n - h, &mut hb.actor_cache).len(),
+            );
+        }
+        let [ha, hb] = &self.halves;
+        let next_a = |i: usize, k: usize| {
+            if i < h {
+                ha.actor_cache.output()[i * ACTION_DIM + k]
+            } else {
+                hb.actor_cache.output()[(i - h) * ACTION_DIM + k]
+            }
+        };
         self.next_in.clear();
         for i in 0..n {
             self.next_in
@@ -380,8 +391,7 @@ impl Td3 {
                 let z: f32 = StandardNormal.sample(rng);
                 let eps = (z * cfg.target_policy_noise)
                     .clamp(-cfg.target_noise_clip, cfg.target_noise_clip);
-                self.next_in
-                    .push((next_a[i * ACTION_DIM + k] + eps).clamp(-1.0, 1.0));
+                self.next_in.push((next_a(i, k) + eps).clamp(-1.0, 1.0));
             }
             if let Some(f) = &self.feasible {
                 let at = self.next_in.len() - ACTION_DIM;
@@ -406,9 +416,11 @@ impl Td3 {
         if self.n_updates % u64::from(self.config.policy_delay) == 0 {
             actor_loss = Some(self.actor_update(&batch.obs, n, lr));
             let tau = self.config.tau;
-            for c in [&mut self.critic1, &mut self.critic2] {
-                c.target.soft_update_from(&c.net, tau);
-            }
+            let (c1, c2) = (&mut self.critic1, &mut self.critic2);
+            rayon::join(
+                || c1.target.soft_update_from(&c1.net, tau),
+                || c2.target.soft_update_from(&c2.net, tau),
+            );
             self.actor_target.soft_update_from(&self.actor, tau);
         }
         TrainLosses {
@@ -417,49 +429,125 @@ impl Td3 {
         }
     }
 
+    /// The delayed actor step: `−mean Q1(s, π(s))` (plus the feasible-set penalty),
+    /// computed on the two halves of the batch in parallel and their gradients summed.
     fn actor_update(&mut self, obs: &[f32], n: usize, lr: f32) -> f32 {
-        let raw = self.actor.forward(obs, n, &mut self.actor_cache).to_vec();
-        let mut a = raw.clone();
-        if let Some(f) = &self.feasible {
-            a.chunks_exact_mut(ACTION_DIM).for_each(|u| f.project(u));
+        let h = split_point(n);
+        let (oa, ob) = obs.split_at(h * OBS_DIM);
+        let [ha, hb] = &mut self.halves;
+        let (actor, critic) = (&self.actor, &self.critic1.net);
+        let (feasible, penalty) = (self.feasible.as_ref(), self.config.action_penalty);
+        let (la, lb) = rayon::join(
+            || ha.actor_loss_grads(actor, critic, feasible, penalty, oa, n),
+            || hb.actor_loss_grads(actor, critic, feasible, penalty, ob, n),
+        );
+        for (a, &b) in ha.grads.iter_mut().zip(&hb.grads) {
+            *a += b;
         }
-        build_critic_input(&mut self.critic_in, obs, &a, n);
-        let q = self
-            .critic1
-            .net
-            .forward(&self.critic_in, n, &mut self.pi_cache);
-        let loss = -q.iter().map(|&v| f64::from(v)).sum::<f64>() / n as f64;
-        let g = vec![-1.0 / n as f32; n];
-        let mut gin = vec![0.0f32; n * (OBS_DIM + ACTION_DIM)];
-        self.critic1
-            .net
-            .backward(&mut self.pi_cache, &g, None, Some(&mut gin));
-        let mut ga = vec![0.0f32; n * ACTION_DIM];
-        for i in 0..n {
-            ga[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(
-                &gin[i * (OBS_DIM + ACTION_DIM) + OBS_DIM..(i + 1) * (OBS_DIM + ACTION_DIM)],
-            );
+        self.actor_opt.step(self.actor.params_mut(), &ha.grads, lr);
+        (la + lb) as f32
+    }
+}
+
+/// Where the batch is cut in two for the parts of a step that split it across the
+/// cores: halves of at least 32 rows, else no split (tiny batches in tests).
+fn split_point(n: usize) -> usize {
+    if n >= 64 {
+        n / 2
+    } else {
+        n
+    }
+}
+
+/// Buffers for one half of the batch: the actor's and the critic's caches, the critic
+/// input and the half's actor gradient.
+#[derive(Debug, Clone)]
+struct Half {
+    actor_cache: MlpCache,
+    pi_cache: MlpCache,
+    critic_in: Vec<f32>,
+    raw: Vec<f32>,
+    acts: Vec<f32>,
+    q_grad: Vec<f32>,
+    grad_in: Vec<f32>,
+    grad_a: Vec<f32>,
+    grads: Vec<f32>,
+}
+
+impl Half {
+    fn new(actor_params: usize) -> Self {
+        Self {
+            actor_cache: MlpCache::new(),
+            pi_cache: MlpCache::new(),
+            critic_in: Vec::new(),
+            raw: Vec::new(),
+            acts: Vec::new(),
+            q_grad: Vec::new(),
+            grad_in: Vec::new(),
+            grad_a: Vec::new(),
+            grads: vec![0.0; actor_params],
         }
-        let mut loss = loss;
-        if let Some(f) = &self.feasible {
-            let w = self.config.action_penalty / n as f32;
-            for (u, g) in raw
+    }
+
+    /// This half's share of the actor loss over a batch of `total` rows, and its
+    /// gradient written into `self.grads`. Empty halves give zero.
+    fn actor_loss_grads(
+        &mut self,
+        actor: &Mlp,
+        critic: &Mlp,
+        feasible: Option<&FeasibleSet>,
+        penalty: f32,
+        obs: &[f32],
+        total: usize,
+    ) -> f64 {
+        self.grads.iter_mut().for_each(|x| *x = 0.0);
+        let m = obs.len() / OBS_DIM;
+        if m == 0 {
+            return 0.0;
+        }
+        let inv = 1.0 / total as f32;
+        self.raw.clear();
+        self.raw
+            .extend_from_slice(actor.forward(obs, m, &mut self.actor_cache));
+        self.acts.clone_from(&self.raw);
+        if let Some(f) = feasible {
+            self.acts
+                .chunks_exact_mut(ACTION_DIM)
+                .for_each(|u| f.project(u));
+        }
+        build_critic_input(&mut self.critic_in, obs, &self.acts, m);
+        let q = critic.forward(&self.critic_in, m, &mut self.pi_cache);
+        let mut loss = -q.iter().map(|&v| f64::from(v)).sum::<f64>() * f64::from(inv);
+        self.q_grad.clear();
+        self.q_grad.resize(m, -inv);
+        self.grad_in.resize(m * (OBS_DIM + ACTION_DIM), 0.0);
+        critic.backward(
+            &mut self.pi_cache,
+            &self.q_grad,
+            None,
+            Some(&mut self.grad_in),
+        );
+        self.grad_a.clear();
+        for row in self.grad_in.chunks_exact(OBS_DIM + ACTION_DIM) {
+            self.grad_a.extend_from_slice(&row[OBS_DIM..]);
+        }
+        if let Some(f) = feasible {
+            let w = penalty * inv;
+            for (u, g) in self
+                .raw
                 .chunks_exact(ACTION_DIM)
-                .zip(ga.chunks_exact_mut(ACTION_DIM))
+                .zip(self.grad_a.chunks_exact_mut(ACTION_DIM))
             {
                 loss += f64::from(f.backward(u, g, w));
             }
         }
-        self.actor_grads.iter_mut().for_each(|x| *x = 0.0);
-        self.actor.backward(
+        actor.backward(
             &mut self.actor_cache,
-            &ga,
-            Some(&mut self.actor_grads),
+            &self.grad_a,
+            Some(&mut self.grads),
             None,
         );
-        self.actor_opt
-            .step(self.actor.params_mut(), &self.actor_grads, lr);
-        loss as f32
+        loss
     }
 }
 
@@ -584,6 +672,50 @@ mod tests {
         let mut g = c;
         assert_eq!(f.backward(&[0.2, 0.1, -0.1], &mut g, w), 0.0);
         assert_eq!(g, c);
+    }
+
+    #[test]
+    fn the_actor_step_split_over_two_halves_equals_one_pass_over_the_batch() {
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+        let mut td3 = Td3Config {
+            net_arch: vec![24, 16],
+            feasible_actions: true,
+            action_penalty: 0.5,
+            ..Td3Config::default()
+        }
+        .init(&mut rng)
+        .unwrap();
+        td3.feasible = Some(FeasibleSet::of_robot(&crate::robot::RobotConfig::default()));
+        let n = 130; // odd halves would be a bug too: 65 + 65
+        assert_eq!(split_point(n), 65);
+        let obs: Vec<f32> = (0..n * OBS_DIM)
+            .map(|_| rng.random_range(-2.0..2.0))
+            .collect();
+        // Reference: one Half over the whole batch.
+        let mut whole = Half::new(td3.actor.num_params());
+        let want_loss = whole.actor_loss_grads(
+            &td3.actor,
+            &td3.critic1.net,
+            td3.feasible.as_ref(),
+            0.5,
+            &obs,
+            n,
+        );
+        let mut reference = td3.actor.clone();
+        let mut opt = td3.actor_opt.clone();
+        opt.step(reference.params_mut(), &whole.grads, 1e-3);
+        // The split step.
+        let loss = td3.actor_update(&obs, n, 1e-3);
+        assert!((f64::from(loss) - want_loss).abs() < 1e-5 * want_loss.abs().max(1.0));
+        let (sum, one) = (&td3.halves[0].grads, &whole.grads);
+        let scale = one.iter().fold(0.0f32, |m, g| m.max(g.abs()));
+        assert!(scale > 0.0);
+        for (a, b) in sum.iter().zip(one) {
+            assert!((a - b).abs() <= 1e-5 * scale, "{a} vs {b}");
+        }
+        for (a, b) in td3.actor.params().iter().zip(reference.params()) {
+            assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        }
     }
 
     #[test]
