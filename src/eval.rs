@@ -34,6 +34,11 @@ pub struct EvalReport {
     /// Success rate over the other episodes (those with a clear start); NaN when none.
     #[serde(default = "nan", deserialize_with = "nan_from_null")]
     pub clear_start_success_rate: Real,
+    /// Fraction of episodes that no policy can finish without a collision: the start foot
+    /// overlaps the obstacle and every first step collides too ([`start_trapped`]).
+    /// `1 − trapped_start_rate` bounds the success rate any policy can reach.
+    #[serde(default)]
+    pub trapped_start_rate: Real,
 }
 
 fn nan() -> Real {
@@ -59,6 +64,8 @@ pub struct EpisodeOutcome {
     pub truncated: bool,
     /// The start foot overlapped the obstacle (exact test).
     pub start_overlap: bool,
+    /// ... and no first step avoids a collision ([`start_trapped`]).
+    pub trapped: bool,
 }
 
 /// Runs one episode of `env` (already reset) with a deterministic `policy`, which maps an
@@ -68,6 +75,7 @@ pub fn run_episode(
     policy: &mut impl FnMut(&Obs) -> [Real; 3],
 ) -> EpisodeOutcome {
     let start_overlap = start_overlaps(&env.env);
+    let trapped = start_overlap && start_trapped(&env.env);
     let mut obs = env.env.observation();
     let mut collided = false;
     loop {
@@ -82,6 +90,7 @@ pub fn run_episode(
                 collided,
                 truncated: s.truncated && !s.terminated,
                 start_overlap,
+                trapped,
             };
         }
     }
@@ -120,6 +129,28 @@ fn start_overlaps(env: &FootstepEnv) -> bool {
     )
 }
 
+/// Steps per axis of the action lattice [`start_trapped`] tries (21³ = 9 261 steps:
+/// 8 mm, 4 mm and 2° apart over the Sigmaban box).
+pub const TRAP_LATTICE: usize = 21;
+
+/// Can no footstep avoid a collision from the current state of `env`? Tries every step
+/// of a [`TRAP_LATTICE`]³ lattice over the action box, through the environment's own
+/// `step` (its clip and collision model). Used on starts inside the obstacle: the
+/// reference scenes draw some (about 2.5 % of `any-withball` episodes with a 0.25 m ball)
+/// and more than half of those are such traps, which no policy can finish cleanly.
+#[must_use]
+pub fn start_trapped(env: &FootstepEnv) -> bool {
+    let (lo, hi) = env.config().robot.action_box();
+    let n = TRAP_LATTICE;
+    let v = |i: usize, k: usize| lo[k] + (hi[k] - lo[k]) * i as Real / (n - 1) as Real;
+    !(0..n * n * n).any(|c| {
+        let mut e = env.clone();
+        !e.step([v(c / (n * n), 0), v(c / n % n, 1), v(c % n, 2)])
+            .info
+            .collision
+    })
+}
+
 /// Aggregates outcomes. Success means reached without collision.
 #[must_use]
 pub fn summarize(outcomes: &[EpisodeOutcome]) -> EvalReport {
@@ -145,6 +176,7 @@ pub fn summarize(outcomes: &[EpisodeOutcome]) -> EvalReport {
         } else {
             clear_ok as Real / clear.len() as Real
         },
+        trapped_start_rate: outcomes.iter().filter(|o| o.trapped).count() as Real / n,
     }
 }
 
@@ -202,6 +234,7 @@ pub fn evaluate_planner(
         req.guard = guard;
         req.allow_start_in_obstacle = true;
         let start_overlap = start_overlaps(&env);
+        let trapped = start_overlap && start_trapped(&env);
         // A target the obstacle blocks (random-target scenes allow it) cannot be reached
         // without a collision: no plan, a failure counted as a collision.
         let Ok(plan) = planner.plan(&req) else {
@@ -211,6 +244,7 @@ pub fn evaluate_planner(
                 collided: true,
                 truncated: false,
                 start_overlap,
+                trapped,
             });
             continue;
         };
@@ -221,6 +255,7 @@ pub fn evaluate_planner(
             collided,
             truncated: !plan.reached,
             start_overlap,
+            trapped,
         });
     }
     Ok((summarize(&outcomes), outcomes))
@@ -242,6 +277,7 @@ mod tests {
             sd_steps: Real::NAN,
             start_overlap_rate: 0.0,
             clear_start_success_rate: Real::NAN,
+            trapped_start_rate: 0.0,
         };
         let text = serde_json::to_string(&r).unwrap();
         assert!(text.contains("\"mean_steps\":null"), "{text}");
@@ -283,6 +319,33 @@ mod tests {
         assert_eq!(oa, ob);
         let (c, _) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 8, true).unwrap();
         assert!(c.success_rate >= b.success_rate);
+    }
+
+    #[test]
+    fn a_start_deep_in_the_ball_is_trapped_one_at_its_edge_is_not() {
+        let mut cfg = EnvConfig::preset("any-withball").unwrap();
+        cfg.collision = crate::CollisionModel::Exact;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        let mut env = FootstepEnv::new(cfg, &mut rng).unwrap();
+        let at = |x: Real, r: Real| ResetOptions {
+            start_foot_pose: Some([x, 0.0, 0.0]),
+            obstacle_radius: Some(r),
+            ..Default::default()
+        };
+        // The ball (0.3, 0) of radius 0.25 swallows a foot at its centre and every foot
+        // one step can place.
+        env.reset_with(&mut rng, &at(0.3, 0.25)).unwrap();
+        assert!(start_overlaps(&env) && start_trapped(&env));
+        // Toe 1 cm inside a small ball in front: stepping back or sideways gets out.
+        env.reset_with(&mut rng, &at(0.3 - 0.05 - 0.07 + 0.01, 0.05))
+            .unwrap();
+        assert!(start_overlaps(&env) && !start_trapped(&env));
+        // In a scene, the rate is counted over the episodes.
+        let mut cfg = EnvConfig::preset("any-withball").unwrap();
+        cfg.collision = crate::CollisionModel::Exact;
+        let (r, o) = evaluate(&cfg, &at(0.3, 0.25), 3, 0, |_| [0.0; 3]).unwrap();
+        assert_eq!(r.trapped_start_rate, 1.0);
+        assert!(o.iter().all(|e| e.trapped && e.start_overlap));
     }
 
     #[test]

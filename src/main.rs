@@ -488,6 +488,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         r.start_overlap_rate * 100.0,
                         r.clear_start_success_rate * 100.0
                     );
+                    println!(
+                        "trapped starts   {:.2} % (every first step collides: success ≤ {:.2} % for any policy)",
+                        r.trapped_start_rate * 100.0,
+                        (1.0 - r.trapped_start_rate) * 100.0
+                    );
                 }
             }
             Ok(ExitCode::SUCCESS)
