@@ -96,6 +96,15 @@ pub enum ObstaclePlacement {
         /// Largest sideways offset, m.
         lateral: Real,
     },
+    /// At a uniform distance in `distance` from the start foot's centre, in a uniform
+    /// direction. Such an obstacle may overlap the start foot, and is kept even when
+    /// [`ObstacleConfig::keep_feet_clear`] is on (the target is still kept clear): it
+    /// teaches a policy to step out of an obstacle it starts in, which the reference scenes
+    /// require (2.5 % of `any-withball` episodes with a 0.25 m ball start inside it).
+    AroundStart {
+        /// Distance range of the centre from the start foot, m.
+        distance: [Real; 2],
+    },
 }
 
 /// One weighted choice of [`ObstaclePlacement`].
@@ -362,6 +371,13 @@ impl EnvConfig {
                             if r[0] > r[1] {
                                 return Err(Error::config(f(n), "needs lo <= hi"));
                             }
+                        }
+                    }
+                    ObstaclePlacement::AroundStart { distance: d } => {
+                        check_non_negative(&f("distance[0]"), d[0])?;
+                        check_non_negative(&f("distance[1]"), d[1])?;
+                        if d[0] > d[1] {
+                            return Err(Error::config(f("distance"), "needs lo <= hi"));
                         }
                     }
                     ObstaclePlacement::Between { t, lateral } => {
@@ -825,6 +841,7 @@ fn draw_obstacle(
         let radius = opts
             .obstacle_radius
             .unwrap_or_else(|| draw_range(rng, oc.radius));
+        let mut start_may_overlap = false;
         let center = if let Some(p) = opts.obstacle_position {
             crate::geom::Vec2::new(p[0], p[1])
         } else {
@@ -837,18 +854,23 @@ fn draw_obstacle(
                 }
                 pick -= wp.weight;
             }
+            start_may_overlap = matches!(chosen, ObstaclePlacement::AroundStart { .. });
             place(rng, chosen, start, target)
         };
         circle = Circle { center, radius };
+        let start_overlaps = || {
+            !start_may_overlap
+                && foot_collides(
+                    start,
+                    robot.foot_length,
+                    robot.foot_width,
+                    &circle,
+                    CollisionModel::Exact,
+                )
+        };
         if !oc.keep_feet_clear
             || opts.obstacle_position.is_some()
-            || !(foot_collides(
-                start,
-                robot.foot_length,
-                robot.foot_width,
-                &circle,
-                CollisionModel::Exact,
-            ) || target_blocked(target, robot, &circle))
+            || !(start_overlaps() || target_blocked(target, robot, &circle))
         {
             break;
         }
@@ -890,6 +912,11 @@ fn place(
             };
             let off = draw_range(rng, [-lateral, lateral]);
             Vec2::new(start.x + f * d.x - uy * off, start.y + f * d.y + ux * off)
+        }
+        ObstaclePlacement::AroundStart { distance } => {
+            let r = draw_range(rng, distance);
+            let a = draw_range(rng, [-std::f64::consts::PI, std::f64::consts::PI]);
+            Vec2::new(start.x + r * a.cos(), start.y + r * a.sin())
         }
     }
 }
@@ -1142,6 +1169,40 @@ mod tests {
         }
         // Situation FO with a 0.25 m ball (which cuts the target foot's toe) is trained on.
         assert!(big_in_front > 30, "{big_in_front}");
+    }
+
+    #[test]
+    fn around_start_obstacles_may_overlap_the_start_but_never_block_the_target() {
+        let mut rng = Rng64::seed_from_u64(4);
+        let mut cfg = EnvConfig::preset("general").unwrap();
+        let o = cfg.obstacle.as_mut().unwrap();
+        o.radius = [0.2, 0.25];
+        o.placements = vec![WeightedPlacement {
+            weight: 1.0,
+            placement: ObstaclePlacement::AroundStart {
+                distance: [0.0, 0.2],
+            },
+        }];
+        let mut env = FootstepEnv::new(cfg, &mut rng).unwrap();
+        let r = RobotConfig::default();
+        let mut overlaps = 0;
+        for _ in 0..500 {
+            env.reset(&mut rng);
+            let c = env.obstacle().unwrap();
+            assert!((c.center - env.support_pose().position()).norm() <= 0.2 + 1e-12);
+            assert!(!target_blocked(env.target_pose(), &r, &c));
+            if foot_collides(
+                env.support_pose(),
+                r.foot_length,
+                r.foot_width,
+                &c,
+                CollisionModel::Exact,
+            ) {
+                overlaps += 1;
+            }
+        }
+        // A ball of 0.2 m or more within 0.2 m of the foot's centre always covers part of it.
+        assert_eq!(overlaps, 500);
     }
 
     #[test]

@@ -14,7 +14,7 @@
 
 use super::replay::{Batch, ReplayBuffer};
 use super::td3::{Td3, Td3Config, TrainFreqUnit};
-use crate::env::{EnvConfig, ResetOptions, RewardConfig, VecEnv, ACTION_DIM};
+use crate::env::{EnvConfig, ObstacleConfig, ResetOptions, RewardConfig, VecEnv, ACTION_DIM};
 use crate::error::{check_positive, write_atomic, Error, Result};
 use crate::eval::{evaluate, EvalReport};
 use crate::geom::{CollisionModel, Real};
@@ -42,6 +42,13 @@ pub struct TrainConfig {
     pub robot: RobotConfig,
     /// The reward, replacing the scene's (`None`: the preset's, i.e. the paper's).
     pub reward: Option<RewardConfig>,
+    /// The obstacle distribution, replacing the preset's or adding one to a scene without
+    /// (`None`: the preset's), e.g. to
+    /// train for another obstacle size or add [`ObstaclePlacement::AroundStart`] starts
+    /// ([obstacle] table, same fields as the model file's `env.obstacle`).
+    ///
+    /// [`ObstaclePlacement::AroundStart`]: crate::env::ObstaclePlacement::AroundStart
+    pub obstacle: Option<ObstacleConfig>,
     /// Parallel environments collecting experience.
     pub n_envs: usize,
     /// Total environment steps (the schedules' horizon).
@@ -67,6 +74,7 @@ impl Default for TrainConfig {
             collision: CollisionModel::Exact,
             robot: RobotConfig::default(),
             reward: None,
+            obstacle: None,
             n_envs: 1,
             n_timesteps: 10_000_000,
             seed: 0,
@@ -106,6 +114,9 @@ impl TrainConfig {
         e.robot = self.robot.clone();
         if let Some(r) = &self.reward {
             e.reward = r.clone();
+        }
+        if let Some(o) = &self.obstacle {
+            e.obstacle = Some(o.clone());
         }
         Ok(e)
     }
@@ -780,6 +791,37 @@ mod tests {
         assert_eq!(steps, ["1000", "2000", "3000"]);
         Model::load(&dir.join("model")).unwrap();
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// An [obstacle] table replaces the preset's obstacle; its errors name the field.
+    #[test]
+    fn an_obstacle_table_replaces_the_scenes_obstacle() {
+        let text = r#"
+env = "any"
+[obstacle]
+radius = [0.1, 0.2]
+keep_feet_clear = true
+[[obstacle.placements]]
+weight = 1.0
+placement = { kind = "around_start", distance = [0.0, 0.3] }
+"#;
+        let cfg: TrainConfig = toml::from_str(text).unwrap();
+        cfg.validate().unwrap();
+        let o = cfg.env_config().unwrap().obstacle.unwrap();
+        assert_eq!(o.radius, [0.1, 0.2]);
+        assert_eq!(
+            o.placements[0].placement,
+            crate::env::ObstaclePlacement::AroundStart {
+                distance: [0.0, 0.3]
+            }
+        );
+        let bad: TrainConfig = toml::from_str(&text.replace("[0.0, 0.3]", "[0.3, 0.0]")).unwrap();
+        let e = bad.validate().unwrap_err().to_string();
+        assert!(e.contains("obstacle.placements[0].distance"), "{e}");
+        let e = toml::from_str::<TrainConfig>(&text.replace("keep_feet_clear", "keep_clear"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("keep_clear"), "{e}");
     }
 
     /// One process per run folder; a lock left by a dead process is taken over.
