@@ -59,14 +59,16 @@ pub fn env_steps_per_s(total: Duration) -> f64 {
 }
 
 /// Milliseconds per TD3 gradient step (twin critics, delayed actor), batch 256, on random
-/// data, for hidden layers `arch` (the reference point: [400, 300]).
+/// data, for the actor's and the critics' hidden layers (the reference point:
+/// [400, 300] for both).
 #[must_use]
-pub fn td3_step_ms(arch: &[usize], total: Duration) -> f64 {
+pub fn td3_step_ms(actor: &[usize], critic: &[usize], total: Duration) -> f64 {
     use crate::rl::replay::{Batch, ReplayBuffer};
     use crate::rl::td3::Td3Config;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(2);
     let cfg = Td3Config {
-        net_arch: arch.to_vec(),
+        net_arch: actor.to_vec(),
+        qf_net_arch: Some(critic.to_vec()),
         ..Td3Config::default()
     };
     let mut td3 = cfg

@@ -172,6 +172,9 @@ enum Command {
     },
     /// Measure the hot paths on this machine.
     Bench {
+        /// Model folder whose inference and TD3 step to time (default: the embedded model)
+        #[arg(long)]
+        model: Option<PathBuf>,
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
@@ -771,7 +774,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Bench { json, seconds } => {
+        Command::Bench {
+            model,
+            json,
+            seconds,
+        } => {
             if !(seconds.is_finite() && seconds > 0.0 && seconds <= 600.0) {
                 anyhow::bail!("--seconds must be in (0, 600], got {seconds}");
             }
@@ -782,7 +789,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 footstepnet::bench::env_steps_per_s(d),
                 "steps/s",
             ));
-            let model = footstepnet::model::Model::embedded()?;
+            let model = load_model(model.as_ref())?;
             let [actor, fc, plan, batch] = footstepnet::bench::inference_us(&model, d);
             results.push(("actor_us", actor, "µs"));
             results.push(("forecast_us", fc, "µs"));
@@ -790,14 +797,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
             results.push(("forecast_batch64_us_per_target", batch, "µs"));
             results.push((
                 "td3_step_ms",
-                footstepnet::bench::td3_step_ms(&[400, 300], d),
+                footstepnet::bench::td3_step_ms(&[400, 300], &[400, 300], d),
                 "ms (batch 256, 400-300)",
             ));
-            let arch = &model.meta.actor.hidden;
             results.push((
                 "td3_step_ms_default_model_size",
-                footstepnet::bench::td3_step_ms(arch, d),
-                "ms (batch 256, default model size)",
+                footstepnet::bench::td3_step_ms(
+                    &model.meta.actor.hidden,
+                    &model.meta.critic.hidden,
+                    d,
+                ),
+                "ms (batch 256, the model's sizes)",
             ));
             if json {
                 let map: serde_json::Map<String, serde_json::Value> = results
