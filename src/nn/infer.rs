@@ -201,6 +201,9 @@ fn fmadd<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
     }
 }
 
+/// Outputs per register block of a hidden layer (8 AVX2 registers, 4 AVX-512 ones).
+const BLOCK: usize = 64;
+
 #[inline(always)]
 fn forward_generic<const FMA: bool>(
     net: &InferenceMlp,
@@ -215,11 +218,32 @@ fn forward_generic<const FMA: bool>(
     let slope = net.slope;
     for l in &net.hidden {
         let y = &mut nxt[..l.output];
-        y.copy_from_slice(&l.b);
-        for (k, &xk) in cur[..l.input].iter().enumerate() {
-            let row = &l.w[k * l.output..(k + 1) * l.output];
-            for (yj, &wj) in y.iter_mut().zip(row) {
-                *yj = fmadd::<FMA>(xk, wj, *yj);
+        let xin = &cur[..l.input];
+        // Blocks of BLOCK outputs accumulate in registers over all the inputs (a fixed-size
+        // array the compiler keeps in vector registers), so each weight is loaded once and
+        // no partial sum goes through memory; the remainder runs as AXPYs.
+        let blocks = l.output / BLOCK;
+        for blk in 0..blocks {
+            let j0 = blk * BLOCK;
+            let mut acc = [0.0f32; BLOCK];
+            acc.copy_from_slice(&l.b[j0..j0 + BLOCK]);
+            for (k, &xk) in xin.iter().enumerate() {
+                let row = &l.w[k * l.output + j0..k * l.output + j0 + BLOCK];
+                for t in 0..BLOCK {
+                    acc[t] = fmadd::<FMA>(xk, row[t], acc[t]);
+                }
+            }
+            y[j0..j0 + BLOCK].copy_from_slice(&acc);
+        }
+        let j0 = blocks * BLOCK;
+        if j0 < l.output {
+            let tail = &mut y[j0..];
+            tail.copy_from_slice(&l.b[j0..]);
+            for (k, &xk) in xin.iter().enumerate() {
+                let row = &l.w[k * l.output + j0..(k + 1) * l.output];
+                for (yj, &wj) in tail.iter_mut().zip(row) {
+                    *yj = fmadd::<FMA>(xk, wj, *yj);
+                }
             }
         }
         for v in y.iter_mut() {
