@@ -793,6 +793,29 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
     }
 
+    /// Same config and seed, same weights, whether the step's halves run on one thread
+    /// or two (batch 64: the split path).
+    #[test]
+    fn training_is_deterministic_whatever_the_thread_count() {
+        let mut cfg = tiny();
+        cfg.n_timesteps = 1_500;
+        cfg.td3.batch_size = 64;
+        let run = |threads: usize, tag: &str| {
+            let dir = temp_dir(tag);
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let m = pool.install(|| train(&cfg, &dir, false, &mut NoObserver).unwrap());
+            let _ = std::fs::remove_dir_all(&dir);
+            m
+        };
+        let (a, b) = (run(1, "train_det1"), run(2, "train_det2"));
+        assert_eq!(a.actor.params(), b.actor.params());
+        assert_eq!(a.critic1.params(), b.critic1.params());
+        assert_eq!(a.meta.training_steps, 1_500);
+    }
+
     /// An [obstacle] table replaces the preset's obstacle; its errors name the field.
     #[test]
     fn an_obstacle_table_replaces_the_scenes_obstacle() {
