@@ -371,8 +371,12 @@ impl Td3 {
             let [ha, hb] = &mut self.halves;
             let at = &self.actor_target;
             rayon::join(
-                || at.forward(xa, h, &mut ha.actor_cache).len(),
-                || at.forward(xb, n - h, &mut hb.actor_cache).len(),
+                || {
+                    at.forward(xa, h, &mut ha.actor_cache);
+                },
+                || {
+                    at.forward(xb, n - h, &mut hb.actor_cache);
+                },
             );
         }
         let [ha, hb] = &self.halves;
