@@ -101,8 +101,9 @@ enum Command {
         #[arg(long, default_value_t = 200)]
         max_steps: usize,
         /// Roll-outs to try: 1 is the paper's deterministic roll-out; K > 1 adds K−1
-        /// perturbed ones and keeps the shortest valid plan.
-        #[arg(long, default_value_t = 1)]
+        /// perturbed ones and keeps the shortest valid plan (never longer than the
+        /// deterministic one; 16 cost about 16× its microseconds).
+        #[arg(long, default_value_t = 16)]
         rollouts: usize,
         /// Turn the collision guard off (the paper's plain roll-out): by default a step of
         /// the actor that would hit an obstacle is replaced by the clear candidate step the
