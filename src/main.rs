@@ -881,7 +881,20 @@ impl footstepnet::rl::train::TrainObserver for BarObserver {
     }
 }
 
+/// Writing to a closed pipe (`footstepnet plan | head`) ends the process quietly, as for
+/// any Unix filter, instead of `println!` panicking on the `EPIPE` error: Rust ignores
+/// `SIGPIPE` by default, so it is set back to its default action.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any thread exists; `signal` with
+    // `SIG_DFL` has no other precondition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    restore_sigpipe();
     let cli = Cli::parse();
     match run(cli) {
         Ok(code) => code,

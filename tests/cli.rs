@@ -181,3 +181,21 @@ fn shipped_training_configs_are_valid() {
     }
     assert!(n >= 2, "configs/ holds {n} configs");
 }
+
+/// A reader that stops early (`footstepnet plan | head -1`) ends the process quietly:
+/// no panic message, no error exit.
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_pipe_is_not_a_panic() {
+    let mut child = bin()
+        .args(["plan"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the plan is printed
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!err.contains("Broken pipe"), "{err}");
+}
