@@ -140,14 +140,10 @@ pub const TRAP_LATTICE: usize = 21;
 /// and more than half of those are such traps, which no policy can finish cleanly.
 #[must_use]
 pub fn start_trapped(env: &FootstepEnv) -> bool {
-    let (lo, hi) = env.config().robot.action_box();
-    let n = TRAP_LATTICE;
-    let v = |i: usize, k: usize| lo[k] + (hi[k] - lo[k]) * i as Real / (n - 1) as Real;
-    !(0..n * n * n).any(|c| {
+    let (_, hi) = env.config().robot.action_box();
+    !crate::planner::action_lattice(TRAP_LATTICE).any(|u| {
         let mut e = env.clone();
-        !e.step([v(c / (n * n), 0), v(c / n % n, 1), v(c % n, 2)])
-            .info
-            .collision
+        !e.step(std::array::from_fn(|k| u[k] * hi[k])).info.collision
     })
 }
 

@@ -389,7 +389,7 @@ impl Planner {
     ) -> Option<Footstep> {
         let shortened = [0.75, 0.5, 0.25].map(|s| a.map(|v| v * s));
         let scale = self.scale;
-        let physical = guard_lattice()
+        let physical = action_lattice(GUARD_LATTICE)
             .map(|u| std::array::from_fn(|k| u[k] * scale[k]))
             .chain(shortened);
         let mut best: Option<(f32, Footstep)> = None;
@@ -416,11 +416,11 @@ impl Planner {
     }
 }
 
-/// The guard's lattice: `GUARD_LATTICE` values per axis over the action box, in scaled
-/// units (the environment's clip brings them into the feasible set), the last axis
-/// varying fastest.
-fn guard_lattice() -> impl Iterator<Item = [Real; 3]> {
-    let n = GUARD_LATTICE;
+/// A lattice of `n` values per axis over the (symmetric) action box, in scaled units
+/// `[-1, 1]` (the environment's clip brings them into the feasible set), the last axis
+/// varying fastest: the collision guard's candidates and [`crate::eval::start_trapped`]'s
+/// steps.
+pub(crate) fn action_lattice(n: usize) -> impl Iterator<Item = [Real; 3]> {
     let v = move |i: usize| Real::from(-1.0 + 2.0 * i as f32 / (n - 1) as f32);
     (0..n * n * n).map(move |c| [v(c / (n * n)), v(c / n % n), v(c % n)])
 }

@@ -470,7 +470,6 @@ struct Half {
     actor_cache: MlpCache,
     pi_cache: MlpCache,
     critic_in: Vec<f32>,
-    raw: Vec<f32>,
     acts: Vec<f32>,
     q_grad: Vec<f32>,
     grad_in: Vec<f32>,
@@ -484,7 +483,6 @@ impl Half {
             actor_cache: MlpCache::new(),
             pi_cache: MlpCache::new(),
             critic_in: Vec::new(),
-            raw: Vec::new(),
             acts: Vec::new(),
             q_grad: Vec::new(),
             grad_in: Vec::new(),
@@ -510,10 +508,10 @@ impl Half {
             return 0.0;
         }
         let inv = 1.0 / total as f32;
-        self.raw.clear();
-        self.raw
+        // The raw actor output stays in `actor_cache`; `acts` is the projected copy.
+        self.acts.clear();
+        self.acts
             .extend_from_slice(actor.forward(obs, m, &mut self.actor_cache));
-        self.acts.clone_from(&self.raw);
         if let Some(f) = feasible {
             self.acts
                 .chunks_exact_mut(ACTION_DIM)
@@ -538,7 +536,8 @@ impl Half {
         if let Some(f) = feasible {
             let w = penalty * inv;
             for (u, g) in self
-                .raw
+                .actor_cache
+                .output()
                 .chunks_exact(ACTION_DIM)
                 .zip(self.grad_a.chunks_exact_mut(ACTION_DIM))
             {
