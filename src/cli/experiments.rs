@@ -1,14 +1,65 @@
 //! `footstepnet experiment table1|table2`: runs, progress bars, files.
 
-use crate::{load_model, ExperimentCmd};
+use super::load_model;
 use anyhow::{Context, Result};
 use footstepnet::experiments::{table1, table2, Situation};
 use footstepnet::planner::Planner;
 use footstepnet::render::svg::{PlanLayer, RenderOptions, Scene};
 use std::fmt::Write as _;
 use std::path::Path;
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
+
+/// The options of `footstepnet experiment`.
+#[derive(clap::Args)]
+pub struct ExperimentArgs {
+    #[command(subcommand)]
+    pub which: ExperimentCmd,
+}
+
+#[derive(clap::Subcommand)]
+pub enum ExperimentCmd {
+    /// Table I: FootstepNet against ARA* (sets A and B) on NO, AO, FO.
+    Table1 {
+        /// Episodes per situation.
+        #[arg(long, default_value_t = 1000)]
+        episodes: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// ARA* time limit per plan, s.
+        #[arg(long, default_value_t = 10.0)]
+        ara_time_limit: f64,
+        /// Output folder (per-episode CSV, tables, figures).
+        #[arg(long, default_value = "results/table1")]
+        out: PathBuf,
+        /// Model folder (default: the embedded model).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Print one JSON object {"columns": [...]}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Table II: forecast against roll-out on NO, AO and FO with four obstacle sizes.
+    Table2 {
+        /// Episodes per column.
+        #[arg(long, default_value_t = 100_000)]
+        episodes: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output folder (tables, figures).
+        #[arg(long, default_value = "results/table2")]
+        out: PathBuf,
+        /// Model folder (default: the embedded model).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Print one JSON object {"columns": [...]}.
+        #[arg(long)]
+        json: bool,
+    },
+}
 
 fn bar(total: u64, what: &str) -> indicatif::ProgressBar {
     let b = indicatif::ProgressBar::new(total);
@@ -29,8 +80,9 @@ fn fmt(v: f64, d: usize) -> String {
     }
 }
 
-pub fn run(cmd: ExperimentCmd) -> Result<ExitCode> {
-    match cmd {
+/// Runs `footstepnet experiment`.
+pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
+    match args.which {
         ExperimentCmd::Table1 {
             episodes,
             seed,

@@ -1,0 +1,132 @@
+//! `footstepnet ara`: plan with the ARA* footstep planner baseline (sets A' or B').
+
+use super::{parse_scene, pose_json, print_footsteps, SceneArgs};
+use anyhow::Result;
+use footstepnet::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// The options of `footstepnet ara`.
+#[derive(clap::Args)]
+pub struct AraArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Footstep set: A (ASIMO-based) or B (NAO-based), adapted to the robot.
+    #[arg(long, default_value = "A")]
+    pub set: String,
+    /// Time limit, s (the paper: 10).
+    #[arg(long, default_value_t = 10.0)]
+    pub time_limit: f64,
+    /// Write an SVG picture of the plan.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `footstepnet ara`.
+pub fn run(args: AraArgs) -> Result<ExitCode> {
+    let AraArgs {
+        scene,
+        set,
+        time_limit,
+        svg,
+        json,
+    } = args;
+    let set = match set.trim().to_ascii_uppercase().as_str() {
+        "A" => FootstepSet::A,
+        "B" => FootstepSet::B,
+        other => anyhow::bail!("--set {other:?}: expected A or B"),
+    };
+    if !(time_limit.is_finite() && time_limit > 0.0 && time_limit <= 3600.0) {
+        anyhow::bail!("--time-limit must be in (0, 3600] s, got {time_limit}");
+    }
+    let sc = parse_scene(&scene, false)?;
+    if sc.targets.len() != 1 {
+        anyhow::bail!("ara takes one --target");
+    }
+    let target = sc.targets[0];
+    let robot = sc.model.meta.robot.clone();
+    let mut cfg = AraPlannerConfig {
+        set,
+        ..AraPlannerConfig::default()
+    };
+    cfg.ara.time_limit = Some(Duration::from_secs_f64(time_limit));
+    let plan = plan_ara(sc.start, target, &sc.obstacles, &robot, &cfg)?;
+    let footsteps: Vec<footstepnet::planner::Footstep> = plan.as_ref().map_or_else(
+        || {
+            vec![footstepnet::planner::Footstep {
+                foot: sc.start.0,
+                pose: sc.start.1,
+            }]
+        },
+        |p| {
+            p.footsteps
+                .iter()
+                .map(|&(foot, pose)| footstepnet::planner::Footstep { foot, pose })
+                .collect()
+        },
+    );
+    let mut problems = footstepnet::planner::check_plan(&robot, &footsteps, &sc.obstacles);
+    if plan.is_none() {
+        problems.push(format!("no plan found within {time_limit} s"));
+    }
+    let reached = plan.is_some();
+    let valid = problems.is_empty();
+    if let Some(path) = &svg {
+        let text = footstepnet::render::plan_svg(
+            &robot,
+            &footsteps,
+            Some(target),
+            &sc.obstacles,
+            &[],
+            false,
+            &format!(
+                "ARA* set {} ({} steps)",
+                if matches!(set, FootstepSet::A) {
+                    "A"
+                } else {
+                    "B"
+                },
+                footsteps.len() - 1
+            ),
+            Some("ARA* plan".into()),
+        );
+        footstepnet::error::write_atomic(path, text.as_bytes())?;
+    }
+    if json {
+        let v = serde_json::json!({
+            "reached": reached,
+            "steps": footsteps.len() - 1,
+            "forecast_steps": serde_json::Value::Null,
+            "footsteps": footsteps.iter().map(|f| serde_json::json!({"foot": f.foot, "pose": pose_json(f.pose)})).collect::<Vec<_>>(),
+            "valid": valid,
+            "problems": problems,
+            "eps_bound": plan.as_ref().and_then(|p| p.eps_bound),
+            "time_s": plan.as_ref().map(|p| p.elapsed.as_secs_f64()),
+        });
+        println!("{v}");
+    } else {
+        print_footsteps(&footsteps);
+        match &plan {
+            Some(p) => println!(
+                "{} steps in {:.3} s (ε bound {}), plan {}",
+                p.steps(),
+                p.elapsed.as_secs_f64(),
+                p.eps_bound.map_or("none".into(), |e| format!("{e:.1}")),
+                if valid { "valid" } else { "INVALID" }
+            ),
+            None => println!("no plan found within {time_limit} s"),
+        }
+        for p in &problems {
+            println!("problem: {p}");
+        }
+    }
+    Ok(if valid {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

@@ -1,0 +1,239 @@
+//! The `footstepnet` command line: the clap definitions, one module per command, and the
+//! helpers they share (parsing of `--start`/`--target X,Y,DEG[,foot]` and `--obstacle X,Y,R`,
+//! model and robot loading, the exit codes).
+//!
+//! Each command module exposes its clap `…Args` struct and `run(args) -> Result<ExitCode>`;
+//! `main` parses and dispatches. Exit codes: 0 success, 1 a plan that is not valid, 2 an
+//! error (bad input, unreadable file), with its message on stderr ([`exit_code`]).
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use footstepnet::env::EnvConfig;
+use footstepnet::geom::CollisionModel;
+use footstepnet::RobotConfig;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+pub mod ara;
+pub mod bench;
+pub mod calibrate;
+pub mod env;
+pub mod eval;
+pub mod experiments;
+pub mod export;
+pub mod forecast;
+pub mod plan;
+pub mod train;
+
+#[derive(Parser)]
+#[command(
+    name = "footstepnet",
+    version,
+    about = "Fast bipedal footstep planning and forecasting (FootstepNet)"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Drive one environment over JSON Lines on stdin/stdout.
+    Env(env::EnvArgs),
+    /// Train a TD3 model (checkpoints and resumes).
+    Train(train::TrainArgs),
+    /// Evaluate a model: success, collision and truncation rates, steps.
+    Eval(eval::EvalArgs),
+    /// Plan footsteps with the actor (no arguments: a demo scene).
+    Plan(plan::PlanArgs),
+    /// Forecast the steps to one or several candidate targets with the critic.
+    Forecast(forecast::ForecastArgs),
+    /// Plan with the ARA* footstep planner baseline (sets A' or B').
+    Ara(ara::AraArgs),
+    /// Reproduce the paper's experiments (Table I, Table II).
+    Experiment(experiments::ExperimentArgs),
+    /// Fit the forecast calibration of a model on roll-outs and store it in its model.json.
+    Calibrate(calibrate::CalibrateArgs),
+    /// Export a model's actor and critic as ONNX files (ONNX Runtime, OpenVINO).
+    Export(export::ExportArgs),
+    /// Measure the hot paths on this machine.
+    Bench(bench::BenchArgs),
+}
+
+#[derive(clap::Args)]
+pub struct SceneArgs {
+    /// Start support foot: X,Y,DEG[,left|right] (m, m, degrees; default foot left).
+    #[arg(long, allow_hyphen_values = true)]
+    pub start: Option<String>,
+    /// Target foot: X,Y,DEG[,left|right] (default foot right). Repeat for candidates.
+    #[arg(long, allow_hyphen_values = true)]
+    pub target: Vec<String>,
+    /// Obstacle circle X,Y,R (m). Repeatable.
+    #[arg(long, allow_hyphen_values = true)]
+    pub obstacle: Vec<String>,
+    /// Model folder (default: the embedded model).
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Robot TOML file: the model must have been trained for it.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
+}
+
+pub fn parse_numbers(what: &str, s: &str, n: usize) -> Result<(Vec<f64>, Option<String>)> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != n && parts.len() != n + 1 {
+        anyhow::bail!(
+            "{what} {s:?}: expected {n} comma-separated numbers{}",
+            if n == 3 { " and an optional foot" } else { "" }
+        );
+    }
+    let mut v = Vec::with_capacity(n);
+    for p in &parts[..n] {
+        let x: f64 = p
+            .parse()
+            .with_context(|| format!("{what} {s:?}: {p:?} is not a number"))?;
+        if !x.is_finite() {
+            anyhow::bail!("{what} {s:?}: {p:?} is not finite");
+        }
+        v.push(x);
+    }
+    Ok((v, parts.get(n).map(|x| (*x).to_string())))
+}
+
+pub fn parse_foot_pose(
+    what: &str,
+    s: &str,
+    default: footstepnet::Foot,
+) -> Result<(footstepnet::Foot, footstepnet::Pose2)> {
+    let (v, foot) = parse_numbers(what, s, 3)?;
+    let foot = match foot {
+        Some(f) => f
+            .parse::<footstepnet::Foot>()
+            .with_context(|| format!("{what} {s:?}"))?,
+        None => default,
+    };
+    Ok((foot, footstepnet::Pose2::new(v[0], v[1], v[2].to_radians())))
+}
+
+pub struct ParsedScene {
+    pub start: (footstepnet::Foot, footstepnet::Pose2),
+    pub targets: Vec<(footstepnet::Foot, footstepnet::Pose2)>,
+    pub obstacles: Vec<footstepnet::Circle>,
+    pub model: footstepnet::model::Model,
+}
+
+/// The demo scene: start 1.2 m behind and left of the target, a ball on the way.
+pub const DEMO_START: &str = "-1.2,0.6,-30,left";
+pub const DEMO_TARGET: &str = "0,0,0,right";
+pub const DEMO_OBSTACLE: &str = "-0.55,0.25,0.15";
+
+pub fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
+    use footstepnet::Foot;
+    let demo = demo && a.start.is_none() && a.target.is_empty() && a.obstacle.is_empty();
+    let start = match (&a.start, demo) {
+        (Some(s), _) => parse_foot_pose("--start", s, Foot::Left)?,
+        (None, true) => parse_foot_pose("--start", DEMO_START, Foot::Left)?,
+        (None, false) => anyhow::bail!("--start X,Y,DEG[,left|right] is required"),
+    };
+    let mut targets = Vec::new();
+    for t in &a.target {
+        targets.push(parse_foot_pose("--target", t, Foot::Right)?);
+    }
+    if targets.is_empty() {
+        if demo {
+            targets.push(parse_foot_pose("--target", DEMO_TARGET, Foot::Right)?);
+        } else {
+            anyhow::bail!("--target X,Y,DEG[,left|right] is required");
+        }
+    }
+    let mut obstacles = Vec::new();
+    let obs_args: Vec<String> = if demo {
+        vec![DEMO_OBSTACLE.to_string()]
+    } else {
+        a.obstacle.clone()
+    };
+    for o in &obs_args {
+        let (v, extra) = parse_numbers("--obstacle", o, 3)?;
+        if extra.is_some() {
+            anyhow::bail!("--obstacle {o:?}: expected X,Y,R");
+        }
+        if v[2] < 0.0 {
+            anyhow::bail!("--obstacle {o:?}: the radius must be >= 0");
+        }
+        obstacles.push(footstepnet::Circle::new(v[0], v[1], v[2]));
+    }
+    let model = load_model(a.model.as_ref())?;
+    if let Some(r) = &a.robot {
+        let robot = RobotConfig::from_toml_file(r).context("reading the robot file")?;
+        model.check_robot(&robot)?;
+    }
+    Ok(ParsedScene {
+        start,
+        targets,
+        obstacles,
+        model,
+    })
+}
+
+/// The human-readable footstep table of `plan` and `ara`.
+pub fn print_footsteps(footsteps: &[footstepnet::planner::Footstep]) {
+    println!(
+        "{:>4}  {:<5}  {:>8} {:>8} {:>8}",
+        "step", "foot", "x [m]", "y [m]", "θ [deg]"
+    );
+    for (i, f) in footsteps.iter().enumerate() {
+        println!(
+            "{i:>4}  {:<5}  {:>8.3} {:>8.3} {:>8.1}",
+            f.foot.as_str(),
+            f.pose.x,
+            f.pose.y,
+            f.pose.theta.to_degrees()
+        );
+    }
+}
+
+pub fn pose_json(p: footstepnet::Pose2) -> serde_json::Value {
+    serde_json::json!([p.x, p.y, p.theta])
+}
+
+pub fn scene(preset: &str, collision: &str, robot: Option<&PathBuf>) -> Result<EnvConfig> {
+    let mut cfg = EnvConfig::preset(preset)?;
+    cfg.collision = collision.parse::<CollisionModel>()?;
+    if let Some(path) = robot {
+        cfg.robot = RobotConfig::from_toml_file(path).context("reading the robot file")?;
+    }
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+pub fn load_model(path: Option<&PathBuf>) -> Result<footstepnet::model::Model> {
+    match path {
+        Some(p) => footstepnet::model::Model::load(p)
+            .with_context(|| format!("loading the model {}", p.display())),
+        None => footstepnet::model::Model::embedded().context("loading the embedded model"),
+    }
+}
+
+/// Writing to a closed pipe (`footstepnet plan | head`) ends the process quietly, as for
+/// any Unix filter, instead of `println!` panicking on the `EPIPE` error: Rust ignores
+/// `SIGPIPE` by default, so it is set back to its default action.
+pub fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any thread exists; `signal` with
+    // `SIG_DFL` has no other precondition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// The process exit code of a command's result: its own code, or 2 after printing the
+/// error (with its causes) on stderr.
+pub fn exit_code(result: Result<ExitCode>) -> ExitCode {
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
