@@ -25,7 +25,7 @@ pub mod space;
 mod vec;
 
 pub use obs::{Obs, ACTION_DIM, OBS_DIM};
-pub use vec::{VecEnv, VecStep};
+pub use vec::{VecEnv, VecEnvState, VecStep};
 
 use crate::error::{check_finite, check_non_negative, check_positive, Error, Result};
 use crate::geom::{foot_collides, Circle, CollisionModel, Foot, Pose2, Real};

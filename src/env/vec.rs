@@ -1,10 +1,11 @@
 //! N environments stepped together, with auto-reset (SB3's `VecEnv` semantics).
 
 use super::{EnvConfig, FootstepEnv, Obs, Step, TimeLimit};
-use crate::error::Result;
-use crate::geom::Real;
+use crate::error::{Error, Result};
+use crate::geom::{Circle, Foot, Pose2, Real};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
 
 /// The outcome of one environment in a [`VecEnv::step`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,6 +108,99 @@ impl VecEnv {
     pub fn rng(&self, i: usize) -> &Xoshiro256PlusPlus {
         &self.rngs[i]
     }
+
+    /// Everything that decides the next steps: each environment's episode (poses, their
+    /// incrementally rotated sines and cosines, obstacle, steps taken) and random stream,
+    /// floats as their bit patterns so a checkpoint restores them exactly.
+    #[must_use]
+    pub fn state(&self) -> VecEnvState {
+        let envs = self
+            .envs
+            .iter()
+            .map(|t| {
+                let e = &t.env;
+                let o = e.obstacle.unwrap_or(Circle::new(0.0, 0.0, 0.0));
+                let f = [
+                    e.support.x,
+                    e.support.y,
+                    e.support.theta,
+                    e.sin,
+                    e.cos,
+                    e.target.x,
+                    e.target.y,
+                    e.target.theta,
+                    e.target_sin,
+                    e.target_cos,
+                    o.center.x,
+                    o.center.y,
+                    o.radius,
+                ];
+                EpisodeState {
+                    floats: f.map(f64::to_bits),
+                    support_foot: e.support_foot,
+                    target_foot: e.target_foot,
+                    obstacle: e.obstacle.is_some(),
+                    elapsed: t.elapsed,
+                }
+            })
+            .collect();
+        VecEnvState {
+            envs,
+            rngs: self.rngs.clone(),
+        }
+    }
+
+    /// Puts every environment back in a state taken by [`VecEnv::state`] (of a vector of
+    /// the same size and scene).
+    ///
+    /// # Errors
+    /// [`Error::Checkpoint`] when the sizes differ or an obstacle is missing or extra.
+    pub fn restore(&mut self, s: &VecEnvState) -> Result<()> {
+        if s.envs.len() != self.envs.len() || s.rngs.len() != self.envs.len() {
+            return Err(Error::Checkpoint(format!(
+                "the checkpoint holds {} environments, the config asks for {}",
+                s.envs.len(),
+                self.envs.len()
+            )));
+        }
+        for (i, (t, st)) in self.envs.iter_mut().zip(&s.envs).enumerate() {
+            if st.obstacle != t.env.config.obstacle.is_some() {
+                return Err(Error::Checkpoint(format!(
+                    "environment {i}'s obstacle does not match the scene"
+                )));
+            }
+            let f = st.floats.map(f64::from_bits);
+            let e = &mut t.env;
+            e.support = Pose2::new(f[0], f[1], f[2]);
+            (e.sin, e.cos) = (f[3], f[4]);
+            e.support_foot = st.support_foot;
+            e.target = Pose2::new(f[5], f[6], f[7]);
+            (e.target_sin, e.target_cos) = (f[8], f[9]);
+            e.target_foot = st.target_foot;
+            e.obstacle = st.obstacle.then(|| Circle::new(f[10], f[11], f[12]));
+            t.elapsed = st.elapsed;
+            self.obs[i] = e.observation();
+        }
+        self.rngs.clone_from(&s.rngs);
+        Ok(())
+    }
+}
+
+/// The state of a [`VecEnv`] ([`VecEnv::state`]), serialisable into a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VecEnvState {
+    envs: Vec<EpisodeState>,
+    rngs: Vec<Xoshiro256PlusPlus>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct EpisodeState {
+    /// Support x, y, θ, sin θ, cos θ; target x, y, θ, sin, cos; obstacle x, y, r (bits).
+    floats: [u64; 13],
+    support_foot: Foot,
+    target_foot: Foot,
+    obstacle: bool,
+    elapsed: u32,
 }
 
 #[cfg(test)]
@@ -136,5 +230,29 @@ mod tests {
             "90-step limit must reset each env twice in 200 steps"
         );
         assert!(VecEnv::new(&cfg, 0, 1).is_err());
+    }
+
+    /// A vector restored from a state (through JSON, as in a checkpoint) steps exactly as
+    /// the original from there on; a state of another size is refused.
+    #[test]
+    fn a_restored_vec_env_continues_exactly() {
+        let cfg = EnvConfig::preset("any-obstacle-multigoal").unwrap();
+        let mut v = VecEnv::new(&cfg, 3, 5).unwrap();
+        let a = [[0.05, 0.02, 0.3], [0.08, -0.01, -0.2], [-0.02, 0.04, 0.1]];
+        for _ in 0..37 {
+            v.step(&a);
+        }
+        let json = serde_json::to_string(&v.state()).unwrap();
+        let mut w = VecEnv::new(&cfg, 3, 99).unwrap();
+        w.restore(&serde_json::from_str(&json).unwrap()).unwrap();
+        assert_eq!(w.observations(), v.observations());
+        for _ in 0..200 {
+            assert_eq!(v.step(&a), w.step(&a));
+        }
+        let mut small = VecEnv::new(&cfg, 2, 5).unwrap();
+        assert!(small.restore(&v.state()).is_err());
+        let plain = EnvConfig::preset("any").unwrap();
+        let mut p = VecEnv::new(&plain, 3, 5).unwrap();
+        assert!(p.restore(&v.state()).is_err());
     }
 }

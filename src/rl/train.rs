@@ -8,13 +8,16 @@
 //! `snapshots/STEPS/` (the model at every evaluation, about 64 KB each, for choosing one
 //! on other scenes afterwards) and `curves.svg`. Models are calibrated for forecasting at
 //! each evaluation ([`crate::forecast::calibrate`], 600 roll-outs).
-//! On `--resume` training continues from the checkpoint; the episodes in progress when the
-//! run was killed restart from a reset, and evaluation rows logged after the checkpoint are
-//! dropped and redone.
+//! On `--resume` training continues from the checkpoint exactly as the uninterrupted run
+//! would have (bit-identical weights): the checkpoint also holds the episodes in progress
+//! and every environment's random stream, the gradient steps owed, and floats as their bit
+//! patterns. Evaluation rows logged after the checkpoint are dropped and redone.
 
 use super::replay::{Batch, ReplayBuffer};
 use super::td3::{Td3, Td3Config, TrainFreqUnit};
-use crate::env::{EnvConfig, ObstacleConfig, ResetOptions, RewardConfig, VecEnv, ACTION_DIM};
+use crate::env::{
+    EnvConfig, ObstacleConfig, ResetOptions, RewardConfig, VecEnv, VecEnvState, ACTION_DIM,
+};
 use crate::error::{check_positive, write_atomic, Error, Result};
 use crate::eval::{evaluate, EvalReport};
 use crate::geom::{CollisionModel, Real};
@@ -290,6 +293,7 @@ pub fn train(
         wall_s: 0.0,
         best: None,
     };
+    let mut resumed: Option<LoopState> = None;
     if resume && ckpt_path.exists() {
         let saved = std::fs::read_to_string(&cfg_path).map_err(|e| Error::io(&cfg_path, e))?;
         let saved: TrainConfig = toml::from_str(&saved)
@@ -300,13 +304,23 @@ pub fn train(
                 out.display()
             )));
         }
-        load_checkpoint(&ckpt_path, &mut td3, &mut buffer, &mut rng, &mut c)?;
-        // Fresh episodes, from a stream that depends on where we resume.
-        venv = VecEnv::new(
-            &env_cfg,
-            config.n_envs,
-            config.seed ^ c.steps.wrapping_mul(0x9E37_79B9),
-        )?;
+        let state = load_checkpoint(&ckpt_path, &mut td3, &mut buffer, &mut rng, &mut c)?;
+        match state {
+            Some(l) => {
+                venv.restore(&l.envs)
+                    .map_err(|e| Error::Checkpoint(format!("{}: {e}", ckpt_path.display())))?;
+                resumed = Some(l);
+            }
+            // A checkpoint of an older version: fresh episodes, from a stream that depends
+            // on where we resume.
+            None => {
+                venv = VecEnv::new(
+                    &env_cfg,
+                    config.n_envs,
+                    config.seed ^ c.steps.wrapping_mul(0x9E37_79B9),
+                )?;
+            }
+        }
         truncate_csv(&csv_path, c.steps)?;
         observer.on_resume(c.steps);
     } else {
@@ -337,6 +351,15 @@ pub fn train(
     let mut actions = vec![[0.0 as Real; 3]; config.n_envs];
     let mut scaled = vec![[0.0f32; 3]; config.n_envs];
     let mut ep_len = vec![0u32; config.n_envs];
+    if let Some(l) = resumed {
+        pending_grad_steps = l.pending_grad_steps;
+        loss_sum = f64::from_bits(l.loss_sum);
+        loss_n = l.loss_n;
+        recent = l.recent.into();
+        if l.ep_len.len() == ep_len.len() {
+            ep_len = l.ep_len;
+        }
+    }
     let mut next_eval = (c.steps / config.eval_freq + 1) * config.eval_freq;
     let mut next_ckpt = (c.steps / config.checkpoint_freq + 1) * config.checkpoint_freq;
     let mut last_model: Option<Model> = None;
@@ -459,7 +482,16 @@ pub fn train(
         if c.steps >= next_ckpt || c.steps >= total {
             next_ckpt += config.checkpoint_freq;
             c.wall_s = wall0 + started.elapsed().as_secs_f64();
-            save_checkpoint(&ckpt_path, &td3, &buffer, &rng, &c)?;
+            let l = LoopState {
+                envs: venv.state(),
+                pending_grad_steps,
+                loss_sum: loss_sum.to_bits(),
+                loss_n,
+                ep_len: ep_len.clone(),
+                recent: recent.iter().copied().collect(),
+                best: c.best.map(|(a, b)| [a.to_bits(), b.to_bits()]),
+            };
+            save_checkpoint(&ckpt_path, &td3, &buffer, &rng, &c, &l)?;
             observer.on_checkpoint(c.steps);
         }
     }
@@ -587,6 +619,7 @@ fn save_checkpoint(
     buffer: &ReplayBuffer,
     rng: &Xoshiro256PlusPlus,
     c: &Counters,
+    l: &LoopState,
 ) -> Result<()> {
     let mut owned = Vec::new();
     push_mlp(&mut owned, "actor", &td3.actor);
@@ -620,6 +653,7 @@ fn save_checkpoint(
         replay_len: len,
         replay_pos: pos,
         rng: rng.clone(),
+        resume: Some(l.clone()),
     };
     let mut meta = HashMap::new();
     meta.insert(
@@ -642,6 +676,22 @@ struct CheckpointState {
     replay_len: usize,
     replay_pos: usize,
     rng: Xoshiro256PlusPlus,
+    /// The rest of the loop's state (absent in checkpoints of older versions).
+    #[serde(default)]
+    resume: Option<LoopState>,
+}
+
+/// What, besides networks, optimisers, replay and the agent's random stream, decides how
+/// training goes on; floats as bit patterns (JSON does not round-trip every f64).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct LoopState {
+    envs: VecEnvState,
+    pending_grad_steps: u64,
+    loss_sum: u64,
+    loss_n: u64,
+    ep_len: Vec<u32>,
+    recent: Vec<(bool, u32)>,
+    best: Option<[u64; 2]>,
 }
 
 fn load_checkpoint(
@@ -650,7 +700,7 @@ fn load_checkpoint(
     buffer: &mut ReplayBuffer,
     rng: &mut Xoshiro256PlusPlus,
     c: &mut Counters,
-) -> Result<()> {
+) -> Result<Option<LoopState>> {
     let ck = |m: String| Error::Checkpoint(format!("{}: {m}", path.display()));
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let file = TensorFile::parse(&bytes).map_err(ck)?;
@@ -713,7 +763,10 @@ fn load_checkpoint(
     c.episodes = state.episodes;
     c.wall_s = state.wall_s;
     c.best = state.best;
-    Ok(())
+    if let Some(b) = state.resume.as_ref().and_then(|l| l.best) {
+        c.best = Some((f64::from_bits(b[0]), f64::from_bits(b[1])));
+    }
+    Ok(state.resume)
 }
 
 #[cfg(test)]
@@ -791,6 +844,58 @@ mod tests {
         assert_eq!(steps, ["1000", "2000", "3000"]);
         Model::load(&dir.join("model")).unwrap();
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// The CSV rows without their wall time.
+    fn rows_without_wall_time(dir: &Path) -> Vec<String> {
+        let csv = std::fs::read_to_string(dir.join("progress.csv")).unwrap();
+        csv.lines()
+            .map(|l| {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f.remove(1);
+                f.join(",")
+            })
+            .collect()
+    }
+
+    /// A run killed right after a checkpoint and resumed ends with the same weights (bit
+    /// for bit), the same best model and the same CSV rows (wall time aside) as the run
+    /// that was never interrupted: one environment trained per episode, and two trained
+    /// every 64 steps with the kill in the middle of their episodes.
+    #[test]
+    fn a_resumed_run_ends_exactly_as_the_uninterrupted_one() {
+        let one = tiny();
+        let mut two = tiny();
+        two.n_envs = 2;
+        two.td3.train_freq_unit = TrainFreqUnit::Step;
+        two.td3.train_freq = 64;
+        two.checkpoint_freq = 700;
+        for (k, cfg) in [one, two].iter().enumerate() {
+            let whole = temp_dir(&format!("train_exact_whole{k}"));
+            let a = train(cfg, &whole, false, &mut NoObserver).unwrap();
+            let cut = temp_dir(&format!("train_exact_cut{k}"));
+            let at = if k == 0 { 2_000 } else { 1_400 };
+            let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                train(cfg, &cut, false, &mut DieAt(at))
+            }));
+            assert!(killed.is_err());
+            let mut obs = Resumed(None);
+            let b = train(cfg, &cut, true, &mut obs).unwrap();
+            assert_eq!(obs.0, Some(at));
+            let bytes = |m: &Model| {
+                let mut v = Vec::new();
+                for net in [&m.actor, &m.critic1, &m.critic2] {
+                    v.extend(net.params().iter().map(|x| x.to_bits()));
+                }
+                v
+            };
+            assert_eq!(bytes(&a), bytes(&b), "config {k}: weights differ");
+            let best = |d: &Path| bytes(&Model::load(&d.join("best")).unwrap());
+            assert_eq!(best(&whole), best(&cut), "config {k}: best model differs");
+            assert_eq!(rows_without_wall_time(&whole), rows_without_wall_time(&cut));
+            let _ = std::fs::remove_dir_all(&whole);
+            let _ = std::fs::remove_dir_all(&cut);
+        }
     }
 
     /// Same config and seed, same weights, whether the step's halves run on one thread
