@@ -30,8 +30,16 @@
 //! let steps = planner.forecast(req.start, req.target, &req.obstacles).steps;
 //! assert!(steps > 5.0);
 //! let svg = footstepnet::render::plan_svg(
-//!     planner.robot(), &plan.footsteps, Some(req.target), &req.obstacles, &[], true,
-//!     "FootstepNet", Some("a plan".into()),
+//!     planner.robot(),
+//!     &footstepnet::render::PlanSvg {
+//!         footsteps: &plan.footsteps,
+//!         target: Some(req.target),
+//!         obstacles: &req.obstacles,
+//!         numbers: true,
+//!         label: "FootstepNet",
+//!         title: Some("a plan"),
+//!         ..Default::default()
+//!     },
 //! );
 //! assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
 //! # Ok::<(), footstepnet::Error>(())

@@ -2,6 +2,7 @@
 
 use super::{parse_scene, pose_json, print_footsteps, SceneArgs};
 use anyhow::Result;
+use footstepnet::render::PlanSvg;
 use footstepnet::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -76,23 +77,25 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
     let reached = plan.is_some();
     let valid = problems.is_empty();
     if let Some(path) = &svg {
+        let label = format!(
+            "ARA* set {} ({} steps)",
+            if matches!(set, FootstepSet::A) {
+                "A"
+            } else {
+                "B"
+            },
+            footsteps.len() - 1
+        );
         let text = footstepnet::render::plan_svg(
             &robot,
-            &footsteps,
-            Some(target),
-            &sc.obstacles,
-            &[],
-            false,
-            &format!(
-                "ARA* set {} ({} steps)",
-                if matches!(set, FootstepSet::A) {
-                    "A"
-                } else {
-                    "B"
-                },
-                footsteps.len() - 1
-            ),
-            Some("ARA* plan".into()),
+            &PlanSvg {
+                footsteps: &footsteps,
+                target: Some(target),
+                obstacles: &sc.obstacles,
+                label: &label,
+                title: Some("ARA* plan"),
+                ..PlanSvg::default()
+            },
         );
         footstepnet::error::write_atomic(path, text.as_bytes())?;
     }

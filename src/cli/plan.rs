@@ -2,6 +2,7 @@
 
 use super::{parse_scene, pose_json, print_footsteps, SceneArgs};
 use anyhow::Result;
+use footstepnet::render::PlanSvg;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -71,13 +72,15 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
     if let Some(path) = &svg {
         let text = footstepnet::render::plan_svg(
             planner.robot(),
-            &plan.footsteps,
-            Some(target),
-            &sc.obstacles,
-            &[],
-            numbers,
-            &format!("FootstepNet ({} steps)", plan.steps),
-            Some("FootstepNet plan".into()),
+            &PlanSvg {
+                footsteps: &plan.footsteps,
+                target: Some(target),
+                obstacles: &sc.obstacles,
+                numbers,
+                label: &format!("FootstepNet ({} steps)", plan.steps),
+                title: Some("FootstepNet plan"),
+                ..PlanSvg::default()
+            },
         );
         footstepnet::error::write_atomic(path, text.as_bytes())?;
     }
