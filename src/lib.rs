@@ -54,6 +54,7 @@ pub mod experiments;
 pub mod export;
 pub mod forecast;
 pub mod geom;
+mod metrics;
 pub mod model;
 pub mod nn;
 pub mod planner;

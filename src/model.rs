@@ -8,7 +8,7 @@
 
 use crate::env::{EnvConfig, RewardConfig, ACTION_DIM, OBS_DIM};
 use crate::error::{write_atomic, Error, Result};
-use crate::eval::EvalReport;
+use crate::metrics::EvalReport;
 use crate::nn::mlp::{Activation, Mlp, MlpConfig};
 use crate::robot::RobotConfig;
 use crate::tensors::{NamedTensor, TensorFile};
