@@ -2,10 +2,14 @@
 //!
 //! [`Real`] is the float type of all geometry (f64: plans are compared to 1e-4 and
 //! poses are composed over a hundred steps). Poses are SE(2) elements `(x, y, θ)`, feet are
-//! rectangles centred on their pose, obstacles are circles.
+//! rectangles centred on their pose, obstacles are circles and convex polygons
+//! ([`polygon`]).
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+pub mod polygon;
+pub use polygon::ConvexPolygon;
 
 /// The float type of all geometry.
 pub type Real = f64;
@@ -59,6 +63,12 @@ impl Vec2 {
     #[must_use]
     pub fn norm_squared(self) -> Real {
         self.x * self.x + self.y * self.y
+    }
+    /// `k · self`.
+    #[inline]
+    #[must_use]
+    pub fn scale(self, k: Real) -> Vec2 {
+        Vec2::new(self.x * k, self.y * k)
     }
 }
 

@@ -62,11 +62,12 @@ pub mod protocol;
 pub mod render;
 pub mod rl;
 pub mod robot;
+pub mod scene;
 pub mod search;
 pub mod tensors;
 
 pub use error::{Error, Result};
-pub use geom::{Circle, CollisionModel, Foot, Pose2, Real, Vec2};
+pub use geom::{Circle, CollisionModel, ConvexPolygon, Foot, Pose2, Real, Vec2};
 pub use robot::RobotConfig;
 
 #[cfg(test)]

@@ -1,0 +1,397 @@
+//! A planning scene: where the robot stands, where its foot must go, and every obstacle
+//! (circles and convex polygons), with its JSON file format.
+//!
+//! # The scene file (JSON)
+//! ```json
+//! {
+//!   "start":  {"foot": "left",  "pose": [-1.0, 0.4, 0.0]},
+//!   "target": {"foot": "right", "pose": [0.0, 0.0, 0.0]},
+//!   "circles":  [{"center": [-0.5, 0.2], "radius": 0.1}],
+//!   "polygons": [[[0.3, -0.6], [0.4, -0.6], [0.4, 0.6], [0.3, 0.6]]]
+//! }
+//! ```
+//! Poses are `[x, y, θ]` in metres and **radians** in the world frame; `foot` is the
+//! current support foot (`start`) and the foot that must end on the target (`target`).
+//! `circles` and `polygons` may be omitted (no obstacle of that kind). A polygon is its
+//! vertex list, convex, in either orientation. Unknown keys are errors, and so are
+//! non-finite numbers, negative radii and non-convex or degenerate polygons.
+//!
+//! # Example
+//! ```
+//! use footstepnet::scene::Scene;
+//! let s = Scene::from_json(r#"{"start": {"foot": "left", "pose": [-1, 0.4, 0]},
+//!     "target": {"foot": "right", "pose": [0, 0, 0]},
+//!     "polygons": [[[-0.6, -0.3], [-0.5, -0.3], [-0.5, 0.3]]]}"#).unwrap();
+//! assert_eq!(s.polygons.len(), 1);
+//! assert!(Scene::from_json(r#"{"start": {"foot": "left", "pose": [0, 0]}}"#).is_err());
+//! ```
+
+use crate::error::{Error, Result};
+use crate::geom::{foot_collides, Circle, CollisionModel, ConvexPolygon, Foot, Pose2, Real, Vec2};
+use crate::robot::RobotConfig;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Largest coordinate accepted anywhere in a scene, m. Far beyond any field, small
+/// enough that footstep arithmetic keeps millimetre precision in f64.
+pub const MAX_COORDINATE: Real = 1.0e4;
+
+/// Most obstacles (circles and polygons together) in one scene.
+pub const MAX_OBSTACLES: usize = 4096;
+
+/// A planning problem.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// The current support foot and its world pose.
+    pub start: (Foot, Pose2),
+    /// The foot that must end on the target, and the target pose.
+    pub target: (Foot, Pose2),
+    /// Circular obstacles.
+    pub circles: Vec<Circle>,
+    /// Convex polygonal obstacles.
+    pub polygons: Vec<ConvexPolygon>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FootFile {
+    foot: Foot,
+    pose: [Real; 3],
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CircleFile {
+    center: [Real; 2],
+    radius: Real,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    start: FootFile,
+    target: FootFile,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    circles: Vec<CircleFile>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    polygons: Vec<ConvexPolygon>,
+}
+
+impl Scene {
+    /// A scene without obstacles.
+    #[must_use]
+    pub fn new(start: (Foot, Pose2), target: (Foot, Pose2)) -> Self {
+        Self {
+            start,
+            target,
+            circles: Vec::new(),
+            polygons: Vec::new(),
+        }
+    }
+
+    /// Number of obstacles of both kinds.
+    #[must_use]
+    pub fn obstacle_count(&self) -> usize {
+        self.circles.len() + self.polygons.len()
+    }
+
+    /// Parses a scene file's text (format in the module docs) and checks its numbers.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming what is malformed or out of range.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let f: SceneFile =
+            serde_json::from_str(text).map_err(|e| Error::InvalidInput(format!("scene: {e}")))?;
+        let pose = |p: [Real; 3]| Pose2::new(p[0], p[1], p[2]);
+        let s = Scene {
+            start: (f.start.foot, pose(f.start.pose)),
+            target: (f.target.foot, pose(f.target.pose)),
+            circles: f
+                .circles
+                .iter()
+                .map(|c| Circle::new(c.center[0], c.center[1], c.radius))
+                .collect(),
+            polygons: f.polygons,
+        };
+        s.check_numbers()?;
+        Ok(s)
+    }
+
+    /// The scene file's text (pretty JSON).
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        let ff = |(foot, p): (Foot, Pose2)| FootFile {
+            foot,
+            pose: [p.x, p.y, p.theta],
+        };
+        let f = SceneFile {
+            start: ff(self.start),
+            target: ff(self.target),
+            circles: self
+                .circles
+                .iter()
+                .map(|c| CircleFile {
+                    center: [c.center.x, c.center.y],
+                    radius: c.radius,
+                })
+                .collect(),
+            polygons: self.polygons.clone(),
+        };
+        serde_json::to_string_pretty(&f).expect("scene serializes")
+    }
+
+    /// Reads a scene file.
+    ///
+    /// # Errors
+    /// [`Error::Io`] when unreadable, [`Error::Format`] naming the file and what is wrong.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Self::from_json(&text).map_err(|e| Error::Format {
+            path: path.to_owned(),
+            reason: e.to_string().replace("invalid input: ", ""),
+        })
+    }
+
+    /// Writes the scene file atomically (a temporary file renamed over `path`).
+    ///
+    /// # Errors
+    /// [`Error::Io`].
+    pub fn save(&self, path: &Path) -> Result<()> {
+        crate::error::write_atomic(path, self.to_json().as_bytes())
+    }
+
+    /// Finite numbers within ±[`MAX_COORDINATE`], non-negative radii, at most
+    /// [`MAX_OBSTACLES`] obstacles. (Polygons validate themselves when built.)
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the number.
+    pub fn check_numbers(&self) -> Result<()> {
+        check_pose("start pose", self.start.1)?;
+        check_pose("target pose", self.target.1)?;
+        if self.obstacle_count() > MAX_OBSTACLES {
+            return Err(Error::InvalidInput(format!(
+                "a scene may hold at most {MAX_OBSTACLES} obstacles, got {}",
+                self.obstacle_count()
+            )));
+        }
+        for (i, c) in self.circles.iter().enumerate() {
+            c.validate()
+                .map_err(|e| Error::InvalidInput(format!("circle {i}: {}", strip(&e))))?;
+            if c.center.x.abs() > MAX_COORDINATE
+                || c.center.y.abs() > MAX_COORDINATE
+                || c.radius > MAX_COORDINATE
+            {
+                return Err(Error::InvalidInput(format!(
+                    "circle {i}: numbers must be within ±{MAX_COORDINATE} m"
+                )));
+            }
+        }
+        for (i, p) in self.polygons.iter().enumerate() {
+            if p.vertices()
+                .iter()
+                .any(|v| v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE)
+            {
+                return Err(Error::InvalidInput(format!(
+                    "polygon {i}: vertices must be within ±{MAX_COORDINATE} m"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Scene::check_numbers`], then that the start foot is clear of every obstacle
+    /// (unless `allow_start_in_obstacle`) and that the target is not blocked: the target
+    /// foot may cut an obstacle a little, since any pose within the distance tolerance
+    /// counts, but not so much that the foot shrunk by half the tolerance on every side
+    /// meets it ([`crate::env::target_blocked`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the obstacle.
+    pub fn validate(&self, robot: &RobotConfig, allow_start_in_obstacle: bool) -> Result<()> {
+        self.check_numbers()?;
+        let (l, w) = (robot.foot_length, robot.foot_width);
+        let p = self.start.1;
+        let t = self.target.1;
+        let m = robot.distance_tolerance;
+        let (sl, sw) = ((l - m).max(0.0), (w - m).max(0.0));
+        for (i, o) in self.circles.iter().enumerate() {
+            if !allow_start_in_obstacle && foot_collides(p, l, w, o, CollisionModel::Exact) {
+                return Err(Error::InvalidInput(format!(
+                    "the start foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
+                    p.x, p.y, o.center.x, o.center.y, o.radius
+                )));
+            }
+            if crate::env::target_blocked(t, robot, o) {
+                return Err(Error::InvalidInput(format!(
+                    "the target foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3}) so much that no pose within the distance tolerance is clear",
+                    t.x, t.y, o.center.x, o.center.y, o.radius
+                )));
+            }
+        }
+        for (i, o) in self.polygons.iter().enumerate() {
+            if !allow_start_in_obstacle && o.foot_collides(p, l, w) {
+                return Err(Error::InvalidInput(format!(
+                    "the start foot at ({:.3}, {:.3}) overlaps polygon {i}",
+                    p.x, p.y
+                )));
+            }
+            if o.foot_collides(t, sl, sw) {
+                return Err(Error::InvalidInput(format!(
+                    "the target foot at ({:.3}, {:.3}) overlaps polygon {i} so much that no pose within the distance tolerance is clear",
+                    t.x, t.y
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Does a foot at `pose` overlap any obstacle (exact tests)?
+    #[inline]
+    #[must_use]
+    pub fn foot_collides(&self, robot: &RobotConfig, pose: Pose2) -> bool {
+        foot_collides_any(robot, pose, &self.circles, &self.polygons)
+    }
+
+    /// The axis-aligned box holding the start, the target and every obstacle:
+    /// `(min, max)` corners.
+    #[must_use]
+    pub fn bounds(&self) -> (Vec2, Vec2) {
+        let mut lo = Vec2::new(Real::INFINITY, Real::INFINITY);
+        let mut hi = Vec2::new(Real::NEG_INFINITY, Real::NEG_INFINITY);
+        let mut add = |p: Vec2, r: Real| {
+            lo = Vec2::new(lo.x.min(p.x - r), lo.y.min(p.y - r));
+            hi = Vec2::new(hi.x.max(p.x + r), hi.y.max(p.y + r));
+        };
+        add(self.start.1.position(), 0.0);
+        add(self.target.1.position(), 0.0);
+        for c in &self.circles {
+            add(c.center, c.radius);
+        }
+        for p in &self.polygons {
+            for &v in p.vertices() {
+                add(v, 0.0);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+/// Does a foot at `pose` overlap any of these obstacles (exact tests)?
+#[must_use]
+pub fn foot_collides_any(
+    robot: &RobotConfig,
+    pose: Pose2,
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+) -> bool {
+    let (s, c) = pose.theta.sin_cos();
+    let (l, w) = (robot.foot_length, robot.foot_width);
+    circles
+        .iter()
+        .any(|o| crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, o))
+        || polygons.iter().any(|p| {
+            crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, &p.bounding_circle())
+                && p.foot_collides_trig(pose, s, c, l, w)
+        })
+}
+
+fn strip(e: &Error) -> String {
+    e.to_string().replace("invalid input: ", "")
+}
+
+fn check_pose(what: &str, p: Pose2) -> Result<()> {
+    if !p.is_finite() {
+        return Err(Error::InvalidInput(format!(
+            "{what} must be finite, got ({}, {}, {})",
+            p.x, p.y, p.theta
+        )));
+    }
+    if p.x.abs() > MAX_COORDINATE || p.y.abs() > MAX_COORDINATE {
+        return Err(Error::InvalidInput(format!(
+            "{what} ({}, {}) is out of range: coordinates must be within ±{MAX_COORDINATE} m",
+            p.x, p.y
+        )));
+    }
+    if p.theta.abs() > 1.0e3 {
+        return Err(Error::InvalidInput(format!(
+            "{what} heading {} rad is out of range (|θ| ≤ 1000 rad)",
+            p.theta
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn demo() -> Scene {
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-1.0, 0.4, 0.0)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.5)),
+        );
+        s.circles.push(Circle::new(-0.5, 0.2, 0.1));
+        s.polygons
+            .push(ConvexPolygon::from_box(0.3, -0.6, 0.4, 0.6).unwrap());
+        s
+    }
+
+    #[test]
+    fn json_round_trip_and_file() {
+        let s = demo();
+        let back = Scene::from_json(&s.to_json()).unwrap();
+        assert_eq!(back, s);
+        let dir = crate::testutil::temp_dir("scene");
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("s.json");
+        s.save(&path).unwrap();
+        assert_eq!(Scene::load(&path).unwrap(), s);
+        std::fs::write(&path, "{\"start\": 3}").unwrap();
+        let e = Scene::load(&path).unwrap_err().to_string();
+        assert!(e.contains("s.json") && e.contains("line 1"), "{e}");
+    }
+
+    #[test]
+    fn bad_scenes_are_named() {
+        let err = |t: &str| Scene::from_json(t).unwrap_err().to_string();
+        let ok = r#""start": {"foot": "left", "pose": [0, 0, 0]}, "target": {"foot": "right", "pose": [1, 0, 0]}"#;
+        assert!(err(&format!("{{{ok}, \"walls\": []}}")).contains("unknown field `walls`"));
+        assert!(err(&format!(
+            "{{{ok}, \"circles\": [{{\"center\": [0, 1], \"radius\": -1}}]}}"
+        ))
+        .contains("circle 0"));
+        assert!(err(&format!("{{{ok}, \"polygons\": [[[0, 0], [1, 1]]]}}")).contains("at least 3"));
+        assert!(err(r#"{"start": {"foot": "left", "pose": [1e300, 0, 0]}, "target": {"foot": "right", "pose": [1, 0, 0]}}"#)
+            .contains("out of range"));
+        assert!(err(r#"{"start": {"foot": "middle", "pose": [0, 0, 0]}, "target": {"foot": "right", "pose": [1, 0, 0]}}"#)
+            .contains("middle"));
+        assert!(err("not json").contains("scene"));
+    }
+
+    #[test]
+    fn validate_checks_start_and_target_against_polygons() {
+        let r = RobotConfig::default();
+        let mut s = demo();
+        s.validate(&r, false).unwrap();
+        s.polygons
+            .push(ConvexPolygon::from_box(-1.05, 0.35, -0.95, 0.45).unwrap());
+        assert!(s
+            .validate(&r, false)
+            .unwrap_err()
+            .to_string()
+            .contains("start foot"));
+        s.validate(&r, true).unwrap();
+        s.polygons.pop();
+        s.polygons
+            .push(ConvexPolygon::from_box(-0.02, -0.02, 0.02, 0.02).unwrap());
+        assert!(s
+            .validate(&r, false)
+            .unwrap_err()
+            .to_string()
+            .contains("target foot"));
+        assert!(s.foot_collides(&r, Pose2::new(0.0, 0.0, 0.0)));
+        assert!(!s.foot_collides(&r, Pose2::new(0.0, 1.0, 0.0)));
+        let (lo, hi) = demo().bounds();
+        assert_eq!((lo.x, lo.y, hi.x, hi.y), (-1.0, -0.6, 0.4, 0.6));
+    }
+}
