@@ -96,7 +96,66 @@ pub struct Forecast {
     pub q: Real,
 }
 
+/// A forecast in a scene, saying how it was made.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SceneForecast {
+    /// Estimated steps (∞ when the planner found no way within its budget).
+    pub steps: Real,
+    /// `"critic"`: the critic's value (the paper's forecast), used when the scene is one
+    /// the critic can read — at most one circle, no polygon, the target within the
+    /// training scenes' distance; `"planner"`: the steps of the anytime planner's plan
+    /// (budget [`SCENE_FORECAST_BUDGET_MS`]), used otherwise, since the critic sees only
+    /// the nearest obstacle and extrapolates badly beyond its training range.
+    pub method: &'static str,
+    /// Is the target within the distance the model was trained on?
+    pub in_training_range: bool,
+}
+
+/// Budget of the planner behind a [`SceneForecast`] the critic cannot make, ms.
+pub const SCENE_FORECAST_BUDGET_MS: u64 = 3;
+
 impl Planner {
+    /// Farthest start–target distance of the model's training scenes, m.
+    #[must_use]
+    pub fn trained_distance(&self) -> Real {
+        self.trained_distance
+    }
+
+    /// Forecasts the steps of a scene with whatever can see what matters (see
+    /// [`SceneForecast::method`]).
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidInput`] for a bad scene (as [`Planner::plan_anytime`]).
+    pub fn forecast_scene(&mut self, scene: &crate::scene::Scene) -> crate::Result<SceneForecast> {
+        scene.validate(&self.robot, false)?;
+        let dist = (scene.target.1.position() - scene.start.1.position()).norm();
+        let in_range = dist <= self.trained_distance;
+        if in_range && scene.polygons.is_empty() && scene.circles.len() <= 1 {
+            let f = self.forecast(scene.start, scene.target, &scene.circles);
+            return Ok(SceneForecast {
+                steps: f.steps,
+                method: "critic",
+                in_training_range: true,
+            });
+        }
+        let opts = crate::planner::AnytimeOptions {
+            budget: crate::planner::Budget::Time(std::time::Duration::from_millis(
+                SCENE_FORECAST_BUDGET_MS,
+            )),
+            ..crate::planner::AnytimeOptions::default()
+        };
+        let a = self.plan_anytime(scene, &opts)?;
+        Ok(SceneForecast {
+            steps: if a.plan.valid {
+                a.plan.steps as Real
+            } else {
+                Real::INFINITY
+            },
+            method: "planner",
+            in_training_range: in_range,
+        })
+    }
+
     /// Shaping weight sum `S0` of an observation.
     fn initial_shaping(&self, obs: &crate::env::Obs) -> Real {
         if !self.reward.shaping {

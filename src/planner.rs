@@ -16,13 +16,22 @@
 //! if plan.valid { assert!(plan.reached); }
 //! ```
 
+mod anytime;
+mod guide;
+mod lattice_search;
+mod optimize;
+
+pub use anytime::{AnytimeOptions, AnytimePlan, Budget, DEFAULT_BUDGET_MS};
+pub use optimize::CLEARANCE;
+
 use crate::env::obs::{encode_with_trig, target_angle_error, target_distance, Obs};
 use crate::env::{sim, RewardConfig};
 use crate::error::{Error, Result};
-use crate::geom::{foot_collides, Circle, CollisionModel, Foot, Pose2, Real};
+use crate::geom::{foot_collides, Circle, CollisionModel, ConvexPolygon, Foot, Pose2, Real};
 use crate::model::Model;
 use crate::nn::infer::{InferScratch, InferenceMlp};
 use crate::robot::RobotConfig;
+use crate::scene::{foot_collides_any, Scene};
 use serde::Serialize;
 
 /// A footstep: which foot, where.
@@ -43,6 +52,10 @@ pub struct PlanRequest {
     pub target: (Foot, Pose2),
     /// Circular obstacles.
     pub obstacles: Vec<Circle>,
+    /// Convex polygonal obstacles. The policy observes the nearest obstacle of either
+    /// kind; a polygon is shown to it as the disc of radius [`POLYGON_STAND_IN_RADIUS`]
+    /// tangent to the polygon's point nearest to the support foot.
+    pub polygons: Vec<ConvexPolygon>,
     /// Plan only this many footsteps (the paper's on-line horizon H); `None`: until the
     /// target is reached or `max_steps`.
     pub horizon: Option<usize>,
@@ -73,6 +86,10 @@ pub struct PlanRequest {
     pub allow_start_in_obstacle: bool,
 }
 
+/// Radius of the disc a polygon is shown to the policy as (see [`PlanRequest::polygons`]),
+/// m: a mid-size obstacle of the training range.
+pub const POLYGON_STAND_IN_RADIUS: Real = 0.15;
+
 /// Points per axis of the collision guard's candidate lattice (see
 /// [`PlanRequest::guard`]).
 pub const GUARD_LATTICE: usize = 5;
@@ -88,12 +105,33 @@ impl PlanRequest {
             start,
             target,
             obstacles: Vec::new(),
+            polygons: Vec::new(),
             horizon: None,
             max_steps: 200,
             rollouts: 1,
             seed: 0,
             guard: true,
             allow_start_in_obstacle: false,
+        }
+    }
+
+    /// A full roll-out request for a scene.
+    #[must_use]
+    pub fn from_scene(scene: &Scene) -> Self {
+        let mut r = Self::new(scene.start, scene.target);
+        r.obstacles.clone_from(&scene.circles);
+        r.polygons.clone_from(&scene.polygons);
+        r
+    }
+
+    /// The scene this request plans in.
+    #[must_use]
+    pub fn scene(&self) -> Scene {
+        Scene {
+            start: self.start,
+            target: self.target,
+            circles: self.obstacles.clone(),
+            polygons: self.polygons.clone(),
         }
     }
 
@@ -144,6 +182,32 @@ impl PlanRequest {
                 )));
             }
         }
+        for (i, o) in self.polygons.iter().enumerate() {
+            let (l, w) = (robot.foot_length, robot.foot_width);
+            if !self.allow_start_in_obstacle && o.foot_collides(self.start.1, l, w) {
+                return Err(Error::InvalidInput(format!(
+                    "the start foot at ({:.3}, {:.3}) overlaps polygon {i}",
+                    self.start.1.x, self.start.1.y
+                )));
+            }
+            let m = robot.distance_tolerance;
+            if o.foot_collides(self.target.1, (l - m).max(0.0), (w - m).max(0.0)) {
+                return Err(Error::InvalidInput(format!(
+                    "the target foot at ({:.3}, {:.3}) overlaps polygon {i} so much that no pose within the distance tolerance is clear",
+                    self.target.1.x, self.target.1.y
+                )));
+            }
+        }
+        self.scene().check_numbers()?;
+        let reach =
+            self.max_steps as Real * (robot.max_forward + robot.feet_spacing + robot.max_lateral);
+        let dist = (self.target.1.position() - self.start.1.position()).norm();
+        if dist > reach {
+            return Err(Error::InvalidInput(format!(
+                "the target is {dist:.3e} m from the start: no plan of at most {} steps reaches it (at most {reach:.1} m); raise max_steps or plan to a nearer target",
+                self.max_steps
+            )));
+        }
         if self.max_steps == 0 || self.max_steps > 100_000 {
             return Err(Error::InvalidInput(format!(
                 "max_steps must be in 1..=100000, got {}",
@@ -189,11 +253,13 @@ pub struct Planner {
     pub(crate) reward: RewardConfig,
     pub(crate) scratch: InferScratch,
     pub(crate) steps_inv: crate::forecast::StepsFromQ,
-    clip: sim::StepClip,
+    pub(crate) clip: sim::StepClip,
     pub(crate) stand_in: bool,
     pub(crate) calibration: [Real; 2],
     /// Project actor outputs before the critic ([`crate::model::ModelMeta::feasible_actions`]).
     pub(crate) feasible: Option<crate::robot::FeasibleSet>,
+    /// Farthest start–target distance of the model's training scenes, m.
+    pub(crate) trained_distance: Real,
 }
 
 impl Planner {
@@ -215,6 +281,7 @@ impl Planner {
                 .meta
                 .feasible_actions
                 .then(|| crate::robot::FeasibleSet::of_robot(&model.meta.robot)),
+            trained_distance: model.meta.env.area_half_size * std::f64::consts::SQRT_2,
         }
     }
 
@@ -238,6 +305,40 @@ impl Planner {
         let (ts, tc) = target.1.theta.sin_cos();
         let near = nearest(support.1, obstacles);
         let mut o = encode_with_trig(support.1, s, c, support.0, target.1, ts, tc, target.0, near);
+        if self.stand_in {
+            crate::env::obs::fill_absent_obstacle(&mut o);
+        }
+        o
+    }
+
+    /// [`Planner::observe`] with polygons too: the nearest obstacle of either kind, a
+    /// polygon shown as its stand-in disc (see [`PlanRequest::polygons`]).
+    #[inline]
+    #[must_use]
+    pub fn observe_all(
+        &self,
+        support: (Foot, Pose2),
+        target: (Foot, Pose2),
+        circles: &[Circle],
+        polygons: &[ConvexPolygon],
+    ) -> Obs {
+        if polygons.is_empty() {
+            return self.observe(support, target, circles);
+        }
+        let near = nearest_view(support.1, circles, polygons);
+        let (s, c) = support.1.theta.sin_cos();
+        let (ts, tc) = target.1.theta.sin_cos();
+        let mut o = encode_with_trig(
+            support.1,
+            s,
+            c,
+            support.0,
+            target.1,
+            ts,
+            tc,
+            target.0,
+            near.as_ref(),
+        );
         if self.stand_in {
             crate::env::obs::fill_absent_obstacle(&mut o);
         }
@@ -307,11 +408,13 @@ impl Planner {
         let (mut footsteps, mut reached) = self.rollout(req, cap, None);
         if full {
             let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(req.seed);
-            let mut best_ok =
-                reached && check_plan(&self.robot, &footsteps, &req.obstacles).is_empty();
+            let mut best_ok = reached
+                && check_footsteps(&self.robot, &footsteps, &req.obstacles, &req.polygons)
+                    .is_empty();
             for _ in 1..req.rollouts {
                 let (f, r) = self.rollout(req, cap, Some(&mut rng));
-                let ok = r && check_plan(&self.robot, &f, &req.obstacles).is_empty();
+                let ok =
+                    r && check_footsteps(&self.robot, &f, &req.obstacles, &req.polygons).is_empty();
                 if ok && (!best_ok || f.len() < footsteps.len()) {
                     footsteps = f;
                     reached = r;
@@ -325,7 +428,7 @@ impl Planner {
                 }
             }
         }
-        let mut problems = check_plan(&self.robot, &footsteps, &req.obstacles);
+        let mut problems = check_footsteps(&self.robot, &footsteps, &req.obstacles, &req.polygons);
         if !reached && req.horizon.is_none() {
             problems.push(format!("target not reached within {} steps", req.max_steps));
         }
@@ -352,7 +455,7 @@ impl Planner {
             foot: cur.0,
             pose: cur.1,
         });
-        let mut obs = self.observe(cur, req.target, &req.obstacles);
+        let mut obs = self.observe_all(cur, req.target, &req.obstacles, &req.polygons);
         let mut reached = self.is_reached(&obs);
         while !reached && footsteps.len() <= cap {
             let mut a = self.act(&obs);
@@ -363,14 +466,14 @@ impl Planner {
                 }
             }
             let mut f = self.place(cur, a);
-            if req.guard && collides_any(&self.robot, f.pose, &req.obstacles) {
-                if let Some(g) = self.guarded_step(cur, &obs, a, &req.obstacles) {
+            if req.guard && foot_collides_any(&self.robot, f.pose, &req.obstacles, &req.polygons) {
+                if let Some(g) = self.guarded_step(cur, &obs, a, &req.obstacles, &req.polygons) {
                     f = g;
                 }
             }
             footsteps.push(f);
             cur = (f.foot, f.pose);
-            obs = self.observe(cur, req.target, &req.obstacles);
+            obs = self.observe_all(cur, req.target, &req.obstacles, &req.polygons);
             reached = self.is_reached(&obs);
         }
         (footsteps, reached)
@@ -386,6 +489,7 @@ impl Planner {
         obs: &Obs,
         a: [Real; 3],
         obstacles: &[Circle],
+        polygons: &[ConvexPolygon],
     ) -> Option<Footstep> {
         let shortened = [0.75, 0.5, 0.25].map(|s| a.map(|v| v * s));
         let scale = self.scale;
@@ -395,7 +499,7 @@ impl Planner {
         let mut best: Option<(f32, Footstep)> = None;
         for cand in physical {
             let f = self.place(cur, cand);
-            if collides_any(&self.robot, f.pose, obstacles) {
+            if foot_collides_any(&self.robot, f.pose, obstacles, polygons) {
                 continue;
             }
             // The critic judges the executed (clipped) step in the policy's frame
@@ -438,6 +542,36 @@ pub(crate) fn collides_any(robot: &RobotConfig, pose: Pose2, obstacles: &[Circle
     })
 }
 
+/// The obstacle nearest to a foot, as the policy is shown it: a circle itself, or a
+/// polygon's stand-in disc of radius [`POLYGON_STAND_IN_RADIUS`] touching the polygon's
+/// point nearest to the foot from inside.
+#[must_use]
+pub fn nearest_view(pose: Pose2, circles: &[Circle], polygons: &[ConvexPolygon]) -> Option<Circle> {
+    let p = pose.position();
+    let mut best: Option<(Real, Circle)> =
+        nearest(pose, circles).map(|c| ((c.center - p).norm() - c.radius, *c));
+    for poly in polygons {
+        let b = poly.bounding_circle();
+        if best.is_some_and(|(d, _)| (b.center - p).norm() - b.radius >= d) {
+            continue;
+        }
+        let d = poly.signed_distance(p);
+        if best.is_none_or(|(bd, _)| d < bd) {
+            let q = poly.nearest_point(p);
+            let dir = q - p;
+            let len = dir.norm();
+            let r = POLYGON_STAND_IN_RADIUS;
+            let center = if d > 1e-9 && len > 1e-9 {
+                q + dir.scale(r / len)
+            } else {
+                q
+            };
+            best = Some((d, Circle { center, radius: r }));
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
 /// The obstacle nearest to a foot (by distance to its edge).
 #[must_use]
 pub fn nearest(pose: Pose2, obstacles: &[Circle]) -> Option<&Circle> {
@@ -446,6 +580,46 @@ pub fn nearest(pose: Pose2, obstacles: &[Circle]) -> Option<&Circle> {
         let db = (b.center - pose.position()).norm() - b.radius;
         da.total_cmp(&db)
     })
+}
+
+/// [`check_plan`] against circles and polygons.
+#[must_use]
+pub fn check_footsteps(
+    robot: &RobotConfig,
+    footsteps: &[Footstep],
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+) -> Vec<String> {
+    let mut problems = check_plan(robot, footsteps, circles);
+    for (i, f) in footsteps.iter().enumerate().skip(1) {
+        if !f.pose.is_finite() {
+            continue;
+        }
+        for (k, o) in polygons.iter().enumerate() {
+            if o.foot_collides(f.pose, robot.foot_length, robot.foot_width) {
+                problems.push(format!(
+                    "footstep {i} ({}) collides with polygon {k}",
+                    f.foot
+                ));
+            }
+        }
+    }
+    problems
+}
+
+/// Checks a scene's plan: [`check_footsteps`] with the scene's obstacles, and that the
+/// plan starts on the scene's start foot.
+#[must_use]
+pub fn check_scene_plan(robot: &RobotConfig, footsteps: &[Footstep], scene: &Scene) -> Vec<String> {
+    let mut p = check_footsteps(robot, footsteps, &scene.circles, &scene.polygons);
+    match footsteps.first() {
+        Some(f) if f.foot == scene.start.0 && f.pose == scene.start.1 => {}
+        _ => p.insert(
+            0,
+            "the plan does not start on the scene's start foot".into(),
+        ),
+    }
+    p
 }
 
 /// Checks a footstep sequence: sides alternate, each displacement lies inside the robot's
@@ -555,7 +729,7 @@ mod tests {
         )];
         assert!(collides_any(&p.robot, step.pose, &wall));
         let g = p
-            .guarded_step(start, &obs, a, &wall)
+            .guarded_step(start, &obs, a, &wall, &[])
             .expect("a clear candidate");
         assert!(!collides_any(&p.robot, g.pose, &wall));
         let plan = [

@@ -308,7 +308,7 @@ fn check_pose(what: &str, p: Pose2) -> Result<()> {
     }
     if p.x.abs() > MAX_COORDINATE || p.y.abs() > MAX_COORDINATE {
         return Err(Error::InvalidInput(format!(
-            "{what} ({}, {}) is out of range: coordinates must be within ±{MAX_COORDINATE} m",
+            "{what} ({:.4e}, {:.4e}) is out of range: coordinates must be within ±{MAX_COORDINATE} m",
             p.x, p.y
         )));
     }

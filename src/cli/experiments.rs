@@ -130,6 +130,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                     let scene = Scene {
                         robot: planner.robot().clone(),
                         obstacles: e.episode.obstacles.clone(),
+                        polygons: Vec::new(),
                         target: Some(e.episode.target),
                         start: Some(e.episode.start),
                         plans: vec![
@@ -274,6 +275,7 @@ fn figure2(
     let scene = Scene {
         robot: planner.robot().clone(),
         obstacles: e.episode.obstacles.clone(),
+        polygons: Vec::new(),
         target: Some(e.candidates[best]),
         start: Some(e.episode.start),
         plans: vec![PlanLayer::new(

@@ -38,23 +38,73 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
             anyhow::bail!("the start foot overlaps an obstacle");
         }
     }
-    let (fcs, best) = planner.forecast_candidates(sc.start, &sc.targets, &sc.obstacles);
+    let scenes: Vec<_> = (0..sc.targets.len()).map(|k| sc.scene(k)).collect();
+    for (i, s) in scenes.iter().enumerate() {
+        s.validate(&robot, false)
+            .map_err(|e| anyhow::anyhow!("--target {i}: {e}"))?;
+    }
+    let critic_ok = |s: &footstepnet::scene::Scene, p: &footstepnet::planner::Planner| {
+        s.polygons.is_empty()
+            && s.circles.len() <= 1
+            && (s.target.1.position() - s.start.1.position()).norm() <= p.trained_distance()
+    };
+    let mut fcs = Vec::new();
+    let best;
+    let mut methods = Vec::new();
+    if scenes.iter().all(|s| critic_ok(s, &planner)) {
+        let (f, b) = planner.forecast_candidates(sc.start, &sc.targets, &sc.obstacles);
+        fcs = f;
+        best = b;
+        methods = vec![("critic", true); fcs.len()];
+    } else {
+        for s in &scenes {
+            let f = planner.forecast_scene(s)?;
+            fcs.push(footstepnet::forecast::Forecast {
+                steps: f.steps,
+                q: f64::NAN,
+            });
+            methods.push((f.method, f.in_training_range));
+        }
+        best = fcs
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| f.steps.is_finite())
+            .min_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
+            .map(|(i, _)| i);
+    }
     if json {
+        let num = |v: f64| {
+            if v.is_finite() {
+                serde_json::json!(v)
+            } else {
+                serde_json::Value::Null
+            }
+        };
         let v = serde_json::json!({
-            "candidates": sc.targets.iter().zip(&fcs).map(|(t, f)| serde_json::json!({"foot": t.0, "pose": pose_json(t.1), "forecast_steps": f.steps, "q": f.q})).collect::<Vec<_>>(),
+            "candidates": sc.targets.iter().zip(&fcs).zip(&methods).map(|((t, f), m)| serde_json::json!({"foot": t.0, "pose": pose_json(t.1), "forecast_steps": num(f.steps), "q": num(f.q), "method": m.0, "in_training_range": m.1})).collect::<Vec<_>>(),
             "best": best,
         });
         println!("{v}");
     } else {
-        for (i, (t, f)) in sc.targets.iter().zip(&fcs).enumerate() {
+        for (i, ((t, f), m)) in sc.targets.iter().zip(&fcs).zip(&methods).enumerate() {
+            let what = if f.steps.is_finite() {
+                format!("{:.1} steps", f.steps)
+            } else {
+                "no plan found within the budget".to_string()
+            };
             println!(
-                "{}{i}: {} foot at ({:.3}, {:.3}, {:.1}°): {:.1} steps",
+                "{}{i}: {} foot at ({:.3}, {:.3}, {:.1}°): {what} ({}{})",
                 if Some(i) == best { "*" } else { " " },
                 t.0,
                 t.1.x,
                 t.1.y,
                 t.1.theta.to_degrees(),
-                f.steps
+                m.0,
+                if m.1 {
+                    ""
+                } else {
+                    "; beyond the model's training distance"
+                }
             );
         }
         if let Some(b) = best {

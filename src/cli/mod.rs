@@ -71,6 +71,13 @@ pub struct SceneArgs {
     /// Obstacle circle X,Y,R (m). Repeatable.
     #[arg(long, allow_hyphen_values = true)]
     pub obstacle: Vec<String>,
+    /// Convex polygon obstacle X1,Y1,X2,Y2,X3,Y3[,...] (m, either orientation). Repeatable.
+    #[arg(long, allow_hyphen_values = true)]
+    pub polygon: Vec<String>,
+    /// Scene file (JSON: start, target, circles, polygons; see README). --start and
+    /// --target override its feet; --obstacle and --polygon add to its obstacles.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
     /// Model folder (default: the embedded model).
     #[arg(long)]
     pub model: Option<PathBuf>,
@@ -119,7 +126,20 @@ pub struct ParsedScene {
     pub start: (footstepnet::Foot, footstepnet::Pose2),
     pub targets: Vec<(footstepnet::Foot, footstepnet::Pose2)>,
     pub obstacles: Vec<footstepnet::Circle>,
+    pub polygons: Vec<footstepnet::ConvexPolygon>,
     pub model: footstepnet::model::Model,
+}
+
+impl ParsedScene {
+    /// The scene for target `k`.
+    pub fn scene(&self, k: usize) -> footstepnet::scene::Scene {
+        footstepnet::scene::Scene {
+            start: self.start,
+            target: self.targets[k],
+            circles: self.obstacles.clone(),
+            polygons: self.polygons.clone(),
+        }
+    }
 }
 
 /// The demo scene: start 1.2 m behind and left of the target, a ball on the way.
@@ -129,18 +149,32 @@ pub const DEMO_OBSTACLE: &str = "-0.55,0.25,0.15";
 
 pub fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
     use footstepnet::Foot;
-    let demo = demo && a.start.is_none() && a.target.is_empty() && a.obstacle.is_empty();
-    let start = match (&a.start, demo) {
-        (Some(s), _) => parse_foot_pose("--start", s, Foot::Left)?,
-        (None, true) => parse_foot_pose("--start", DEMO_START, Foot::Left)?,
-        (None, false) => anyhow::bail!("--start X,Y,DEG[,left|right] is required"),
+    let file = match &a.scene {
+        Some(p) => Some(footstepnet::scene::Scene::load(p)?),
+        None => None,
+    };
+    let demo = demo
+        && file.is_none()
+        && a.start.is_none()
+        && a.target.is_empty()
+        && a.obstacle.is_empty()
+        && a.polygon.is_empty();
+    let start = match (&a.start, &file, demo) {
+        (Some(s), _, _) => parse_foot_pose("--start", s, Foot::Left)?,
+        (None, Some(f), _) => f.start,
+        (None, None, true) => parse_foot_pose("--start", DEMO_START, Foot::Left)?,
+        (None, None, false) => {
+            anyhow::bail!("--start X,Y,DEG[,left|right] (or --scene FILE) is required")
+        }
     };
     let mut targets = Vec::new();
     for t in &a.target {
         targets.push(parse_foot_pose("--target", t, Foot::Right)?);
     }
     if targets.is_empty() {
-        if demo {
+        if let Some(f) = &file {
+            targets.push(f.target);
+        } else if demo {
             targets.push(parse_foot_pose("--target", DEMO_TARGET, Foot::Right)?);
         } else {
             anyhow::bail!("--target X,Y,DEG[,left|right] is required");
@@ -162,6 +196,28 @@ pub fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
         }
         obstacles.push(footstepnet::Circle::new(v[0], v[1], v[2]));
     }
+    let mut polygons = Vec::new();
+    if let Some(f) = &file {
+        obstacles.splice(0..0, f.circles.iter().copied());
+        polygons.extend(f.polygons.iter().cloned());
+    }
+    for p in &a.polygon {
+        let parts: Vec<&str> = p.split(',').map(str::trim).collect();
+        if parts.len() < 6 || parts.len() % 2 != 0 {
+            anyhow::bail!(
+                "--polygon {p:?}: expected X1,Y1,X2,Y2,X3,Y3[,...] (an even count of at least 6 numbers), got {}",
+                parts.len()
+            );
+        }
+        let (v, _) = parse_numbers("--polygon", p, parts.len())?;
+        let pts = v
+            .chunks(2)
+            .map(|c| footstepnet::Vec2::new(c[0], c[1]))
+            .collect();
+        polygons.push(
+            footstepnet::ConvexPolygon::new(pts).with_context(|| format!("--polygon {p:?}"))?,
+        );
+    }
     let model = load_model(a.model.as_ref())?;
     if let Some(r) = &a.robot {
         let robot = RobotConfig::from_toml_file(r).context("reading the robot file")?;
@@ -171,6 +227,7 @@ pub fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
         start,
         targets,
         obstacles,
+        polygons,
         model,
     })
 }

@@ -17,11 +17,20 @@ pub struct PlanArgs {
     /// Step cap of a full roll-out.
     #[arg(long, default_value_t = 200)]
     pub max_steps: usize,
-    /// Roll-outs to try: 1 is the paper's deterministic roll-out; K > 1 adds K−1
-    /// perturbed ones and keeps the shortest valid plan (never longer than the
-    /// deterministic one; 16 cost about 16× its microseconds).
-    #[arg(long, default_value_t = 16)]
-    pub rollouts: usize,
+    /// Use the roll-out planner instead of the anytime planner: 1 is the paper's
+    /// deterministic roll-out; K > 1 adds K−1 perturbed ones and keeps the shortest
+    /// valid plan. Without it, `plan` runs the anytime planner (valid plan whenever its
+    /// search space holds one, then shorter ones until --budget-ms).
+    #[arg(long)]
+    pub rollouts: Option<usize>,
+    /// Time budget of the anytime planner, ms (it stops earlier when rounds stop
+    /// improving the plan).
+    #[arg(long, default_value_t = footstepnet::planner::DEFAULT_BUDGET_MS as f64)]
+    pub budget_ms: f64,
+    /// Budget the anytime planner in improvement rounds instead of time: the same plan
+    /// on every machine and load.
+    #[arg(long, conflicts_with = "budget_ms")]
+    pub budget_rounds: Option<u32>,
     /// Turn the collision guard off (the paper's plain roll-out): by default a step of
     /// the actor that would hit an obstacle is replaced by the clear candidate step the
     /// critic values most.
@@ -45,6 +54,8 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         horizon,
         max_steps,
         rollouts,
+        budget_ms,
+        budget_rounds,
         no_guard,
         svg,
         numbers,
@@ -56,19 +67,55 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
     }
     let target = sc.targets[0];
     let mut planner = footstepnet::planner::Planner::new(&sc.model);
-    let req = footstepnet::planner::PlanRequest {
-        start: sc.start,
-        target,
-        obstacles: sc.obstacles.clone(),
-        horizon,
-        max_steps,
-        rollouts,
-        seed: 0,
-        guard: !no_guard,
-        allow_start_in_obstacle: false,
+    let scene_def = sc.scene(0);
+    let mut info = serde_json::Map::new();
+    let plan = if let Some(k) = rollouts {
+        let mut req = footstepnet::planner::PlanRequest::from_scene(&scene_def);
+        req.horizon = horizon;
+        req.max_steps = max_steps;
+        req.rollouts = k;
+        req.guard = !no_guard;
+        info.insert("planner".into(), "rollout".into());
+        planner.plan(&req)?
+    } else {
+        if no_guard {
+            anyhow::bail!("--no-guard applies to the roll-out planner: add --rollouts K");
+        }
+        if !(budget_ms.is_finite() && budget_ms > 0.0 && budget_ms <= 600_000.0) {
+            anyhow::bail!("--budget-ms must be in (0, 600000], got {budget_ms}");
+        }
+        let opts = footstepnet::planner::AnytimeOptions {
+            budget: match budget_rounds {
+                Some(n) => footstepnet::planner::Budget::Rounds(n),
+                None => footstepnet::planner::Budget::Time(std::time::Duration::from_secs_f64(
+                    budget_ms / 1e3,
+                )),
+            },
+            max_steps,
+            ..footstepnet::planner::AnytimeOptions::default()
+        };
+        let a = planner.plan_anytime(&scene_def, &opts)?;
+        info.insert("planner".into(), "anytime".into());
+        info.insert("source".into(), a.source.clone().into());
+        info.insert("elapsed_ms".into(), (a.elapsed.as_secs_f64() * 1e3).into());
+        info.insert(
+            "first_valid_ms".into(),
+            a.first_valid
+                .map_or(serde_json::Value::Null, |d| (d.as_secs_f64() * 1e3).into()),
+        );
+        let mut p = a.plan;
+        if let Some(h) = horizon {
+            if p.footsteps.len() > h + 1 {
+                p.footsteps.truncate(h + 1);
+                p.steps = h;
+                p.reached = false;
+                p.problems.retain(|m| !m.contains("not reached"));
+                p.valid = p.problems.is_empty();
+            }
+        }
+        p
     };
-    let plan = planner.plan(&req)?;
-    let fc = planner.forecast(sc.start, target, &sc.obstacles);
+    let fc = planner.forecast_scene(&scene_def)?;
     if let Some(path) = &svg {
         let text = footstepnet::render::plan_svg(
             planner.robot(),
@@ -76,6 +123,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
                 footsteps: &plan.footsteps,
                 target: Some(target),
                 obstacles: &sc.obstacles,
+                polygons: &sc.polygons,
                 numbers,
                 label: &format!("FootstepNet ({} steps)", plan.steps),
                 title: Some("FootstepNet plan"),
@@ -85,19 +133,23 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         footstepnet::error::write_atomic(path, text.as_bytes())?;
     }
     if json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "reached": plan.reached,
             "steps": plan.steps,
-            "forecast_steps": fc.steps,
+            "forecast_steps": if fc.steps.is_finite() { serde_json::json!(fc.steps) } else { serde_json::Value::Null },
+            "forecast_method": fc.method,
             "footsteps": plan.footsteps.iter().map(|f| serde_json::json!({"foot": f.foot, "pose": pose_json(f.pose)})).collect::<Vec<_>>(),
             "valid": plan.valid,
             "problems": plan.problems,
         });
+        if let Some(o) = v.as_object_mut() {
+            o.extend(info);
+        }
         println!("{v}");
     } else {
         print_footsteps(&plan.footsteps);
         println!(
-            "{} steps, target {}, plan {}; the critic forecast {:.1} steps",
+            "{} steps, target {}, plan {}; forecast {:.1} steps ({})",
             plan.steps,
             if plan.reached {
                 "reached"
@@ -105,7 +157,8 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
                 "not reached"
             },
             if plan.valid { "valid" } else { "INVALID" },
-            fc.steps
+            fc.steps,
+            fc.method
         );
         for p in &plan.problems {
             println!("problem: {p}");

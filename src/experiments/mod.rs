@@ -177,6 +177,7 @@ pub fn situation_svg(
     let scene = Scene {
         robot: robot.clone(),
         obstacles: eps[0].obstacles.clone(),
+        polygons: Vec::new(),
         target: (situation != Situation::Ao).then_some(eps[0].target),
         start: None,
         plans: vec![PlanLayer::new(format!("{n} sampled starts"), starts)],

@@ -36,6 +36,8 @@ pub struct PlanSvg<'a> {
     pub target: Option<(Foot, Pose2)>,
     /// Obstacle circles.
     pub obstacles: &'a [Circle],
+    /// Obstacle polygons.
+    pub polygons: &'a [crate::geom::ConvexPolygon],
     /// Candidate targets with their labels (e.g. forecasts), dashed purple outlines.
     pub candidates: &'a [(Foot, Pose2, String)],
     /// Print each footstep's number.
@@ -56,6 +58,7 @@ pub fn plan_svg(robot: &RobotConfig, plan: &PlanSvg<'_>) -> String {
     let scene = svg::Scene {
         robot: robot.clone(),
         obstacles: plan.obstacles.to_vec(),
+        polygons: plan.polygons.to_vec(),
         target: plan.target,
         start: steps.first().copied(),
         plans: vec![svg::PlanLayer::new(plan.label, steps)],

@@ -163,6 +163,8 @@ pub struct Scene {
     pub robot: RobotConfig,
     /// Circular obstacles.
     pub obstacles: Vec<Circle>,
+    /// Convex polygonal obstacles (drawn like the circles).
+    pub polygons: Vec<crate::geom::ConvexPolygon>,
     /// The target foot (dashed green outline).
     pub target: Option<(Foot, Pose2)>,
     /// The start (support) foot (thick outline).
@@ -210,6 +212,13 @@ pub fn render_svg(scene: &Scene, opts: &RenderOptions) -> String {
     for c in scene.obstacles.iter().filter(|c| circle_ok(c)) {
         bb.add(c.center.x - c.radius, c.center.y - c.radius);
         bb.add(c.center.x + c.radius, c.center.y + c.radius);
+    }
+    for p in &scene.polygons {
+        for v in p.vertices() {
+            if v.x.abs() <= MAX_COORD && v.y.abs() <= MAX_COORD {
+                bb.add(v.x, v.y);
+            }
+        }
     }
     if bb.is_empty() {
         bb.add(-0.5, -0.5);
@@ -339,6 +348,14 @@ pub fn render_svg(scene: &Scene, opts: &RenderOptions) -> String {
             n2(view.py(c.center.y)),
             n2(c.radius * scale)
         );
+    }
+    for p in &scene.polygons {
+        let pts: Vec<String> = p
+            .vertices()
+            .iter()
+            .map(|v| format!("{},{}", n2(view.px(v.x)), n2(view.py(v.y))))
+            .collect();
+        let _ = writeln!(s, "<polygon points=\"{}\"/>", pts.join(" "));
     }
     s.push_str("</g>\n");
 
@@ -810,7 +827,7 @@ fn legend_entries(scene: &Scene, show: bool) -> Vec<LegendEntry> {
             label: "candidate targets".to_owned(),
         });
     }
-    if scene.obstacles.iter().any(circle_ok) {
+    if scene.obstacles.iter().any(circle_ok) || !scene.polygons.is_empty() {
         v.push(LegendEntry {
             kind: LegendKind::Obstacle,
             label: "obstacle".to_owned(),

@@ -1,0 +1,470 @@
+//! The anytime planner for scenes with any number of circles and convex polygons:
+//! a valid plan fast, then shorter ones until the budget runs out.
+//!
+//! # How it plans
+//! 1. **Roll-outs.** The actor's deterministic roll-out with the collision guard
+//!    (the planner of [`Planner::plan`]). When the straight way to the target is blocked,
+//!    also *guided* roll-outs: the actor is given, at each step, a carrot target on the
+//!    2-D shortest way round the obstacles ([`guide`](super::guide)) `L` metres ahead, until the
+//!    rest of the way is shorter than `L`; this takes it round walls and robots side by
+//!    side, which the policy (it sees one obstacle) would walk into.
+//! 2. **Shortening.** Every new valid plan is shortened two steps at a time by trajectory
+//!    optimization ([`optimize`](super::optimize)): two steps are removed and the others re-optimized
+//!    until the target is reached again with every footstep clear and feasible.
+//! 3. **More candidates** while the budget lasts: perturbed roll-outs (direct and
+//!    guided, with several carrot distances), each shortened in turn. The loop stops early
+//!    after [`AnytimeOptions::patience`] rounds without a shorter plan.
+//! 4. **Last resort.** If no roll-out gave a valid plan, a best-first search over the
+//!    footstep lattice ([`lattice_search`](super::lattice_search)) with the guide's distance
+//!    as cost-to-go.
+//!
+//! Every plan returned as valid passes [`check_footsteps`](super::check_footsteps): sides
+//! alternate, every displacement is feasible, no footstep meets an obstacle.
+//!
+//! **Search space and completeness.** The planner is complete over the lattice search's
+//! space: footstep sequences made of the lattice's displacements (the feasible set's
+//! boundary and interior on a 5 × 5 × 5 grid of the action box, clipped) from the start,
+//! ending with one exact step onto the target, with footstep poses merged per
+//! (2.5 cm, 2.5 cm, 7.5°, foot) cell, inside the scene's box grown by 1.5 m. If a plan
+//! exists there and the budget allows the search to finish, it is found; when the budget
+//! ends first, the result says so (`exhausted: false`).
+
+use super::guide::{carrot, path_length, Guide};
+use super::optimize::Shortener;
+use super::{check_footsteps, Footstep, Plan, PlanRequest, Planner};
+use crate::error::Result;
+use crate::geom::{Pose2, Real};
+use crate::scene::Scene;
+use std::time::{Duration, Instant};
+
+/// When the anytime planner stops.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Budget {
+    /// Wall-clock time (it may stop earlier: see [`AnytimeOptions::patience`]).
+    Time(Duration),
+    /// A number of improvement rounds, whatever the time (deterministic: for tests).
+    Rounds(u32),
+}
+
+/// The default time budget of [`AnytimeOptions`], ms.
+pub const DEFAULT_BUDGET_MS: u64 = 8;
+
+/// Options of [`Planner::plan_anytime`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnytimeOptions {
+    /// When to stop (default [`DEFAULT_BUDGET_MS`] ms).
+    pub budget: Budget,
+    /// Rounds without a shorter plan after which the loop stops early (default 6).
+    pub patience: u32,
+    /// Seed of the perturbed roll-outs.
+    pub seed: u64,
+    /// Step cap of a roll-out (default 200).
+    pub max_steps: usize,
+    /// Accept a start foot inside an obstacle (see [`PlanRequest::allow_start_in_obstacle`]).
+    pub allow_start_in_obstacle: bool,
+}
+
+impl Default for AnytimeOptions {
+    fn default() -> Self {
+        Self {
+            budget: Budget::Time(Duration::from_millis(DEFAULT_BUDGET_MS)),
+            patience: 6,
+            seed: 0,
+            max_steps: 200,
+            allow_start_in_obstacle: false,
+        }
+    }
+}
+
+/// The anytime planner's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnytimePlan {
+    /// The best plan found (if none is valid, the best invalid attempt, with its
+    /// problems).
+    pub plan: Plan,
+    /// When the first valid plan was found.
+    pub first_valid: Option<Duration>,
+    /// Time spent.
+    pub elapsed: Duration,
+    /// Which method produced the returned plan: `rollout`, `guided-rollout`,
+    /// `perturbed-rollout`, `lattice-search`, with `+shortened` when the optimizer
+    /// shortened it.
+    pub source: String,
+    /// Improvement rounds run.
+    pub rounds: u32,
+    /// Whether the lattice search (when it ran) explored its whole space: with no plan
+    /// found, `true` means there is none in the search space.
+    pub exhausted: bool,
+}
+
+impl Planner {
+    /// Plans in a scene with any obstacles: a valid plan whenever the search space holds
+    /// one (module docs), then shorter ones until the budget is spent.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidInput`] for a bad scene (non-finite or out-of-range
+    /// numbers, start or target inside an obstacle, target beyond `max_steps`).
+    pub fn plan_anytime(&mut self, scene: &Scene, opts: &AnytimeOptions) -> Result<AnytimePlan> {
+        use rand::SeedableRng;
+        let t0 = Instant::now();
+        let mut req = PlanRequest::from_scene(scene);
+        req.max_steps = opts.max_steps;
+        req.allow_start_in_obstacle = opts.allow_start_in_obstacle;
+        req.validate(&self.robot)?;
+        let deadline = match opts.budget {
+            Budget::Time(d) => Some(t0 + d),
+            Budget::Rounds(_) => None,
+        };
+        let max_rounds = match opts.budget {
+            Budget::Rounds(n) => n,
+            Budget::Time(_) => u32::MAX,
+        };
+        let out_of_time = || deadline.is_some_and(|d| Instant::now() >= d);
+        let robot = self.robot.clone();
+        let sh = Shortener {
+            robot: &robot,
+            clip: self.clip,
+            circles: &scene.circles,
+            polygons: &scene.polygons,
+            target: scene.target,
+            iterations: 30,
+        };
+        let mut best: Option<(Vec<Footstep>, String)> = None;
+        let mut first_valid = None;
+        let mut fallback: Option<Vec<Footstep>> = None;
+        let ok = |f: &[Footstep], reached: bool| {
+            reached && check_footsteps(&robot, f, &scene.circles, &scene.polygons).is_empty()
+        };
+        // Offer a candidate: keep it if valid and shorter, then shorten it.
+        let mut offer = |f: Vec<Footstep>,
+                         reached: bool,
+                         src: &str,
+                         best: &mut Option<(Vec<Footstep>, String)>,
+                         fallback: &mut Option<Vec<Footstep>>|
+         -> bool {
+            if !ok(&f, reached) {
+                if fallback.is_none() {
+                    *fallback = Some(f);
+                }
+                return false;
+            }
+            if first_valid.is_none() {
+                first_valid = Some(t0.elapsed());
+            }
+            let bl = best.as_ref().map_or(usize::MAX, |b| b.0.len());
+            // Only a candidate that can beat the best after shortening is worth it.
+            if f.len() > bl.saturating_add(2) {
+                return false;
+            }
+            let mut cur = f;
+            let mut tag = src.to_string();
+            while !out_of_time() {
+                match sh.shorten(&cur) {
+                    Some(s) => {
+                        cur = s;
+                        if !tag.ends_with("+shortened") {
+                            tag.push_str("+shortened");
+                        }
+                    }
+                    None => break,
+                }
+            }
+            if cur.len() < bl {
+                *best = Some((cur, tag));
+                true
+            } else {
+                false
+            }
+        };
+
+        // 1. The direct roll-out.
+        let (f, r) = self.rollout(&req, req.max_steps, None);
+        offer(f, r, "rollout", &mut best, &mut fallback);
+
+        // The guide, when something stands in the way.
+        let has_obstacles = scene.obstacle_count() > 0;
+        let mut guide_path: Option<Vec<crate::geom::Vec2>> = None;
+        let mut blocked = false;
+        if has_obstacles {
+            let g = Guide::new(
+                scene.target.1.position(),
+                &scene.circles,
+                &scene.polygons,
+                scene.bounds(),
+                1.0,
+                0.05,
+                0.5 * robot.foot_width,
+            );
+            let (s, t) = (scene.start.1.position(), scene.target.1.position());
+            if let Some(p) = g.path(s, t) {
+                blocked = path_length(&p) > 1.01 * (t - s).norm();
+                guide_path = Some(p);
+            }
+        }
+        let carrots: [Real; 3] = [0.6, 0.35, 1.0];
+        if let (true, Some(p)) = (blocked, &guide_path) {
+            for &l in &carrots[..2] {
+                let (f, r) = self.guided_rollout(&req, p, l, None);
+                offer(f, r, "guided-rollout", &mut best, &mut fallback);
+            }
+        }
+
+        // 3. Perturbed roll-outs.
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(opts.seed);
+        let mut rounds = 0;
+        let mut idle = 0;
+        while rounds < max_rounds && !out_of_time() && (best.is_none() || idle < opts.patience) {
+            rounds += 1;
+            let mut improved = false;
+            let (f, r) = self.rollout(&req, req.max_steps, Some(&mut rng));
+            improved |= offer(f, r, "perturbed-rollout", &mut best, &mut fallback);
+            if let (true, Some(p)) = (blocked || best.is_none(), &guide_path) {
+                let l = carrots[rounds as usize % carrots.len()];
+                let (f, r) = self.guided_rollout(&req, p, l, Some(&mut rng));
+                improved |= offer(f, r, "guided-rollout", &mut best, &mut fallback);
+            }
+            if improved {
+                idle = 0;
+            } else {
+                idle += 1;
+            }
+            if best.is_none() && rounds >= 4 {
+                break;
+            }
+        }
+
+        // 4. The lattice search when nothing valid was found.
+        let mut exhausted = false;
+        if best.is_none() {
+            let remaining = deadline.map(|d| d.saturating_duration_since(Instant::now()));
+            let (found, ex) = self.lattice_search(scene, opts.max_steps, remaining);
+            exhausted = ex;
+            if let Some(f) = found {
+                offer(f, true, "lattice-search", &mut best, &mut fallback);
+            }
+        }
+
+        let (footsteps, source, reached) = if let Some((f, s)) = best {
+            (f, s, true)
+        } else {
+            {
+                let f = fallback.unwrap_or_else(|| {
+                    vec![Footstep {
+                        foot: scene.start.0,
+                        pose: scene.start.1,
+                    }]
+                });
+                let reached = {
+                    let last = f[f.len() - 1];
+                    let obs = self.observe((last.foot, last.pose), scene.target, &[]);
+                    self.is_reached(&obs)
+                };
+                (f, "none".to_string(), reached)
+            }
+        };
+        let mut problems = check_footsteps(&robot, &footsteps, &scene.circles, &scene.polygons);
+        if !reached {
+            problems.push(if exhausted {
+                "no plan exists in the planner's search space (the lattice search explored all of it)".to_string()
+            } else {
+                "target not reached within the budget".to_string()
+            });
+        }
+        Ok(AnytimePlan {
+            plan: Plan {
+                steps: footsteps.len() - 1,
+                footsteps,
+                reached,
+                valid: problems.is_empty(),
+                problems,
+            },
+            first_valid,
+            elapsed: t0.elapsed(),
+            source,
+            rounds,
+            exhausted,
+        })
+    }
+
+    /// A roll-out towards carrots `ahead` metres along `path`, then the target.
+    fn guided_rollout(
+        &mut self,
+        req: &PlanRequest,
+        path: &[crate::geom::Vec2],
+        ahead: Real,
+        mut noise: Option<&mut rand_xoshiro::Xoshiro256PlusPlus>,
+    ) -> (Vec<Footstep>, bool) {
+        use rand_distr::{Distribution, StandardNormal};
+        let mut footsteps = Vec::with_capacity(64);
+        let mut cur = req.start;
+        footsteps.push(Footstep {
+            foot: cur.0,
+            pose: cur.1,
+        });
+        let mut reached =
+            self.is_reached(&self.observe_all(cur, req.target, &req.obstacles, &req.polygons));
+        let mut final_leg = false;
+        while !reached && footsteps.len() <= req.max_steps {
+            let goal = if final_leg {
+                req.target
+            } else if let Some((c, th)) = carrot(path, cur.1.position(), ahead) {
+                (req.target.0, Pose2::new(c.x, c.y, th))
+            } else {
+                final_leg = true;
+                req.target
+            };
+            let obs = self.observe_all(cur, goal, &req.obstacles, &req.polygons);
+            let mut a = self.act(&obs);
+            if let Some(rng) = noise.as_deref_mut() {
+                for (k, v) in a.iter_mut().enumerate() {
+                    let z: f32 = StandardNormal.sample(rng);
+                    *v += Real::from(super::ROLLOUT_NOISE * z) * self.scale[k];
+                }
+            }
+            let mut f = self.place(cur, a);
+            if crate::scene::foot_collides_any(&self.robot, f.pose, &req.obstacles, &req.polygons) {
+                if let Some(g) = self.guarded_step(cur, &obs, a, &req.obstacles, &req.polygons) {
+                    f = g;
+                }
+            }
+            footsteps.push(f);
+            cur = (f.foot, f.pose);
+            reached =
+                self.is_reached(&self.observe_all(cur, req.target, &req.obstacles, &req.polygons));
+        }
+        (footsteps, reached)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::{Circle, ConvexPolygon, Foot};
+    use crate::model::Model;
+
+    fn wall_scene() -> Scene {
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-1.2, 0.1, 0.0)),
+            (Foot::Right, Pose2::new(0.4, 0.0, 0.0)),
+        );
+        // A wall of robots across the way, and a box beside it.
+        for k in 0..4 {
+            s.circles
+                .push(Circle::new(-0.4, -0.36 + 0.24 * f64::from(k), 0.15));
+        }
+        s.polygons
+            .push(ConvexPolygon::from_box(-0.5, 0.45, -0.3, 0.6).unwrap());
+        s
+    }
+
+    #[test]
+    fn plans_round_a_wall_validly_and_deterministically() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let s = wall_scene();
+        // The plain roll-out walks into the wall.
+        let mut req = PlanRequest::from_scene(&s);
+        req.guard = false;
+        assert!(!p.plan(&req).unwrap().valid);
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(4),
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        assert!(a.plan.valid && a.plan.reached, "{:?}", a.plan.problems);
+        assert!(super::super::check_scene_plan(&p.robot, &a.plan.footsteps, &s).is_empty());
+        assert!(a.first_valid.is_some());
+        assert_eq!(a.plan.steps, a.plan.footsteps.len() - 1);
+        let b = p.plan_anytime(&s, &opts).unwrap();
+        assert_eq!(a.plan, b.plan, "rounds budgets are deterministic");
+    }
+
+    #[test]
+    fn never_longer_than_the_roll_out_and_shortens_some() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let mut shorter = 0;
+        for i in 0..8 {
+            let a = 0.8 * f64::from(i);
+            let s = Scene::new(
+                (Foot::Left, Pose2::new(1.5 * a.cos(), 1.5 * a.sin(), -a)),
+                (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+            );
+            let base = p.plan(&PlanRequest::from_scene(&s)).unwrap();
+            let opts = AnytimeOptions {
+                budget: Budget::Rounds(3),
+                ..AnytimeOptions::default()
+            };
+            let any = p.plan_anytime(&s, &opts).unwrap();
+            assert!(any.plan.valid, "{:?}", any.plan.problems);
+            if base.valid {
+                assert!(any.plan.steps <= base.steps);
+                shorter += usize::from(any.plan.steps < base.steps);
+            }
+        }
+        assert!(shorter > 0, "the optimizer never shortened a roll-out");
+    }
+
+    #[test]
+    fn a_walled_in_target_is_reported_not_reached() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-1.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        for k in 0..16 {
+            let a = std::f64::consts::TAU * f64::from(k) / 16.0;
+            s.circles
+                .push(Circle::new(0.45 * a.cos(), 0.45 * a.sin(), 0.1));
+        }
+        let opts = AnytimeOptions {
+            budget: Budget::Time(Duration::from_millis(30)),
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        assert!(!a.plan.valid && !a.plan.reached);
+        assert!(!a.plan.problems.is_empty());
+        assert_eq!(a.source, "none");
+    }
+
+    #[test]
+    fn bad_scenes_are_errors() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let far = Scene::new(
+            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(500.0, 0.0, 0.0)),
+        );
+        let e = p
+            .plan_anytime(&far, &AnytimeOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no plan of at most 200 steps"), "{e}");
+        let nan = Scene::new(
+            (Foot::Left, Pose2::new(0.0, f64::NAN, 0.0)),
+            (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
+        );
+        assert!(p.plan_anytime(&nan, &AnytimeOptions::default()).is_err());
+        assert!(p.forecast_scene(&far).is_err());
+        let beyond = Scene::new(
+            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(6.0, 0.0, 0.0)),
+        );
+        let f = p.forecast_scene(&beyond).unwrap();
+        assert_eq!(f.method, "planner");
+        assert!(f.steps > 60.0, "{}", f.steps);
+        assert!(!f.in_training_range);
+        let huge = Scene::new(
+            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(1e308, 0.0, 0.0)),
+        );
+        assert!(p
+            .forecast_scene(&huge)
+            .unwrap_err()
+            .to_string()
+            .contains("out of range"));
+        let clear = Scene::new(
+            (Foot::Left, Pose2::new(-1.0, 0.3, 0.0)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        assert_eq!(p.forecast_scene(&clear).unwrap().method, "critic");
+        assert_eq!(p.forecast_scene(&wall_scene()).unwrap().method, "planner");
+    }
+}

@@ -1,0 +1,386 @@
+//! The 2-D way round the obstacles: a geodesic distance field to the target over a grid,
+//! and the shortest path it gives from a point, pulled taut with exact segment tests.
+//!
+//! The robot is a disc of radius `inflate` (half the foot's width: a foot can pass any gap
+//! its width fits through); a grid cell is free when that disc at its centre meets no
+//! obstacle. Dijkstra on the 8-connected grid from the target cell gives the distance
+//! field; a path descends it and is then shortened to the farthest visible point,
+//! repeatedly (visibility tested exactly against the inflated circles and polygons).
+//! The path guides roll-outs round what the policy, which sees one obstacle, cannot:
+//! walls, pairs of robots, U shapes.
+
+use crate::geom::{Circle, ConvexPolygon, Real, Vec2};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// The guide of one scene.
+#[derive(Debug, Clone)]
+pub(crate) struct Guide {
+    origin: Vec2,
+    h: Real,
+    nx: usize,
+    ny: usize,
+    dist: Vec<Real>,
+    inflate: Real,
+    circles: Vec<Circle>,
+    polygons: Vec<ConvexPolygon>,
+}
+
+impl Guide {
+    /// Builds the field for a target over the box `lo..hi` (grown by `margin`) with
+    /// cells of `h` metres.
+    pub fn new(
+        target: Vec2,
+        circles: &[Circle],
+        polygons: &[ConvexPolygon],
+        (lo, hi): (Vec2, Vec2),
+        margin: Real,
+        h: Real,
+        inflate: Real,
+    ) -> Self {
+        let origin = Vec2::new(lo.x - margin, lo.y - margin);
+        let nx = (((hi.x - lo.x + 2.0 * margin) / h).ceil() as usize + 1).clamp(2, 2000);
+        let ny = (((hi.y - lo.y + 2.0 * margin) / h).ceil() as usize + 1).clamp(2, 2000);
+        let mut g = Guide {
+            origin,
+            h,
+            nx,
+            ny,
+            dist: vec![Real::INFINITY; nx * ny],
+            inflate,
+            circles: circles.to_vec(),
+            polygons: polygons.to_vec(),
+        };
+        let mut free = vec![true; nx * ny];
+        // Mark cells covered by each obstacle (only those near it are tested).
+        let r_cell = h * std::f64::consts::FRAC_1_SQRT_2;
+        let mut mark = |cx: Real, cy: Real, r: Real, test: &dyn Fn(Vec2) -> bool| {
+            let (i0, j0) = g.cell_of(Vec2::new(cx - r, cy - r));
+            let (i1, j1) = g.cell_of(Vec2::new(cx + r, cy + r));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    if test(g.center(i, j)) {
+                        free[j * nx + i] = false;
+                    }
+                }
+            }
+        };
+        for c in circles {
+            let rr = c.radius + inflate;
+            mark(c.center.x, c.center.y, rr + h, &|p| {
+                (p - c.center).norm() < rr
+            });
+        }
+        for p in polygons {
+            let b = p.bounding_circle();
+            mark(b.center.x, b.center.y, b.radius + inflate + h, &|q| {
+                p.signed_distance(q) < inflate
+            });
+        }
+        let _ = r_cell;
+        let (ti, tj) = g.cell_of(target);
+        free[tj * nx + ti] = true;
+        // Dijkstra from the target cell.
+        let mut heap = BinaryHeap::new();
+        let t = tj * nx + ti;
+        g.dist[t] = (g.center(ti, tj) - target).norm();
+        heap.push(Reverse((Ord64(g.dist[t]), t)));
+        let diag = h * std::f64::consts::SQRT_2;
+        while let Some(Reverse((Ord64(d), k))) = heap.pop() {
+            if d > g.dist[k] {
+                continue;
+            }
+            let (i, j) = ((k % nx) as isize, (k / nx) as isize);
+            for (di, dj, w) in [
+                (1, 0, h),
+                (-1, 0, h),
+                (0, 1, h),
+                (0, -1, h),
+                (1, 1, diag),
+                (1, -1, diag),
+                (-1, 1, diag),
+                (-1, -1, diag),
+            ] {
+                let (a, b) = (i + di, j + dj);
+                if a < 0 || b < 0 || a >= nx as isize || b >= ny as isize {
+                    continue;
+                }
+                let n = b as usize * nx + a as usize;
+                // No corner cutting between two blocked cells.
+                if !free[n]
+                    || (di != 0
+                        && dj != 0
+                        && (!free[j as usize * nx + a as usize]
+                            || !free[b as usize * nx + i as usize]))
+                {
+                    continue;
+                }
+                let nd = d + w;
+                if nd < g.dist[n] {
+                    g.dist[n] = nd;
+                    heap.push(Reverse((Ord64(nd), n)));
+                }
+            }
+        }
+        g
+    }
+
+    fn cell_of(&self, p: Vec2) -> (usize, usize) {
+        let i = ((p.x - self.origin.x) / self.h).round();
+        let j = ((p.y - self.origin.y) / self.h).round();
+        (
+            (i.max(0.0) as usize).min(self.nx - 1),
+            (j.max(0.0) as usize).min(self.ny - 1),
+        )
+    }
+
+    fn center(&self, i: usize, j: usize) -> Vec2 {
+        Vec2::new(
+            self.origin.x + i as Real * self.h,
+            self.origin.y + j as Real * self.h,
+        )
+    }
+
+    /// Geodesic distance from `p` to the target (∞ when walled off), from the nearest
+    /// reachable cell among `p`'s cell and its neighbours.
+    pub fn distance(&self, p: Vec2) -> Real {
+        let (i, j) = self.cell_of(p);
+        let mut best = Real::INFINITY;
+        for dj in -1isize..=1 {
+            for di in -1isize..=1 {
+                let (a, b) = (i as isize + di, j as isize + dj);
+                if a < 0 || b < 0 || a >= self.nx as isize || b >= self.ny as isize {
+                    continue;
+                }
+                let k = b as usize * self.nx + a as usize;
+                let c = self.center(a as usize, b as usize);
+                best = best.min(self.dist[k] + (c - p).norm());
+            }
+        }
+        best
+    }
+
+    /// Is the straight segment `a`–`b` clear of every obstacle inflated by `inflate`?
+    pub fn visible(&self, a: Vec2, b: Vec2) -> bool {
+        self.circles
+            .iter()
+            .all(|c| segment_point_distance(c.center, a, b) >= c.radius + self.inflate)
+            && self
+                .polygons
+                .iter()
+                .all(|p| segment_polygon_distance(p, a, b) >= self.inflate)
+    }
+
+    /// The taut path from `from` to `target` (first point `from`, last `target`), or
+    /// `None` when the field does not reach `from`.
+    pub fn path(&self, from: Vec2, target: Vec2) -> Option<Vec<Vec2>> {
+        if self.visible(from, target) {
+            return Some(vec![from, target]);
+        }
+        let (mut i, mut j) = self.cell_of(from);
+        // Start from the best reachable neighbour cell.
+        let mut k = j * self.nx + i;
+        if !self.dist[k].is_finite() {
+            let mut best = (Real::INFINITY, k);
+            for dj in -2isize..=2 {
+                for di in -2isize..=2 {
+                    let (a, b) = (i as isize + di, j as isize + dj);
+                    if a < 0 || b < 0 || a >= self.nx as isize || b >= self.ny as isize {
+                        continue;
+                    }
+                    let kk = b as usize * self.nx + a as usize;
+                    if self.dist[kk] < best.0 {
+                        best = (self.dist[kk], kk);
+                    }
+                }
+            }
+            if !best.0.is_finite() {
+                return None;
+            }
+            k = best.1;
+            (i, j) = (k % self.nx, k / self.nx);
+        }
+        let mut cells = vec![from, self.center(i, j)];
+        let mut guard = 0;
+        while self.dist[k] > self.h * 1.5 && guard < self.nx * self.ny {
+            guard += 1;
+            let mut best = (self.dist[k], k);
+            for dj in -1isize..=1 {
+                for di in -1isize..=1 {
+                    let (a, b) = (i as isize + di, j as isize + dj);
+                    if a < 0 || b < 0 || a >= self.nx as isize || b >= self.ny as isize {
+                        continue;
+                    }
+                    let kk = b as usize * self.nx + a as usize;
+                    if self.dist[kk] < best.0 {
+                        best = (self.dist[kk], kk);
+                    }
+                }
+            }
+            if best.1 == k {
+                break;
+            }
+            k = best.1;
+            (i, j) = (k % self.nx, k / self.nx);
+            cells.push(self.center(i, j));
+        }
+        cells.push(target);
+        // Pull taut: from each kept point, jump to the farthest visible one.
+        let mut out = vec![cells[0]];
+        let mut a = 0;
+        while a + 1 < cells.len() {
+            let mut b = a + 1;
+            for c in (a + 1..cells.len()).rev() {
+                if self.visible(cells[a], cells[c]) {
+                    b = c;
+                    break;
+                }
+            }
+            out.push(cells[b]);
+            a = b;
+        }
+        Some(out)
+    }
+}
+
+/// The point at arc length `ahead` beyond the point of `path` nearest to `p`, and the
+/// path's direction there; `None` when less than `ahead` remains.
+pub(crate) fn carrot(path: &[Vec2], p: Vec2, ahead: Real) -> Option<(Vec2, Real)> {
+    let mut best = (Real::INFINITY, 0usize, 0.0);
+    for k in 0..path.len() - 1 {
+        let (a, b) = (path[k], path[k + 1]);
+        let ab = b - a;
+        let l2 = ab.norm_squared().max(1e-18);
+        let t = (((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / l2).clamp(0.0, 1.0);
+        let q = a + ab.scale(t);
+        let d = (q - p).norm();
+        if d < best.0 {
+            best = (d, k, t);
+        }
+    }
+    let (_, mut k, t) = best;
+    let mut left = ahead;
+    let mut from = path[k] + (path[k + 1] - path[k]).scale(t);
+    loop {
+        let seg = path[k + 1] - from;
+        let l = seg.norm();
+        if l >= left {
+            let dir = path[k + 1] - path[k];
+            return Some((from + seg.scale(left / l.max(1e-18)), dir.y.atan2(dir.x)));
+        }
+        left -= l;
+        k += 1;
+        if k + 1 >= path.len() {
+            return None;
+        }
+        from = path[k];
+    }
+}
+
+/// Length of a polyline.
+pub(crate) fn path_length(path: &[Vec2]) -> Real {
+    path.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+fn segment_point_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
+    let ab = b - a;
+    let l2 = ab.norm_squared();
+    if l2 < 1e-18 {
+        return (p - a).norm();
+    }
+    let t = (((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / l2).clamp(0.0, 1.0);
+    (a + ab.scale(t) - p).norm()
+}
+
+fn segment_polygon_distance(poly: &ConvexPolygon, a: Vec2, b: Vec2) -> Real {
+    if poly.contains(a) || poly.contains(b) {
+        return 0.0;
+    }
+    let v = poly.vertices();
+    let n = v.len();
+    let mut d = poly.signed_distance(a).min(poly.signed_distance(b));
+    for i in 0..n {
+        let (p, q) = (v[i], v[(i + 1) % n]);
+        if segments_cross(a, b, p, q) {
+            return 0.0;
+        }
+        d = d.min(segment_point_distance(p, a, b));
+    }
+    d
+}
+
+fn segments_cross(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let o = |p: Vec2, q: Vec2, r: Vec2| (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x);
+    let (d1, d2) = (o(a, b, c), o(a, b, d));
+    let (d3, d4) = (o(c, d, a), o(c, d, b));
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
+}
+
+/// Total order on finite distances for the heap.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Ord64(Real);
+impl Eq for Ord64 {}
+impl PartialOrd for Ord64 {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Ord64 {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&o.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_path_goes_round_a_wall() {
+        // A wall across x = 0 from y = -0.6 to 0.6.
+        let wall = ConvexPolygon::from_box(-0.05, -0.6, 0.05, 0.6).unwrap();
+        let (s, t) = (Vec2::new(-1.0, 0.0), Vec2::new(1.0, 0.0));
+        let g = Guide::new(
+            t,
+            &[],
+            std::slice::from_ref(&wall),
+            (Vec2::new(-1.0, -0.6), Vec2::new(1.0, 0.6)),
+            1.0,
+            0.05,
+            0.04,
+        );
+        assert!(!g.visible(s, t));
+        let p = g.path(s, t).unwrap();
+        assert!(p.len() >= 3);
+        for w in p.windows(2) {
+            assert!(g.visible(w[0], w[1]), "{w:?}");
+        }
+        let l = path_length(&p);
+        // The taut path round a corner (0.05 + 0.04, 0.6 + 0.04) and back: ≈ 2 · 1.18.
+        assert!(l > 2.3 && l < 2.5, "{l}");
+        let d = g.distance(s);
+        assert!(d >= l - 0.05 && d < l * 1.1, "{d} vs {l}");
+        // The carrot runs along the path.
+        let (c, _) = carrot(&p, s, 0.5).unwrap();
+        assert!((c - s).norm() > 0.45);
+        assert!(carrot(&p, s, 10.0).is_none());
+        // Closed in: no path.
+        let ring: Vec<Circle> = (0..24)
+            .map(|k| {
+                let a = std::f64::consts::TAU * f64::from(k) / 24.0;
+                Circle::new(1.0 + 0.4 * a.cos(), 0.4 * a.sin(), 0.08)
+            })
+            .collect();
+        let g = Guide::new(
+            t,
+            &ring,
+            &[],
+            (Vec2::new(-1.0, -0.6), Vec2::new(1.5, 0.6)),
+            1.0,
+            0.05,
+            0.04,
+        );
+        assert!(g.path(s, t).is_none());
+        assert!(!g.distance(s).is_finite());
+    }
+}

@@ -1,0 +1,460 @@
+//! Plan shortening by trajectory optimization.
+//!
+//! A plan of `N` steps is a start support foot and `N` displacements (each in its support
+//! foot's frame, relative to the neutral pose, inside the feasible set). To find a plan of
+//! `N − 2` steps (the feet alternate, so the step count's parity is fixed), two
+//! consecutive displacements are removed and the remaining `N − 2` are optimized by
+//! projected Levenberg–Marquardt on
+//! - the goal residual: the last footstep's position and heading error to the target,
+//!   scaled by the tolerances;
+//! - one hinge residual per footstep and obstacle closer than [`CLEARANCE`]: the
+//!   penetration of the foot rectangle (circles: exact signed rectangle–point distance;
+//!   polygons: the separating-axis depth), differentiated numerically in the foot's pose
+//!   and chained analytically through the footstep kinematics.
+//!
+//! After each step every displacement is clipped back into the feasible set (the
+//! environment's clip). A candidate is accepted only when the exact plan check passes
+//! and the target is reached within 90 % of the tolerances, so the optimizer can never
+//! return a worse or an invalid plan; it only ever *shortens* a valid one.
+
+use super::{check_footsteps, Footstep};
+use crate::env::sim::{self, StepClip};
+use crate::geom::{wrap_angle, Circle, ConvexPolygon, Foot, Pose2, Real};
+use crate::robot::RobotConfig;
+
+/// Distance the optimizer keeps between a foot and an obstacle, m.
+pub const CLEARANCE: Real = 0.008;
+
+/// Fraction of the distance and angle tolerances a shortened plan must reach within.
+const GOAL_MARGIN: Real = 0.9;
+
+/// Shortens plans in one scene.
+pub(crate) struct Shortener<'a> {
+    pub robot: &'a RobotConfig,
+    pub clip: StepClip,
+    pub circles: &'a [Circle],
+    pub polygons: &'a [ConvexPolygon],
+    pub target: (Foot, Pose2),
+    /// LM iterations per attempt.
+    pub iterations: usize,
+}
+
+/// A plan as displacements.
+#[derive(Debug, Clone)]
+pub(crate) struct Chain {
+    pub start: (Foot, Pose2),
+    pub d: Vec<[Real; 3]>,
+}
+
+impl Chain {
+    /// The displacements of a footstep sequence.
+    pub fn of(robot: &RobotConfig, footsteps: &[Footstep]) -> Self {
+        let d = footsteps
+            .windows(2)
+            .map(|w| sim::displacement_between(robot, w[0].pose, w[0].foot, w[1].pose))
+            .collect();
+        Chain {
+            start: (footsteps[0].foot, footsteps[0].pose),
+            d,
+        }
+    }
+
+    /// The footsteps.
+    pub fn footsteps(&self, robot: &RobotConfig) -> Vec<Footstep> {
+        let mut out = Vec::with_capacity(self.d.len() + 1);
+        let (mut foot, mut pose) = self.start;
+        out.push(Footstep { foot, pose });
+        for d in &self.d {
+            let (s, c) = pose.theta.sin_cos();
+            pose = sim::place_foot(robot, pose, s, c, foot, *d);
+            foot = foot.other();
+            out.push(Footstep { foot, pose });
+        }
+        out
+    }
+}
+
+/// Penetration of the foot at `pose` into `circle` grown by `margin` (> 0: overlap).
+fn circle_pen(pose: Pose2, l: Real, w: Real, c: &Circle, margin: Real) -> Real {
+    let (s, co) = pose.theta.sin_cos();
+    let dx = c.center.x - pose.x;
+    let dy = c.center.y - pose.y;
+    let lx = (co * dx + s * dy).abs() - l / 2.0;
+    let ly = (-s * dx + co * dy).abs() - w / 2.0;
+    let outside = lx.max(0.0).hypot(ly.max(0.0));
+    let inside = lx.max(ly).min(0.0);
+    c.radius + margin - (outside + inside)
+}
+
+fn poly_pen(pose: Pose2, l: Real, w: Real, p: &ConvexPolygon, margin: Real) -> Real {
+    let (s, c) = pose.theta.sin_cos();
+    p.penetration_trig(pose, s, c, l + 2.0 * margin, w + 2.0 * margin)
+}
+
+impl Shortener<'_> {
+    fn poses(&self, ch: &Chain) -> Vec<(Foot, Pose2)> {
+        let mut out = Vec::with_capacity(ch.d.len() + 1);
+        let (mut foot, mut pose) = ch.start;
+        out.push((foot, pose));
+        for d in &ch.d {
+            let (s, c) = pose.theta.sin_cos();
+            pose = sim::place_foot(self.robot, pose, s, c, foot, *d);
+            foot = foot.other();
+            out.push((foot, pose));
+        }
+        out
+    }
+
+    fn goal_scale(&self) -> (Real, Real) {
+        (
+            0.7 * self.robot.distance_tolerance,
+            0.7 * self.robot.angle_tolerance(),
+        )
+    }
+
+    /// Goal residual (3) and the hinge residuals with their footstep index and pose
+    /// gradient.
+    fn residuals(&self, poses: &[(Foot, Pose2)]) -> (Vec<Real>, Vec<(usize, [Real; 3])>) {
+        let (sd, sa) = self.goal_scale();
+        let last = poses[poses.len() - 1].1;
+        let t = self.target.1;
+        let mut r = vec![
+            (last.x - t.x) / sd,
+            (last.y - t.y) / sd,
+            wrap_angle(last.theta - t.theta) / sa,
+        ];
+        let mut rows = Vec::new();
+        let (l, w) = (self.robot.foot_length, self.robot.foot_width);
+        let k = 1.0 / CLEARANCE;
+        for (i, &(_, p)) in poses.iter().enumerate().skip(1) {
+            let reach = 0.5 * l.hypot(w) + CLEARANCE;
+            for c in self.circles {
+                if (c.center - p.position()).norm() > c.radius + reach {
+                    continue;
+                }
+                let pen = circle_pen(p, l, w, c, CLEARANCE);
+                if pen > 0.0 {
+                    r.push(pen * k);
+                    rows.push((i, num_grad(p, |q| circle_pen(q, l, w, c, CLEARANCE) * k)));
+                }
+            }
+            for poly in self.polygons {
+                let b = poly.bounding_circle();
+                if (b.center - p.position()).norm() > b.radius + reach {
+                    continue;
+                }
+                let pen = poly_pen(p, l, w, poly, CLEARANCE);
+                if pen > 0.0 {
+                    r.push(pen * k);
+                    rows.push((i, num_grad(p, |q| poly_pen(q, l, w, poly, CLEARANCE) * k)));
+                }
+            }
+        }
+        (r, rows)
+    }
+
+    /// Does the chain reach the target within the margin?
+    fn reaches(&self, ch: &Chain) -> bool {
+        let poses = self.poses(ch);
+        let (foot, last) = poses[poses.len() - 1];
+        let t = self.target.1;
+        foot == self.target.0
+            && (last.position() - t.position()).norm() < GOAL_MARGIN * self.robot.distance_tolerance
+            && wrap_angle(last.theta - t.theta).abs() < GOAL_MARGIN * self.robot.angle_tolerance()
+    }
+
+    /// Is the chain a valid plan reaching the target?
+    pub fn accept(&self, ch: &Chain) -> Option<Vec<Footstep>> {
+        if !self.reaches(ch) {
+            return None;
+        }
+        let f = ch.footsteps(self.robot);
+        check_footsteps(self.robot, &f, self.circles, self.polygons)
+            .is_empty()
+            .then_some(f)
+    }
+
+    fn project(&self, ch: &mut Chain) {
+        let mut foot = ch.start.0;
+        for d in &mut ch.d {
+            let sg = foot.sigma();
+            *d = self.clip.clip(foot, [d[0], sg * d[1], sg * d[2]]);
+            foot = foot.other();
+        }
+    }
+
+    /// Projected Levenberg–Marquardt from `ch`; returns the footsteps when it ends on a
+    /// valid plan.
+    pub fn solve(&self, mut ch: Chain) -> Option<Vec<Footstep>> {
+        let n = ch.d.len();
+        if n == 0 {
+            return None;
+        }
+        self.project(&mut ch);
+        let s = [
+            self.robot.max_forward,
+            self.robot.max_lateral,
+            self.robot.max_rotation(),
+        ];
+        let mut lambda = 1e-2;
+        let mut poses = self.poses(&ch);
+        let (mut r, mut rows) = self.residuals(&poses);
+        let mut cost: Real = r.iter().map(|v| v * v).sum();
+        for _ in 0..self.iterations {
+            if let Some(f) = self.accept(&ch) {
+                return Some(f);
+            }
+            let m = r.len();
+            // Jacobian rows over the 3n scaled variables.
+            let mut jac = vec![0.0; m * 3 * n];
+            let (sd, sa) = self.goal_scale();
+            let last = poses[n].1;
+            for j in 1..=n {
+                let prev = poses[j - 1].1;
+                let pj = poses[j].1;
+                let (sn, cs) = prev.theta.sin_cos();
+                let base = 3 * (j - 1);
+                // Goal rows: d pose_n / d u_j.
+                let cols = pose_jac(last, pj, sn, cs, s);
+                for (c, col) in cols.iter().enumerate() {
+                    jac[base + c] = col[0] / sd;
+                    jac[3 * n + base + c] = col[1] / sd;
+                    jac[6 * n + base + c] = col[2] / sa;
+                }
+                for (row, &(i, g)) in rows.iter().enumerate() {
+                    if j > i {
+                        continue;
+                    }
+                    let pi = poses[i].1;
+                    let cols = pose_jac(pi, pj, sn, cs, s);
+                    for (c, col) in cols.iter().enumerate() {
+                        jac[(3 + row) * 3 * n + base + c] =
+                            g[0] * col[0] + g[1] * col[1] + g[2] * col[2];
+                    }
+                }
+            }
+            // Δu = −Jᵀ (J Jᵀ + λ I)⁻¹ r.
+            let mut improved = false;
+            for _ in 0..6 {
+                let mut a = vec![0.0; m * m];
+                for p in 0..m {
+                    for q in p..m {
+                        let v: Real = (0..3 * n)
+                            .map(|k| jac[p * 3 * n + k] * jac[q * 3 * n + k])
+                            .sum();
+                        a[p * m + q] = v;
+                        a[q * m + p] = v;
+                    }
+                    a[p * m + p] += lambda;
+                }
+                let Some(z) = solve_spd(&mut a, &r, m) else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                let mut trial = ch.clone();
+                for (j, d) in trial.d.iter_mut().enumerate() {
+                    for c in 0..3 {
+                        let du: Real = (0..m).map(|p| jac[p * 3 * n + 3 * j + c] * z[p]).sum();
+                        d[c] -= du * s[c];
+                    }
+                }
+                self.project(&mut trial);
+                let tp = self.poses(&trial);
+                let (tr, trows) = self.residuals(&tp);
+                let tc: Real = tr.iter().map(|v| v * v).sum();
+                if tc < cost {
+                    ch = trial;
+                    poses = tp;
+                    r = tr;
+                    rows = trows;
+                    cost = tc;
+                    lambda = (lambda * 0.3).max(1e-6);
+                    improved = true;
+                    break;
+                }
+                lambda *= 8.0;
+            }
+            if !improved {
+                break;
+            }
+        }
+        self.accept(&ch)
+    }
+
+    /// Tries to shorten a valid plan by two steps (several ways of removing two
+    /// consecutive steps); `None` when none converges.
+    pub fn shorten(&self, footsteps: &[Footstep]) -> Option<Vec<Footstep>> {
+        let ch = Chain::of(self.robot, footsteps);
+        let n = ch.d.len();
+        if n < 3 {
+            return None;
+        }
+        let s = [
+            self.robot.max_forward,
+            self.robot.max_lateral,
+            self.robot.max_rotation(),
+        ];
+        let norm = |d: &[Real; 3]| (0..3).map(|k| (d[k] / s[k]) * (d[k] / s[k])).sum::<Real>();
+        // The weakest consecutive pair, the last, the first and the middle pair.
+        let weakest = (0..n - 1)
+            .min_by(|&a, &b| {
+                (norm(&ch.d[a]) + norm(&ch.d[a + 1]))
+                    .total_cmp(&(norm(&ch.d[b]) + norm(&ch.d[b + 1])))
+            })
+            .unwrap_or(0);
+        let mut cuts = vec![weakest, n - 2, 0, n / 2 - 1];
+        cuts.dedup();
+        let mut seen = Vec::new();
+        for k in cuts {
+            if seen.contains(&k) {
+                continue;
+            }
+            seen.push(k);
+            let mut c = ch.clone();
+            c.d.drain(k..k + 2);
+            if let Some(f) = self.solve(c) {
+                return Some(f);
+            }
+        }
+        None
+    }
+}
+
+/// Columns `d pose_i / d u_j` (x, y, θ rows) for the footstep `j` placed from a support
+/// with heading sine/cosine `sn`/`cs`, `pj` the footstep's pose, `pi` a later one.
+#[inline]
+fn pose_jac(pi: Pose2, pj: Pose2, sn: Real, cs: Real, s: [Real; 3]) -> [[Real; 3]; 3] {
+    [
+        [cs * s[0], sn * s[0], 0.0],
+        [-sn * s[1], cs * s[1], 0.0],
+        [-(pi.y - pj.y) * s[2], (pi.x - pj.x) * s[2], s[2]],
+    ]
+}
+
+/// Central-difference gradient of `f` in the pose.
+fn num_grad(p: Pose2, f: impl Fn(Pose2) -> Real) -> [Real; 3] {
+    let h = 1e-6;
+    [
+        (f(Pose2::new(p.x + h, p.y, p.theta)) - f(Pose2::new(p.x - h, p.y, p.theta))) / (2.0 * h),
+        (f(Pose2::new(p.x, p.y + h, p.theta)) - f(Pose2::new(p.x, p.y - h, p.theta))) / (2.0 * h),
+        (f(Pose2::new(p.x, p.y, p.theta + h)) - f(Pose2::new(p.x, p.y, p.theta - h))) / (2.0 * h),
+    ]
+}
+
+/// Solves `A x = b` for a symmetric positive definite `m × m` `A` (Cholesky, in place).
+fn solve_spd(a: &mut [Real], b: &[Real], m: usize) -> Option<Vec<Real>> {
+    for j in 0..m {
+        let mut d = a[j * m + j];
+        for k in 0..j {
+            d -= a[j * m + k] * a[j * m + k];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return None;
+        }
+        let d = d.sqrt();
+        a[j * m + j] = d;
+        for i in j + 1..m {
+            let mut v = a[i * m + j];
+            for k in 0..j {
+                v -= a[i * m + k] * a[j * m + k];
+            }
+            a[i * m + j] = v / d;
+        }
+    }
+    let mut y = b.to_vec();
+    for i in 0..m {
+        for k in 0..i {
+            y[i] -= a[i * m + k] * y[k];
+        }
+        y[i] /= a[i * m + i];
+    }
+    for i in (0..m).rev() {
+        for k in i + 1..m {
+            y[i] -= a[k * m + i] * y[k];
+        }
+        y[i] /= a[i * m + i];
+    }
+    Some(y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The analytic chain Jacobian matches finite differences of the kinematics.
+    #[test]
+    fn chain_jacobian_matches_finite_differences() {
+        let robot = RobotConfig::default();
+        let sh = Shortener {
+            robot: &robot,
+            clip: StepClip::new(&robot),
+            circles: &[],
+            polygons: &[],
+            target: (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
+            iterations: 10,
+        };
+        let ch = Chain {
+            start: (Foot::Left, Pose2::new(0.1, -0.2, 0.7)),
+            d: vec![
+                [0.05, 0.01, 0.2],
+                [0.03, -0.02, -0.1],
+                [0.06, 0.0, 0.25],
+                [0.0, 0.02, 0.1],
+            ],
+        };
+        let s = [robot.max_forward, robot.max_lateral, robot.max_rotation()];
+        let poses = sh.poses(&ch);
+        let n = ch.d.len();
+        for j in 1..=n {
+            let (sn, cs) = poses[j - 1].1.theta.sin_cos();
+            for i in j..=n {
+                let cols = pose_jac(poses[i].1, poses[j].1, sn, cs, s);
+                for c in 0..3 {
+                    let h = 1e-6;
+                    let mut a = ch.clone();
+                    a.d[j - 1][c] += h * s[c];
+                    let mut b = ch.clone();
+                    b.d[j - 1][c] -= h * s[c];
+                    let (pa, pb) = (sh.poses(&a)[i].1, sh.poses(&b)[i].1);
+                    let fd = [
+                        (pa.x - pb.x) / (2.0 * h),
+                        (pa.y - pb.y) / (2.0 * h),
+                        wrap_angle(pa.theta - pb.theta) / (2.0 * h),
+                    ];
+                    for k in 0..3 {
+                        assert!(
+                            (fd[k] - cols[c][k]).abs() < 1e-5,
+                            "i {i} j {j} c {c} k {k}: {} vs {}",
+                            fd[k],
+                            cols[c][k]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cholesky_solves() {
+        let mut a = vec![4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0];
+        let a0 = a.clone();
+        let b = [1.0, -2.0, 0.5];
+        let x = solve_spd(&mut a, &b, 3).unwrap();
+        for i in 0..3 {
+            let v: Real = (0..3).map(|k| a0[i * 3 + k] * x[k]).sum();
+            assert!((v - b[i]).abs() < 1e-12);
+        }
+        assert!(solve_spd(&mut [0.0], &[1.0], 1).is_none());
+    }
+
+    #[test]
+    fn circle_penetration_is_signed_distance() {
+        let p = Pose2::new(0.0, 0.0, 0.0);
+        // 0.1 m ahead of the toe: distance 0.1, radius 0.05 → −0.05.
+        let c = Circle::new(0.17, 0.0, 0.05);
+        assert!((circle_pen(p, 0.14, 0.08, &c, 0.0) + 0.05).abs() < 1e-12);
+        // Centre inside the foot, 0.02 from the side edge.
+        let c = Circle::new(0.0, 0.02, 0.01);
+        assert!((circle_pen(p, 0.14, 0.08, &c, 0.0) - 0.03).abs() < 1e-12);
+    }
+}
