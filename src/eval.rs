@@ -25,6 +25,9 @@ pub struct EpisodeOutcome {
     pub start_overlap: bool,
     /// ... and no first step avoids a collision ([`start_trapped`]).
     pub trapped: bool,
+    /// A footstep would have landed on (actor: was refused) or lands on (plan) the
+    /// support foot.
+    pub self_collided: bool,
 }
 
 /// Runs one episode of `env` (already reset) with a deterministic `policy`, which maps an
@@ -37,10 +40,12 @@ pub fn run_episode(
     let trapped = start_overlap && start_trapped(&env.env);
     let mut obs = env.env.observation();
     let mut collided = false;
+    let mut self_collided = false;
     loop {
         let a = policy(&obs);
         let s = env.step(a);
         collided |= s.info.collision;
+        self_collided |= s.info.self_collision;
         obs = s.obs;
         if s.terminated || s.truncated {
             return EpisodeOutcome {
@@ -50,6 +55,7 @@ pub fn run_episode(
                 truncated: s.truncated && !s.terminated,
                 start_overlap,
                 trapped,
+                self_collided,
             };
         }
     }
@@ -106,6 +112,26 @@ pub fn start_trapped(env: &FootstepEnv) -> bool {
     })
 }
 
+/// Does any footstep of a plan overlap the one before it (its support foot, grown by the
+/// robot's clearance)? Tested on the world poses
+/// ([`crate::stepset::feet_overlap`]), independently of the step-set code of
+/// [`crate::planner::check_plan`].
+#[must_use]
+pub fn plan_self_collides(
+    robot: &crate::robot::RobotConfig,
+    footsteps: &[crate::planner::Footstep],
+) -> bool {
+    footsteps.windows(2).any(|w| {
+        crate::stepset::feet_overlap(
+            w[0].pose,
+            w[1].pose,
+            robot.foot_length,
+            robot.foot_width,
+            robot.feet_clearance,
+        )
+    })
+}
+
 /// Aggregates outcomes. Success means reached without collision.
 #[must_use]
 pub fn summarize(outcomes: &[EpisodeOutcome]) -> EvalReport {
@@ -132,6 +158,7 @@ pub fn summarize(outcomes: &[EpisodeOutcome]) -> EvalReport {
             clear_ok as Real / clear.len() as Real
         },
         trapped_start_rate: outcomes.iter().filter(|o| o.trapped).count() as Real / n,
+        self_collision_rate: outcomes.iter().filter(|o| o.self_collided).count() as Real / n,
     }
 }
 
@@ -200,17 +227,20 @@ pub fn evaluate_planner(
                 truncated: false,
                 start_overlap,
                 trapped,
+                self_collided: false,
             });
             continue;
         };
         let collided = plan.problems.iter().any(|p| p.contains("collides"));
+        let self_collided = plan_self_collides(&config.robot, &plan.footsteps);
         outcomes.push(EpisodeOutcome {
             steps: plan.steps as u32,
-            reached: plan.reached,
+            reached: plan.reached && !self_collided,
             collided,
             truncated: !plan.reached,
             start_overlap,
             trapped,
+            self_collided,
         });
     }
     Ok((summarize(&outcomes), outcomes))
@@ -233,6 +263,7 @@ mod tests {
             start_overlap_rate: 0.0,
             clear_start_success_rate: Real::NAN,
             trapped_start_rate: 0.0,
+            self_collision_rate: 0.0,
         };
         let text = serde_json::to_string(&r).unwrap();
         assert!(text.contains("\"mean_steps\":null"), "{text}");

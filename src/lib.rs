@@ -64,6 +64,7 @@ pub mod rl;
 pub mod robot;
 pub mod scene;
 pub mod search;
+pub mod stepset;
 pub mod tensors;
 
 pub use error::{Error, Result};

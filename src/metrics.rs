@@ -38,6 +38,13 @@ pub struct EvalReport {
     /// `1 − trapped_start_rate` bounds the success rate any policy can reach.
     #[serde(default)]
     pub trapped_start_rate: Real,
+    /// Fraction of episodes in which a footstep would have landed on the support foot
+    /// (issue 11). The environment refuses such a step (the actor alone: the episode
+    /// goes on, the step is paid); a plan that contains one is a failure (the planner
+    /// never emits one; this is checked on the world poses independently of
+    /// [`crate::planner::check_plan`]). 0 for a robot whose step set cannot self-collide.
+    #[serde(default)]
+    pub self_collision_rate: Real,
 }
 
 fn nan() -> Real {

@@ -391,6 +391,18 @@ impl Planner {
         }
     }
 
+    /// Would a footstep at `pose` from the support foot `support` overlap it
+    /// ([`crate::stepset::StepGeometry::self_collides`])? Always `false` for a step set
+    /// that cannot self-collide (Sigmaban's), without computing anything.
+    #[inline]
+    fn lands_on_support(&self, support: (Foot, Pose2), pose: Pose2) -> bool {
+        let g = self.clip.geometry();
+        g.can_self_collide() && {
+            let d = sim::displacement_between(&self.robot, support.1, support.0, pose);
+            g.self_collides(sim::mirror(support.0, d))
+        }
+    }
+
     /// Rolls the actor out for `req` and checks the result.
     ///
     /// # Errors
@@ -623,15 +635,28 @@ pub fn check_scene_plan(robot: &RobotConfig, footsteps: &[Footstep], scene: &Sce
 }
 
 /// Checks a footstep sequence: sides alternate, each displacement lies inside the robot's
-/// feasible set (Eq. 1, relative slack 1e-9), no footstep overlaps an obstacle (exact).
-/// Returns the problems found (empty: the plan is sound). Any planner's output can be
-/// checked with it.
+/// feasible step set (its gauge ≤ 1 + 1e-9, [`crate::stepset::StepGeometry::contains`];
+/// the ellipsoid norm of Eq. (1) for the paper's set), no footstep overlaps the support
+/// foot it is taken from (self-collision, with the robot's `feet_clearance`) and none
+/// overlaps an obstacle (exact). Returns the problems found (empty: the plan is sound).
+/// Any planner's output can be checked with it.
 #[must_use]
 pub fn check_plan(
     robot: &RobotConfig,
     footsteps: &[Footstep],
     obstacles: &[Circle],
 ) -> Vec<String> {
+    check_plan_with(&sim::StepClip::new(robot), robot, footsteps, obstacles)
+}
+
+/// [`check_plan`] with the step set compiled.
+pub(crate) fn check_plan_with(
+    clip: &sim::StepClip,
+    robot: &RobotConfig,
+    footsteps: &[Footstep],
+    obstacles: &[Circle],
+) -> Vec<String> {
+    let geometry = clip.geometry();
     let mut problems = Vec::new();
     for (i, f) in footsteps.iter().enumerate() {
         if !f.pose.is_finite() {
@@ -662,13 +687,20 @@ pub fn check_plan(
                 continue;
             }
             let d = sim::displacement_between(robot, prev.pose, prev.foot, f.pose);
-            if !robot.is_feasible(d, 1e-9) {
+            let c = sim::mirror(prev.foot, d);
+            if !geometry.contains(c, 1e-9) {
                 problems.push(format!(
-                    "footstep {i}: displacement ({:.4}, {:.4}, {:.4}) is outside the feasible set (norm {:.4})",
+                    "footstep {i}: displacement ({:.4}, {:.4}, {:.4}) is outside the feasible set (gauge {:.4})",
                     d[0],
                     d[1],
                     d[2],
-                    robot.ellipsoid_norm(d)
+                    geometry.gauge(c)
+                ));
+            }
+            if geometry.self_collides(c) {
+                problems.push(format!(
+                    "footstep {i} ({}) overlaps the support foot (self-collision)",
+                    f.foot
                 ));
             }
         }

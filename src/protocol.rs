@@ -51,6 +51,9 @@ struct ResetRequest {
 #[derive(Serialize)]
 struct InfoOut {
     collision: bool,
+    /// Only written when true (never for Sigmaban's default set: output unchanged).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    self_collision: bool,
     support_foot: Foot,
     support_pose: [Real; 3],
 }
@@ -59,6 +62,7 @@ impl From<StepInfo> for InfoOut {
     fn from(i: StepInfo) -> Self {
         Self {
             collision: i.collision,
+            self_collision: i.self_collision,
             support_foot: i.support_foot,
             support_pose: [i.support_pose.x, i.support_pose.y, i.support_pose.theta],
         }
@@ -147,6 +151,7 @@ impl EnvServer {
                     obs,
                     info: InfoOut {
                         collision: false,
+                        self_collision: false,
                         support_foot: e.support_foot(),
                         support_pose: {
                             let p = e.support_pose();

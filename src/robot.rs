@@ -11,6 +11,7 @@
 
 use crate::error::{check_positive, Error, Result};
 use crate::geom::Real;
+pub use crate::stepset::{StepGeometry, StepSet};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -36,6 +37,19 @@ pub struct RobotConfig {
     pub distance_tolerance: Real,
     /// ...and its heading is within this, degrees. Paper: 5.
     pub angle_tolerance_deg: Real,
+    /// The feasible step set (`[step_set]` table; default: the paper's ellipsoid of the
+    /// `max_*` fields). See [`crate::stepset`].
+    #[serde(skip_serializing_if = "StepSet::is_default")]
+    pub step_set: StepSet,
+    /// A footstep is infeasible when its rectangle overlaps the support foot's grown by
+    /// this much on every side, m. Default 0 (overlap only).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub feet_clearance: Real,
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if signature
+fn is_zero(v: &Real) -> bool {
+    *v == 0.0
 }
 
 impl Default for RobotConfig {
@@ -50,6 +64,8 @@ impl Default for RobotConfig {
             max_rotation_deg: 20.0,
             distance_tolerance: 0.05,
             angle_tolerance_deg: 5.0,
+            step_set: StepSet::Ellipsoid,
+            feet_clearance: 0.0,
         }
     }
 }
@@ -86,6 +102,17 @@ impl RobotConfig {
                 format!("must be < 180, got {}", self.angle_tolerance_deg),
             ));
         }
+        crate::error::check_non_negative("robot.feet_clearance", self.feet_clearance)?;
+        let geometry = StepGeometry::try_new(self)?;
+        if geometry.self_collides([0.0; 3]) {
+            return Err(Error::config(
+                "robot.feet_spacing",
+                format!(
+                    "{} m puts the feet on each other in the neutral stance (foot_width {} + feet_clearance {})",
+                    self.feet_spacing, self.foot_width, self.feet_clearance
+                ),
+            ));
+        }
         Ok(())
     }
 
@@ -116,12 +143,24 @@ impl RobotConfig {
         self.angle_tolerance_deg.to_radians()
     }
 
-    /// The symmetric action box `(low, high)`: `±(max_forward, max_lateral, max_rotation)`.
-    /// Symmetric on purpose (0 = "do not move"); backward steps are bounded by the ellipsoid.
+    /// The symmetric action box `(low, high)`: `±(max_forward, max_lateral, max_rotation)`
+    /// for the paper's ellipsoid, the symmetric bounding box of the step set otherwise
+    /// ([`StepGeometry::scale`]): the actor's action scale. Symmetric on purpose (0 = "do
+    /// not move"); backward steps are bounded by the set.
     #[must_use]
     pub fn action_box(&self) -> ([Real; 3], [Real; 3]) {
-        let h = [self.max_forward, self.max_lateral, self.max_rotation()];
+        let h = if self.step_set.is_default() {
+            [self.max_forward, self.max_lateral, self.max_rotation()]
+        } else {
+            StepGeometry::new(self).scale()
+        };
         ([-h[0], -h[1], -h[2]], h)
+    }
+
+    /// The compiled step set ([`StepGeometry`]); build it once and reuse it.
+    #[must_use]
+    pub fn step_geometry(&self) -> StepGeometry {
+        StepGeometry::new(self)
     }
 
     /// The ellipsoid norm of Eq. (1) of a displacement (≤ 1 means feasible), with the
@@ -174,20 +213,31 @@ impl RobotConfig {
     }
 }
 
-/// The robot's feasible step set (the ellipsoid of Eq. (1)) in the actor's scaled action
-/// units (the action box mapped to `[-1, 1]³`), for [`crate::rl::td3::Td3Config::feasible_actions`]
-/// and for models trained with it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The robot's feasible step set in the actor's scaled action units (the action box mapped
+/// to `[-1, 1]³`), for [`crate::rl::td3::Td3Config::feasible_actions`] and for models
+/// trained with it: the projection the environment applies (its clip) and its backward
+/// pass.
+///
+/// * The paper's ellipsoid: the radial projection of the reference's clip (actions of the
+///   box are inside the clamp), gradients in closed form, penalty `w·max(0, ‖u‖_E − 1)²`.
+/// * Other sets ([`StepSet`]): the exact Euclidean projection
+///   ([`StepGeometry::project_scaled`]); its Jacobian and the penalty's gradient
+///   `w·max(0, gauge(u) − 1)²` by central differences (h = 1e-6 in f64), which is exact
+///   to O(h²) away from the set's edges and kinks.
+#[derive(Debug, Clone, PartialEq)]
 pub struct FeasibleSet {
-    /// Semi-axes in scaled units: x forward, x backward, y, θ.
+    /// Semi-axes in scaled units: x forward, x backward, y, θ (the paper's ellipsoid).
     semi_axes: [f32; 4],
+    /// The step set, for sets other than the paper's ellipsoid.
+    exact: Option<Box<StepGeometry>>,
 }
 
 impl FeasibleSet {
-    /// The ellipsoid of `robot` in units of its action box.
+    /// The step set of `robot` in units of its action box.
     #[must_use]
     pub fn of_robot(robot: &RobotConfig) -> Self {
         let (_, hi) = robot.action_box();
+        let geometry = StepGeometry::new(robot);
         Self {
             semi_axes: [
                 (robot.max_forward / hi[0]) as f32,
@@ -195,6 +245,7 @@ impl FeasibleSet {
                 (robot.max_lateral / hi[1]) as f32,
                 (robot.max_rotation() / hi[2]) as f32,
             ],
+            exact: (!geometry.is_reference()).then(|| Box::new(geometry)),
         }
     }
 
@@ -209,18 +260,28 @@ impl FeasibleSet {
         [ax, self.semi_axes[2], self.semi_axes[3]]
     }
 
-    /// The ellipsoid norm of a scaled action (≤ 1: feasible).
+    /// The gauge of a scaled action (≤ 1: feasible); the ellipsoid norm for the paper's set.
     #[inline]
     #[must_use]
     pub fn norm(&self, u: &[f32]) -> f32 {
+        if let Some(g) = &self.exact {
+            let s = g.scale();
+            return g.gauge(std::array::from_fn(|k| f64::from(u[k]) * s[k])) as f32;
+        }
         let ax = self.axes(u);
         ((u[0] / ax[0]).powi(2) + (u[1] / ax[1]).powi(2) + (u[2] / ax[2]).powi(2)).sqrt()
     }
 
-    /// Projects a scaled action of the box onto the ellipsoid as the environment does
-    /// (radially; unchanged inside).
+    /// Projects a scaled action onto the set as the environment does (unchanged inside).
     #[inline]
     pub fn project(&self, u: &mut [f32]) {
+        if let Some(g) = &self.exact {
+            let p = g.project_scaled(std::array::from_fn(|k| f64::from(u[k])));
+            for k in 0..3 {
+                u[k] = p[k] as f32;
+            }
+            return;
+        }
         let e = self.norm(u);
         if e > 1.0 {
             for v in u.iter_mut() {
@@ -233,6 +294,9 @@ impl FeasibleSet {
     /// plus the penalty `w · max(0, norm(u) − 1)²`'s gradient; returns the penalty.
     #[inline]
     pub(crate) fn backward(&self, u: &[f32], g: &mut [f32], w: f32) -> f32 {
+        if let Some(geo) = &self.exact {
+            return Self::backward_exact(geo, u, g, w);
+        }
         let e = self.norm(u);
         if e <= 1.0 {
             return 0.0;
@@ -245,6 +309,33 @@ impl FeasibleSet {
             g[k] = g[k] / e - de[k] * ug / (e * e) + 2.0 * w * (e - 1.0) * de[k];
         }
         w * (e - 1.0) * (e - 1.0)
+    }
+
+    /// [`FeasibleSet::backward`] for an exact projection: central differences.
+    fn backward_exact(geo: &StepGeometry, u: &[f32], g: &mut [f32], w: f32) -> f32 {
+        const H: f64 = 1e-6;
+        let s = geo.scale();
+        let x: [f64; 3] = std::array::from_fn(|k| f64::from(u[k]));
+        let gauge = |v: [f64; 3]| geo.gauge(std::array::from_fn(|k| v[k] * s[k]));
+        let e = gauge(x);
+        if e <= 1.0 {
+            return 0.0;
+        }
+        let gin: [f64; 3] = std::array::from_fn(|k| f64::from(g[k]));
+        let mut out = [0.0f64; 3];
+        for (j, o) in out.iter_mut().enumerate() {
+            let (mut a, mut b) = (x, x);
+            a[j] += H;
+            b[j] -= H;
+            let (pa, pb) = (geo.project_scaled(a), geo.project_scaled(b));
+            let dp: f64 = (0..3).map(|k| gin[k] * (pa[k] - pb[k])).sum::<f64>() / (2.0 * H);
+            let de = (gauge(a) - gauge(b)) / (2.0 * H);
+            *o = dp + 2.0 * f64::from(w) * (e - 1.0) * de;
+        }
+        for k in 0..3 {
+            g[k] = out[k] as f32;
+        }
+        (f64::from(w) * (e - 1.0) * (e - 1.0)) as f32
     }
 }
 

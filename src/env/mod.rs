@@ -479,6 +479,10 @@ impl ResetOptions {
 pub struct StepInfo {
     /// Did the new support foot hit the obstacle?
     pub collision: bool,
+    /// Was the step refused because the swing foot would have landed on the support foot
+    /// ([`crate::stepset::StepGeometry::self_collides`])? The feet then stay where they
+    /// were and the step pays the collision penalty. Never for Sigmaban's default set.
+    pub self_collision: bool,
     /// The support foot after the step.
     pub support_foot: Foot,
     /// Its world pose.
@@ -687,7 +691,11 @@ impl FootstepEnv {
     #[inline]
     pub fn step(&mut self, action: [Real; 3]) -> Step {
         let action = action.map(|v| if v.is_finite() { v } else { 0.0 });
-        let d = self.clip.clip(self.support_foot, action);
+        let canonical = self.clip.clip_canonical(action);
+        if self.clip.geometry().self_collides(canonical) {
+            return self.refused_step();
+        }
+        let d = sim::mirror(self.support_foot, canonical);
         let robot = &self.config.robot;
         let off = self.support_foot.sigma() * robot.feet_spacing;
         let (s, c) = (self.sin, self.cos);
@@ -726,6 +734,7 @@ impl FootstepEnv {
                 }));
         let info = StepInfo {
             collision,
+            self_collision: false,
             support_foot: self.support_foot,
             support_pose: self.support,
         };
@@ -759,6 +768,33 @@ impl FootstepEnv {
             terminated: reached,
             truncated: false,
             info,
+        }
+    }
+
+    /// A step whose swing foot would land on the support foot: refused. Nothing moves, the
+    /// step pays the collision penalty plus the shaping of the unchanged state, and
+    /// `info.self_collision` says why.
+    #[cold]
+    fn refused_step(&self) -> Step {
+        let o = self.observation();
+        let r = &self.config.reward;
+        let shaping = if r.shaping {
+            let ang = crate::geom::wrap_angle(self.target.theta - self.support.theta).abs();
+            r.distance_weight * obs::target_distance(&o) + r.angle_weight * ang
+        } else {
+            0.0
+        };
+        Step {
+            obs: o,
+            reward: -r.collision_penalty - shaping,
+            terminated: false,
+            truncated: false,
+            info: StepInfo {
+                collision: false,
+                self_collision: true,
+                support_foot: self.support_foot,
+                support_pose: self.support,
+            },
         }
     }
 

@@ -2,72 +2,72 @@
 //! swing foot and swapping the support foot (Sec. IV, Fig. 4).
 
 use crate::geom::{Foot, Pose2, Real};
-use crate::robot::RobotConfig;
+use crate::robot::{RobotConfig, StepGeometry};
 
-/// The displacement actually taken for a raw policy action on `support_foot`: the action's
-/// `dy`, `dθ` are negated on a left support (the policy acts in the right-support mirrored
-/// frame), then it is clipped by [`RobotConfig::clip_step`]. The result is expressed in the
-/// real support frame, relative to the neutral pose.
+/// The displacement actually taken for a raw policy action on `support_foot`: the action
+/// (in the policy's mirrored, canonical frame: right support) is clipped onto the robot's
+/// step set ([`crate::stepset::StepGeometry::clip`]), then mirrored to the real support
+/// frame (`dy`, `dθ` negated on a left support, [`mirror`]). For the paper's symmetric
+/// ellipsoid this is bit for bit the reference's "mirror, then clip". The result is
+/// relative to the neutral pose. Compiles the step set on every call: hot paths use
+/// [`StepClip`].
 #[inline]
 #[must_use]
 pub fn displacement(robot: &RobotConfig, support_foot: Foot, action: [Real; 3]) -> [Real; 3] {
-    let s = support_foot.sigma();
-    robot.clip_step([action[0], s * action[1], s * action[2]])
+    StepClip::new(robot).clip(support_foot, action)
 }
 
-/// [`displacement`] with the limits' reciprocals precomputed (the environment's hot path).
-#[derive(Debug, Clone, Copy)]
+/// The canonical (right-support) step of a real displacement on `support_foot`, and back:
+/// `(dx, σ·dy, σ·dθ)` with σ = −1 on a left support (its own inverse).
+#[inline]
+#[must_use]
+pub fn mirror(support_foot: Foot, d: [Real; 3]) -> [Real; 3] {
+    let s = support_foot.sigma();
+    [d[0], s * d[1], s * d[2]]
+}
+
+/// [`displacement`] with the step set compiled once (the environment's and the planner's
+/// hot path), plus the self-collision test.
+#[derive(Debug, Clone, PartialEq)]
 pub struct StepClip {
-    fwd: Real,
-    bwd: Real,
-    lat: Real,
-    rot: Real,
-    inv_fwd: Real,
-    inv_bwd: Real,
-    inv_lat: Real,
-    inv_rot: Real,
+    geometry: StepGeometry,
 }
 
 impl StepClip {
-    /// Precomputes the limits of `robot`.
+    /// Compiles the step set of `robot`.
     #[must_use]
     pub fn new(robot: &RobotConfig) -> Self {
-        let rot = robot.max_rotation();
         Self {
-            fwd: robot.max_forward,
-            bwd: robot.max_backward,
-            lat: robot.max_lateral,
-            rot,
-            inv_fwd: 1.0 / robot.max_forward,
-            inv_bwd: 1.0 / robot.max_backward,
-            inv_lat: 1.0 / robot.max_lateral,
-            inv_rot: 1.0 / rot,
+            geometry: StepGeometry::new(robot),
         }
     }
 
-    /// Same result as [`displacement`] (to rounding).
+    /// The step set.
+    #[must_use]
+    pub fn geometry(&self) -> &StepGeometry {
+        &self.geometry
+    }
+
+    /// The real displacement for a raw action on `support_foot` (see [`displacement`]).
     #[inline]
     #[must_use]
     pub fn clip(&self, support_foot: Foot, action: [Real; 3]) -> [Real; 3] {
-        let sg = support_foot.sigma();
-        let c = [
-            action[0].clamp(-self.fwd, self.fwd),
-            (sg * action[1]).clamp(-self.lat, self.lat),
-            (sg * action[2]).clamp(-self.rot, self.rot),
-        ];
-        let (fx, ifx) = if c[0] >= 0.0 {
-            (self.fwd, self.inv_fwd)
-        } else {
-            (self.bwd, self.inv_bwd)
-        };
-        let u = [c[0] * ifx, c[1] * self.inv_lat, c[2] * self.inv_rot];
-        let n2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        if n2 > 1.0 {
-            let k = 1.0 / n2.sqrt();
-            [u[0] * k * fx, u[1] * k * self.lat, u[2] * k * self.rot]
-        } else {
-            c
-        }
+        mirror(support_foot, self.geometry.clip(action))
+    }
+
+    /// The clipped step in the canonical frame.
+    #[inline]
+    #[must_use]
+    pub fn clip_canonical(&self, action: [Real; 3]) -> [Real; 3] {
+        self.geometry.clip(action)
+    }
+
+    /// Is the real displacement `d` on `support_foot` feasible (inside the set with slack
+    /// `tol`, swing foot clear of the support foot)?
+    #[inline]
+    #[must_use]
+    pub fn feasible(&self, support_foot: Foot, d: [Real; 3], tol: Real) -> bool {
+        self.geometry.feasible(mirror(support_foot, d), tol)
     }
 }
 
@@ -145,6 +145,36 @@ mod tests {
 
     #[test]
     fn step_clip_matches_displacement() {
+        // "Clip in the canonical frame, then mirror" is bit for bit the environment's
+        // former "mirror, then clip" (this function, the code before issue 11) for the
+        // paper's ellipsoid, and within rounding of robot.clip_step.
+        fn former(robot: &RobotConfig, foot: Foot, a: [Real; 3]) -> [Real; 3] {
+            let sg = foot.sigma();
+            let (fwd, bwd, lat, rot) = (
+                robot.max_forward,
+                robot.max_backward,
+                robot.max_lateral,
+                robot.max_rotation(),
+            );
+            let c = [
+                a[0].clamp(-fwd, fwd),
+                (sg * a[1]).clamp(-lat, lat),
+                (sg * a[2]).clamp(-rot, rot),
+            ];
+            let (fx, ifx) = if c[0] >= 0.0 {
+                (fwd, 1.0 / fwd)
+            } else {
+                (bwd, 1.0 / bwd)
+            };
+            let u = [c[0] * ifx, c[1] * (1.0 / lat), c[2] * (1.0 / rot)];
+            let n2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+            if n2 > 1.0 {
+                let k = 1.0 / n2.sqrt();
+                [u[0] * k * fx, u[1] * k * lat, u[2] * k * rot]
+            } else {
+                c
+            }
+        }
         let robot = RobotConfig::default();
         let clip = StepClip::new(&robot);
         for (i, a) in [
@@ -152,15 +182,18 @@ mod tests {
             [-0.08, 0.01, -0.1],
             [0.0, 0.0, 0.0],
             [0.02, -0.03, 0.2],
+            [0.07, -0.039, -0.33],
         ]
         .into_iter()
         .enumerate()
         {
             for foot in [Foot::Left, Foot::Right] {
                 let x = clip.clip(foot, a);
-                let y = displacement(&robot, foot, a);
+                assert_eq!(x, former(&robot, foot, a), "case {i}");
+                let s = foot.sigma();
+                let y = robot.clip_step([a[0], s * a[1], s * a[2]]);
                 for k in 0..3 {
-                    assert_abs_diff_eq!(x[k], y[k], epsilon = 1e-15);
+                    assert!((x[k] - y[k]).abs() <= 1e-16, "case {i}");
                 }
                 assert!(robot.ellipsoid_norm(x) <= 1.0 + 1e-12, "case {i}");
             }

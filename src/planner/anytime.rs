@@ -123,7 +123,7 @@ impl Planner {
         let robot = self.robot.clone();
         let sh = Shortener {
             robot: &robot,
-            clip: self.clip,
+            clip: self.clip.clone(),
             circles: &scene.circles,
             polygons: &scene.polygons,
             target: scene.target,

@@ -50,7 +50,10 @@ impl Planner {
         let scale = self.scale;
         let mut steps: Vec<[Real; 3]> = Vec::new();
         for u in action_lattice(5) {
-            let d = robot.clip_step(std::array::from_fn(|k| u[k] * scale[k]));
+            let d = self
+                .clip
+                .geometry()
+                .clip(std::array::from_fn(|k| u[k] * scale[k]));
             if !steps
                 .iter()
                 .any(|s| (0..3).all(|k| (s[k] - d[k]).abs() < 1e-9))

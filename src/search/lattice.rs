@@ -43,10 +43,10 @@
 //! feasible displacement (ellipsoid norm ≤ 1 + 1e-9 via
 //! [`crate::env::sim::displacement_between`]) and no footstep collides.
 
-use crate::env::sim::{displacement_between, place_foot};
+use crate::env::sim::{displacement_between, mirror, place_foot};
 use crate::error::{Error, Result};
 use crate::geom::{foot_collides_trig, wrap_angle, Circle, CollisionModel, Foot, Pose2, Real};
-use crate::robot::RobotConfig;
+use crate::robot::{RobotConfig, StepGeometry};
 use crate::search::ara::{ara_star_indexed, AraConfig, StateIndex};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -190,6 +190,9 @@ pub fn adapt_step_set(
     separation: Real,
     robot: &RobotConfig,
 ) -> Vec<[Real; 3]> {
+    if !robot.step_set.is_default() {
+        return adapt_step_set_general(table, separation, robot);
+    }
     let fold = |f: &dyn Fn(&[Real; 3]) -> Real| table.iter().map(f).fold(0.0, Real::max);
     let fwd = fold(&|s| s[0].max(0.0));
     let bwd = fold(&|s| (-s[0]).max(0.0));
@@ -212,6 +215,46 @@ pub fn adapt_step_set(
             let n = robot.ellipsoid_norm(d);
             if n > 1.0 {
                 [d[0] / n, d[1] / n, d[2] / n]
+            } else {
+                d
+            }
+        })
+        .collect()
+}
+
+/// The §7 rule for a step set other than the paper's ellipsoid
+/// ([`crate::stepset::StepSet`]): every half-axis is scaled on its own, so that the
+/// table's extremes hit the set's bounds in the canonical frame — forward / backward,
+/// outward (`dy > 0`) / inward, toe-out (`dθ > 0`) / toe-in (a half-axis the table does
+/// not use stays unused) —, then a step outside the set is scaled radially onto its
+/// boundary (divided by its gauge). Steps that would put a foot on the other are left to
+/// the lattice rounding, which keeps only feasible poses (self-collision included).
+fn adapt_step_set_general(
+    table: &[[Real; 3]],
+    separation: Real,
+    robot: &RobotConfig,
+) -> Vec<[Real; 3]> {
+    let g = robot.step_geometry();
+    let (lo, hi) = g.bounds();
+    let src = |s: &[Real; 3]| [s[0], s[1] - separation, s[2]];
+    let fold = |f: &dyn Fn([Real; 3]) -> Real| table.iter().map(|s| f(src(s))).fold(0.0, Real::max);
+    let pos: [Real; 3] = [fold(&|d| d[0]), fold(&|d| d[1]), fold(&|d| d[2])];
+    let neg: [Real; 3] = [fold(&|d| -d[0]), fold(&|d| -d[1]), fold(&|d| -d[2])];
+    let ratio = |limit: Real, src: Real| if src > 0.0 { limit / src } else { 0.0 };
+    table
+        .iter()
+        .map(|s| {
+            let d0 = src(s);
+            let d: [Real; 3] = std::array::from_fn(|k| {
+                if d0[k] >= 0.0 {
+                    d0[k] * ratio(hi[k], pos[k])
+                } else {
+                    d0[k] * ratio(-lo[k], neg[k])
+                }
+            });
+            let n = g.gauge(d);
+            if n > 1.0 {
+                d.map(|v| v / n)
             } else {
                 d
             }
@@ -493,6 +536,8 @@ struct Lattice {
     steps: Vec<[Real; 3]>,
     /// Per-step cost constant (mm).
     step_mm: u64,
+    /// The robot's step set (feasibility of every lattice edge, self-collision included).
+    geometry: StepGeometry,
 }
 
 impl Lattice {
@@ -514,6 +559,7 @@ impl Lattice {
             table: Vec::new(),
             steps,
             step_mm,
+            geometry: robot.step_geometry(),
         };
         let mut table = Vec::with_capacity(2 * lat.bins as usize);
         for side in [Foot::Right, Foot::Left] {
@@ -602,19 +648,24 @@ impl Lattice {
         // k − k_support is the (small) bin difference.
         let ks = (support.theta / self.dtheta).round() as i64;
         let uk = ks + ((support.theta + want[2]) / self.dtheta - ks as Real).round() as i64;
-        let fx = if want[0] >= 0.0 {
-            robot.max_forward
+        let (fx, lat, rot) = if self.geometry.is_reference() {
+            let fx = if want[0] >= 0.0 {
+                robot.max_forward
+            } else {
+                robot.max_backward
+            };
+            (fx, robot.max_lateral, robot.max_rotation())
         } else {
-            robot.max_backward
+            let s = self.geometry.scale();
+            (s[0], s[1], s[2])
         };
-        let (lat, rot) = (robot.max_lateral, robot.max_rotation());
         let mut best: Option<((i64, i64, i64), Real)> = None;
         for k in uk - 1..=uk + 1 {
             for i in ui - 1..=ui + 1 {
                 for j in uj - 1..=uj + 1 {
                     let p = self.pose(i, j, k);
                     let got = displacement_between(robot, support, side, p);
-                    if robot.ellipsoid_norm(got) > 1.0 {
+                    if !self.geometry.feasible(mirror(side, got), 0.0) {
                         continue;
                     }
                     let e = [
@@ -847,6 +898,12 @@ enum DistKind {
     Euclid,
 }
 
+/// The largest rotation of a step of the robot's set, either way.
+fn max_rotation(robot: &RobotConfig) -> Real {
+    let (lo, hi) = robot.step_geometry().bounds();
+    hi[2].max(-lo[2])
+}
+
 /// The turning lower bound of [`Heuristic::PathCostHeading`].
 struct TurnBound {
     target_theta: Real,
@@ -989,9 +1046,9 @@ impl HeuristicGrid {
             };
             TurnBound {
                 target_theta: target_pose.theta,
-                max_rotation: robot.max_rotation(),
-                // Consecutive feet are at least `spacing − max_lateral` apart.
-                min_step_mm: (1000.0 * (robot.feet_spacing - robot.max_lateral).max(0.0)) as u64
+                max_rotation: max_rotation(robot),
+                // Consecutive feet are at least `spacing − max inward` apart.
+                min_step_mm: (1000.0 * (robot.feet_spacing + robot.step_geometry().bounds().0[1]).max(0.0)) as u64
                     + step_mm,
             }
         });
@@ -1136,11 +1193,19 @@ impl<'a> LatticeCollider<'a> {
     }
 }
 
-/// Is `to` one feasible step (our ellipsoid) from the support foot `from` of side `side`?
-fn reachable(robot: &RobotConfig, from: Pose2, side: Foot, to: Pose2, reach2: Real) -> bool {
+/// Is `to` one feasible step (the robot's step set, clear of the support foot) from the
+/// support foot `from` of side `side`?
+fn reachable(
+    robot: &RobotConfig,
+    geometry: &StepGeometry,
+    from: Pose2,
+    side: Foot,
+    to: Pose2,
+    reach2: Real,
+) -> bool {
     let (dx, dy) = (to.x - from.x, to.y - from.y);
     dx * dx + dy * dy <= reach2
-        && robot.ellipsoid_norm(displacement_between(robot, from, side, to)) <= 1.0
+        && geometry.feasible(mirror(side, displacement_between(robot, from, side, to)), 0.0)
 }
 
 /// Plans footsteps with ARA* from the support foot `start` (the other foot moves first)
@@ -1211,13 +1276,14 @@ pub fn plan_ara(
         .fold(0.0, Real::max);
     let hgrid = HeuristicGrid::new(start_pose, target, obstacles, robot, config, w_max)?;
     // Quick reject radius of the goal connection.
-    let reach = robot.feet_spacing + robot.max_forward.max(robot.max_backward) + robot.max_lateral;
+    let (lo, hi) = lattice.geometry.bounds();
+    let reach = robot.feet_spacing + hi[0].max(-lo[0]).max(robot.max_backward) + hi[1];
     let reach2 = reach * reach * (1.0 + 1e-9);
 
     // The start's successors, computed once on its continuous pose.
     let start_succ: Vec<(Node, u64)> = {
         let swing = start_side.other();
-        if swing == target_side && reachable(robot, start_pose, start_side, target_pose, reach2) {
+        if swing == target_side && reachable(robot, &lattice.geometry, start_pose, start_side, target_pose, reach2) {
             let d = (start_pose.position() - target_pose.position()).norm();
             vec![(Node::GOAL, lattice.cost(d))]
         } else {
@@ -1258,7 +1324,7 @@ pub fn plan_ara(
         side => {
             let pose = lattice.node_pose(*n);
             let support = code_side(side);
-            if side != target_code && reachable(robot, pose, support, target_pose, reach2) {
+            if side != target_code && reachable(robot, &lattice.geometry, pose, support, target_pose, reach2) {
                 let d = (pose.position() - target_pose.position()).norm();
                 out.push((Node::GOAL, lattice.cost(d)));
                 return;

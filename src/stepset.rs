@@ -1,0 +1,995 @@
+//! The robot's feasible step set and the feet's self-collision (issue 11).
+//!
+//! # Frame
+//! A step is a displacement `(dx, dy, dθ)` of the swing foot from its neutral pose (the
+//! support foot shifted by `feet_spacing` sideways, Fig. 4 of the paper), expressed in the
+//! **canonical frame**: the frame of a *right* support foot, the policy's mirrored frame.
+//! There `dy > 0` is **outward** (away from the support foot), `dy < 0` inward (towards
+//! it), `dθ > 0` turns the swing foot's toe **out** and `dθ < 0` turns it in. On a left
+//! support the real displacement is the mirror `(dx, −dy, −dθ)`
+//! ([`crate::env::sim::displacement`]); every set below is defined in the canonical frame,
+//! so asymmetric limits mean the same thing for both feet.
+//!
+//! # The three sets ([`StepSet`], the `[step_set]` table of a robot file)
+//! * `ellipsoid` (default): the paper's Eq. (1), semi-axes `max_forward` / `max_backward`
+//!   (by the sign of `dx`), `max_lateral`, `max_rotation_deg`.
+//! * `asymmetric_ellipsoid`: eight ellipsoid octants with a semi-axis per half-axis:
+//!   `max_forward` / `max_backward`, `max_lateral` outward / `max_inward` inward,
+//!   `max_rotation_deg` toe-out / `max_toe_in_deg` toe-in. Convex (its gauge is a
+//!   Euclidean norm of per-axis convex functions).
+//! * `polytope`: the intersection of half-spaces `a·(dx, dy, dθ) ≤ b` (dθ in **radians**),
+//!   `halfspaces = [[a_x, a_y, a_θ, b], ...]`, e.g. exported from a walking engine's
+//!   limits. It must be bounded and contain the zero step strictly inside (`b > 0`). The
+//!   top-level `max_forward`, `max_backward`, `max_lateral` and `max_rotation_deg` are not
+//!   used by a polytope: its action scale is its bounding box.
+//!
+//! # What "clip" means ([`StepGeometry::clip`]), per set
+//! * `ellipsoid`: **the reference environment's clip**, kept bit for bit for parity
+//!   (`tests/parity.rs`): clamp each axis to the action box `±(max_forward, max_lateral,
+//!   max_rotation)`, then, if the clamped step's ellipsoid norm `n` exceeds 1, divide the
+//!   step by `n` (a radial scaling toward the zero step). This is **not** a nearest-point
+//!   projection in any metric; it is the paper's MDP.
+//! * `asymmetric_ellipsoid` and `polytope`: the **exact Euclidean projection in scaled
+//!   action units** — the nearest point of the set in the metric
+//!   `‖((dx − dx')/s_x, (dy − dy')/s_y, (dθ − dθ')/s_θ)‖₂`, where `s` is the action scale
+//!   (the symmetric bounding box of the set, [`StepGeometry::scale`], what the actor's
+//!   `tanh` output is multiplied by). Steps inside the set (within 1e-12 of the gauge) are
+//!   returned unchanged, so the clip is idempotent. The ellipsoid's projection solves the
+//!   secular equation of the octant of the step by bisection; the polytope's enumerates
+//!   active sets of one, two and three half-spaces and keeps the one satisfying the KKT
+//!   conditions.
+//!
+//! # Self-collision ([`StepGeometry::self_collides`])
+//! A step is infeasible when the swing foot's `foot_length × foot_width` rectangle overlaps
+//! the support foot's rectangle grown by `feet_clearance` on every side (a larger
+//! rectangle, exact separating-axis test, touching is not an overlap). Whether any step of
+//! the set can do so is decided once from a bound ([`StepGeometry::can_self_collide`]):
+//! when the closest a swing-foot centre can come sideways (`feet_spacing − max inward`)
+//! exceeds the support's half width plus clearance plus the swing foot's largest lateral
+//! half extent over the set's rotations, no step can; Sigmaban's default set is such a case
+//! (0.11 m against 0.1015 m), so nothing changes for it.
+
+use crate::error::{Error, Result};
+use crate::geom::{Pose2, Real};
+use serde::{Deserialize, Serialize};
+
+/// The feasible step set of a robot file's `[step_set]` table (see the module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum StepSet {
+    /// The paper's ellipsoid of Eq. (1) (the robot's `max_*` fields).
+    #[default]
+    Ellipsoid,
+    /// Separate inward and toe-in limits; outward and toe-out are `max_lateral` and
+    /// `max_rotation_deg`, forward and backward `max_forward` and `max_backward`.
+    AsymmetricEllipsoid {
+        /// Largest inward lateral displacement (towards the support foot), m.
+        max_inward: Real,
+        /// Largest toe-in rotation, degrees.
+        max_toe_in_deg: Real,
+    },
+    /// `a·(dx, dy, dθ) ≤ b` for every row `[a_x, a_y, a_θ, b]` (m, m, rad).
+    Polytope {
+        /// The half-spaces.
+        halfspaces: Vec<[Real; 4]>,
+    },
+}
+
+impl StepSet {
+    /// Is this the paper's ellipsoid (the default)?
+    #[must_use]
+    pub fn is_default(&self) -> bool {
+        *self == StepSet::Ellipsoid
+    }
+}
+
+/// Most half-spaces a polytope may have.
+pub const MAX_HALFSPACES: usize = 64;
+
+/// A step inside the set within this gauge slack is left unchanged by the clip.
+const INSIDE_SLACK: Real = 1e-12;
+
+#[derive(Debug, Clone, PartialEq)]
+enum Kind {
+    /// The reference's box clamp + radial scaling (the paper's ellipsoid).
+    Reference {
+        fwd: Real,
+        bwd: Real,
+        lat: Real,
+        rot: Real,
+        inv_fwd: Real,
+        inv_bwd: Real,
+        inv_lat: Real,
+        inv_rot: Real,
+    },
+    /// Octant ellipsoid in scaled units: semi-axes for the positive and negative half-axes.
+    Ellipsoid { pos: [Real; 3], neg: [Real; 3] },
+    /// Polytope in scaled units: unit normals and offsets (`n·u ≤ b`, `b > 0`).
+    Polytope { n: Vec<[Real; 3]>, b: Vec<Real> },
+}
+
+/// A robot's step set ready for use: gauge, clip, bounds and self-collision test, all in the
+/// canonical frame (module docs). Build it once ([`StepGeometry::new`]) and reuse it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepGeometry {
+    kind: Kind,
+    scale: [Real; 3],
+    lo: [Real; 3],
+    hi: [Real; 3],
+    // Self-collision.
+    spacing: Real,
+    half_length: Real,
+    half_width: Real,
+    support_half: [Real; 2],
+    can_self_collide: bool,
+}
+
+impl StepGeometry {
+    /// Compiles `robot`'s step set (its fields are assumed valid; see
+    /// [`StepGeometry::try_new`]).
+    #[must_use]
+    pub fn new(robot: &crate::robot::RobotConfig) -> Self {
+        Self::try_new(robot).unwrap_or_else(|_| Self::try_new(&crate::robot::RobotConfig {
+            step_set: StepSet::Ellipsoid,
+            ..robot.clone()
+        })
+        .unwrap_or_else(|_| unreachable!("the ellipsoid always compiles")))
+    }
+
+    /// Compiles and validates `robot`'s step set.
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] naming the field: non-positive limits, a polytope with
+    /// fewer than 4 or more than [`MAX_HALFSPACES`] rows, a zero or non-finite normal, an
+    /// offset `b ≤ 0` (the zero step must be strictly inside), an unbounded polytope.
+    pub fn try_new(robot: &crate::robot::RobotConfig) -> Result<Self> {
+        let rot = robot.max_rotation();
+        let (kind, scale, lo, hi) = match &robot.step_set {
+            StepSet::Ellipsoid => (
+                Kind::Reference {
+                    fwd: robot.max_forward,
+                    bwd: robot.max_backward,
+                    lat: robot.max_lateral,
+                    rot,
+                    inv_fwd: 1.0 / robot.max_forward,
+                    inv_bwd: 1.0 / robot.max_backward,
+                    inv_lat: 1.0 / robot.max_lateral,
+                    inv_rot: 1.0 / rot,
+                },
+                [robot.max_forward, robot.max_lateral, rot],
+                [
+                    -robot.max_backward.min(robot.max_forward),
+                    -robot.max_lateral,
+                    -rot,
+                ],
+                [robot.max_forward, robot.max_lateral, rot],
+            ),
+            StepSet::AsymmetricEllipsoid {
+                max_inward,
+                max_toe_in_deg,
+            } => {
+                crate::error::check_positive("robot.step_set.max_inward", *max_inward)?;
+                crate::error::check_positive("robot.step_set.max_toe_in_deg", *max_toe_in_deg)?;
+                if *max_toe_in_deg >= 180.0 {
+                    return Err(Error::config(
+                        "robot.step_set.max_toe_in_deg",
+                        format!("must be < 180, got {max_toe_in_deg}"),
+                    ));
+                }
+                let toe_in = max_toe_in_deg.to_radians();
+                let lo = [-robot.max_backward, -max_inward, -toe_in];
+                let hi = [robot.max_forward, robot.max_lateral, rot];
+                let scale: [Real; 3] = std::array::from_fn(|k| hi[k].max(-lo[k]));
+                (
+                    Kind::Ellipsoid {
+                        pos: std::array::from_fn(|k| hi[k] / scale[k]),
+                        neg: std::array::from_fn(|k| -lo[k] / scale[k]),
+                    },
+                    scale,
+                    lo,
+                    hi,
+                )
+            }
+            StepSet::Polytope { halfspaces } => compile_polytope(halfspaces)?,
+        };
+        let half_length = robot.foot_length / 2.0;
+        let half_width = robot.foot_width / 2.0;
+        let c = robot.feet_clearance;
+        let support_half = [half_length + c, half_width + c];
+        // The swing foot's largest lateral half extent over |θ| ≤ the set's rotation:
+        // hl·|sin θ| + hw·cos θ, increasing up to θ* = atan2(hl, hw).
+        let max_rot = (-lo[2]).max(hi[2]);
+        let extent = if max_rot >= half_length.atan2(half_width) {
+            half_length.hypot(half_width)
+        } else {
+            half_length * max_rot.sin() + half_width * max_rot.cos()
+        };
+        let closest = robot.feet_spacing + lo[1];
+        let can_self_collide = closest <= support_half[1] + extent + 1e-12;
+        Ok(Self {
+            kind,
+            scale,
+            lo,
+            hi,
+            spacing: robot.feet_spacing,
+            half_length,
+            half_width,
+            support_half,
+            can_self_collide,
+        })
+    }
+
+    /// The action scale: the half-widths of the symmetric box containing the set (m, m,
+    /// rad). For the paper's ellipsoid `(max_forward, max_lateral, max_rotation)`.
+    #[must_use]
+    pub fn scale(&self) -> [Real; 3] {
+        self.scale
+    }
+
+    /// Per-axis bounds of the set in the canonical frame: `(lo, hi)` with `lo[1]` = −(most
+    /// inward) and `lo[2]` = −(most toe-in).
+    #[must_use]
+    pub fn bounds(&self) -> ([Real; 3], [Real; 3]) {
+        (self.lo, self.hi)
+    }
+
+    /// Is this the paper's ellipsoid (the reference's clip)?
+    #[must_use]
+    pub fn is_reference(&self) -> bool {
+        matches!(self.kind, Kind::Reference { .. })
+    }
+
+    /// The gauge of a canonical step: ≤ 1 inside the set, 1 on its boundary, homogeneous
+    /// of degree 1 (for the ellipsoids the ellipsoid norm, for the polytope
+    /// `max_i a_i·d / b_i`).
+    #[inline]
+    #[must_use]
+    pub fn gauge(&self, d: [Real; 3]) -> Real {
+        match &self.kind {
+            Kind::Reference {
+                inv_fwd,
+                inv_bwd,
+                inv_lat,
+                inv_rot,
+                ..
+            } => {
+                let ifx = if d[0] >= 0.0 { *inv_fwd } else { *inv_bwd };
+                let u = [d[0] * ifx, d[1] * inv_lat, d[2] * inv_rot];
+                (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt()
+            }
+            Kind::Ellipsoid { pos, neg } => {
+                let u = self.to_scaled(d);
+                let ax = octant_axes(pos, neg, u);
+                ((u[0] / ax[0]).powi(2) + (u[1] / ax[1]).powi(2) + (u[2] / ax[2]).powi(2)).sqrt()
+            }
+            Kind::Polytope { n, b } => {
+                let u = self.to_scaled(d);
+                n.iter()
+                    .zip(b)
+                    .map(|(n, b)| dot(n, &u) / b)
+                    .fold(0.0, Real::max)
+            }
+        }
+    }
+
+    /// Is the canonical step inside the set with a relative slack `tol` on the gauge?
+    #[inline]
+    #[must_use]
+    pub fn contains(&self, d: [Real; 3], tol: Real) -> bool {
+        d.iter().all(|v| v.is_finite()) && self.gauge(d) <= 1.0 + tol
+    }
+
+    /// The clip of a canonical step onto the set (module docs: the reference's clip for
+    /// the paper's ellipsoid, the Euclidean projection in scaled units otherwise).
+    /// Non-finite input gives the zero step.
+    #[inline]
+    #[must_use]
+    pub fn clip(&self, d: [Real; 3]) -> [Real; 3] {
+        match &self.kind {
+            Kind::Reference {
+                fwd,
+                bwd,
+                lat,
+                rot,
+                inv_fwd,
+                inv_bwd,
+                inv_lat,
+                inv_rot,
+            } => {
+                let c = [
+                    d[0].clamp(-fwd, *fwd),
+                    d[1].clamp(-lat, *lat),
+                    d[2].clamp(-rot, *rot),
+                ];
+                let (fx, ifx) = if c[0] >= 0.0 {
+                    (*fwd, *inv_fwd)
+                } else {
+                    (*bwd, *inv_bwd)
+                };
+                let u = [c[0] * ifx, c[1] * inv_lat, c[2] * inv_rot];
+                let n2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+                if n2 > 1.0 {
+                    let k = 1.0 / n2.sqrt();
+                    [u[0] * k * fx, u[1] * k * lat, u[2] * k * rot]
+                } else {
+                    c
+                }
+            }
+            _ => {
+                if !d.iter().all(|v| v.is_finite()) {
+                    return [0.0; 3];
+                }
+                if self.gauge(d) <= 1.0 + INSIDE_SLACK {
+                    return d;
+                }
+                let u = self.to_scaled(d);
+                let p = self.project_scaled(u);
+                std::array::from_fn(|k| p[k] * self.scale[k])
+            }
+        }
+    }
+
+    /// The Euclidean projection of a scaled step `u = d / scale` onto the set (scaled
+    /// units). For the paper's ellipsoid, the reference's clip in scaled units.
+    #[must_use]
+    pub fn project_scaled(&self, u: [Real; 3]) -> [Real; 3] {
+        match &self.kind {
+            Kind::Reference { .. } => {
+                let d = self.clip(std::array::from_fn(|k| u[k] * self.scale[k]));
+                std::array::from_fn(|k| d[k] / self.scale[k])
+            }
+            Kind::Ellipsoid { pos, neg } => {
+                let ax = octant_axes(pos, neg, u);
+                project_ellipsoid(ax, u)
+            }
+            Kind::Polytope { n, b } => project_polytope(n, b, u),
+        }
+    }
+
+    #[inline]
+    fn to_scaled(&self, d: [Real; 3]) -> [Real; 3] {
+        [d[0] / self.scale[0], d[1] / self.scale[1], d[2] / self.scale[2]]
+    }
+
+    /// Can any step of the set put the swing foot on the support foot? (A conservative
+    /// bound, see the module docs; `false` proves that no step can.)
+    #[must_use]
+    pub fn can_self_collide(&self) -> bool {
+        self.can_self_collide
+    }
+
+    /// Does the canonical step `d` put the swing foot's rectangle on the support foot's
+    /// (grown by the clearance)? Exact separating-axis test.
+    #[inline]
+    #[must_use]
+    pub fn self_collides(&self, d: [Real; 3]) -> bool {
+        self.can_self_collide
+            && rects_overlap(
+                self.support_half,
+                Pose2::new(d[0], self.spacing + d[1], d[2]),
+                [self.half_length, self.half_width],
+            )
+    }
+
+    /// Is the canonical step feasible: inside the set (slack `tol`) and clear of the
+    /// support foot?
+    #[inline]
+    #[must_use]
+    pub fn feasible(&self, d: [Real; 3], tol: Real) -> bool {
+        self.contains(d, tol) && !self.self_collides(d)
+    }
+}
+
+/// Do two rectangles overlap (open interiors; touching is not an overlap)? The first is
+/// centred at the origin, axis-aligned, with half sizes `a` (x, y); the second is centred
+/// on `pose` with half sizes `b` along its own axes. Exact: the separating-axis theorem
+/// over the four edge normals.
+#[inline]
+#[must_use]
+pub fn rects_overlap(a: [Real; 2], pose: Pose2, b: [Real; 2]) -> bool {
+    let (s, c) = pose.theta.sin_cos();
+    let (s, c) = (s.abs(), c.abs());
+    // Axes of A (x, y): B's projected half extent is b0·|cos| + b1·|sin| (x), b0·|sin| +
+    // b1·|cos| (y).
+    if pose.x.abs() >= a[0] + b[0] * c + b[1] * s {
+        return false;
+    }
+    if pose.y.abs() >= a[1] + b[0] * s + b[1] * c {
+        return false;
+    }
+    // Axes of B: the centre offset along B's axes.
+    let (sn, cs) = pose.theta.sin_cos();
+    let ox = (cs * pose.x + sn * pose.y).abs();
+    let oy = (-sn * pose.x + cs * pose.y).abs();
+    if ox >= b[0] + a[0] * c + a[1] * s {
+        return false;
+    }
+    oy < b[1] + a[0] * s + a[1] * c
+}
+
+/// Do two `length × width` foot rectangles at world poses `a` and `b` overlap, the first
+/// grown by `clearance` on every side? ([`rects_overlap`] in `a`'s frame.)
+#[must_use]
+pub fn feet_overlap(a: Pose2, b: Pose2, length: Real, width: Real, clearance: Real) -> bool {
+    rects_overlap(
+        [length / 2.0 + clearance, width / 2.0 + clearance],
+        a.relative(b),
+        [length / 2.0, width / 2.0],
+    )
+}
+
+#[inline]
+fn dot(a: &[Real; 3], b: &[Real; 3]) -> Real {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[inline]
+fn octant_axes(pos: &[Real; 3], neg: &[Real; 3], u: [Real; 3]) -> [Real; 3] {
+    std::array::from_fn(|k| if u[k] >= 0.0 { pos[k] } else { neg[k] })
+}
+
+/// Nearest point of the axis-aligned ellipsoid with semi-axes `a` to `u` (Euclidean).
+/// Inside (gauge ≤ 1 + [`INSIDE_SLACK`]): `u` itself. Outside, the nearest point is
+/// `q_k = a_k² u_k / (a_k² + t)` with `t > 0` the root of
+/// `f(t) = Σ (a_k u_k / (a_k² + t))² − 1`, which is convex and decreasing on `t ≥ 0` with
+/// `f(0) > 0`: Newton's method from `t = 0` climbs to the root monotonically, without
+/// overshoot, until it stops making progress (machine precision). `q` keeps the signs of
+/// `u`, so the octant of `u` is the octant of its projection.
+fn project_ellipsoid(a: [Real; 3], u: [Real; 3]) -> [Real; 3] {
+    let g2: Real = (0..3).map(|k| (u[k] / a[k]).powi(2)).sum();
+    if g2 <= (1.0 + INSIDE_SLACK) * (1.0 + INSIDE_SLACK) {
+        return u;
+    }
+    let a2 = a.map(|v| v * v);
+    let au2: [Real; 3] = std::array::from_fn(|k| a2[k] * u[k] * u[k]);
+    let mut t: Real = 0.0;
+    for _ in 0..100 {
+        let (mut f, mut df) = (-1.0, 0.0);
+        for k in 0..3 {
+            let r = 1.0 / (a2[k] + t);
+            f += au2[k] * r * r;
+            df -= 2.0 * au2[k] * r * r * r;
+        }
+        if f <= 0.0 || df >= 0.0 {
+            break;
+        }
+        let next = t - f / df;
+        if next <= t {
+            break;
+        }
+        t = next;
+    }
+    let q: [Real; 3] = std::array::from_fn(|k| a2[k] * u[k] / (a2[k] + t));
+    // Newton stops at f ≥ 0 up to rounding: pull q in by what is left.
+    let g = (0..3).map(|k| (q[k] / a[k]).powi(2)).sum::<Real>().sqrt();
+    if g > 1.0 {
+        q.map(|v| v / g)
+    } else {
+        q
+    }
+}
+
+/// Nearest point of `{v : n_i·v ≤ b_i}` (unit normals) to `u`: enumerates active sets of
+/// size 1, 2, 3 (linearly independent normals), projects `u` onto their affine set, and
+/// returns the first candidate that is feasible with non-negative multipliers (the KKT
+/// conditions, sufficient for this convex problem, so that candidate is the unique
+/// nearest point). Inside: `u`.
+fn project_polytope(n: &[[Real; 3]], b: &[Real], u: [Real; 3]) -> [Real; 3] {
+    const TOL: Real = 1e-10;
+    let viol = |v: &[Real; 3]| {
+        n.iter()
+            .zip(b)
+            .map(|(ni, bi)| (dot(ni, v) - bi) / bi)
+            .fold(Real::NEG_INFINITY, Real::max)
+    };
+    if viol(&u) <= INSIDE_SLACK {
+        return u;
+    }
+    let m = n.len();
+    let feasible = |v: &[Real; 3]| {
+        n.iter()
+            .zip(b)
+            .all(|(ni, bi)| dot(ni, v) <= bi + TOL * bi.max(1.0))
+    };
+    // One active half-space: only violated ones can be active.
+    for i in 0..m {
+        let r = dot(&n[i], &u) - b[i];
+        if r > 0.0 {
+            let q = [u[0] - r * n[i][0], u[1] - r * n[i][1], u[2] - r * n[i][2]];
+            if feasible(&q) {
+                return finish(n, b, q);
+            }
+        }
+    }
+    // Two: q = u − λi ni − λj nj with ni·q = bi, nj·q = bj.
+    for i in 0..m {
+        for j in i + 1..m {
+            let g = dot(&n[i], &n[j]);
+            let det = 1.0 - g * g;
+            if det < 1e-12 {
+                continue;
+            }
+            let ri = dot(&n[i], &u) - b[i];
+            let rj = dot(&n[j], &u) - b[j];
+            let li = (ri - g * rj) / det;
+            let lj = (rj - g * ri) / det;
+            if li < -TOL || lj < -TOL {
+                continue;
+            }
+            let q: [Real; 3] = std::array::from_fn(|k| u[k] - li * n[i][k] - lj * n[j][k]);
+            if feasible(&q) {
+                return finish(n, b, q);
+            }
+        }
+    }
+    // Three: the vertex, with multipliers from u − q = Σ λ n.
+    let mut best: Option<([Real; 3], Real)> = None;
+    for i in 0..m {
+        for j in i + 1..m {
+            for k in j + 1..m {
+                let Some(q) = solve3([n[i], n[j], n[k]], [b[i], b[j], b[k]]) else {
+                    continue;
+                };
+                if !feasible(&q) {
+                    continue;
+                }
+                let r: [Real; 3] = std::array::from_fn(|c| u[c] - q[c]);
+                // Columns are the normals: solve [ni nj nk] λ = r.
+                let cols = [
+                    [n[i][0], n[j][0], n[k][0]],
+                    [n[i][1], n[j][1], n[k][1]],
+                    [n[i][2], n[j][2], n[k][2]],
+                ];
+                if let Some(l) = solve3(cols, r) {
+                    if l.iter().all(|&v| v >= -1e-9) {
+                        return finish(n, b, q);
+                    }
+                }
+                // Fallback (degenerate vertices): the nearest feasible vertex.
+                let dist = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                if best.is_none_or(|(_, bd)| dist < bd) {
+                    best = Some((q, dist));
+                }
+            }
+        }
+    }
+    finish(n, b, best.map_or([0.0; 3], |(q, _)| q))
+}
+
+/// Pulls a projected point inside by the rounding left (gauge ≤ 1), so that it passes the
+/// inside test and the clip is idempotent.
+fn finish(n: &[[Real; 3]], b: &[Real], q: [Real; 3]) -> [Real; 3] {
+    let g = n
+        .iter()
+        .zip(b)
+        .map(|(ni, bi)| dot(ni, &q) / bi)
+        .fold(0.0, Real::max);
+    if g > 1.0 {
+        q.map(|v| v / g)
+    } else {
+        q
+    }
+}
+
+/// Solves `A x = y` (rows of `A`) by Cramer's rule; `None` when near-singular.
+fn solve3(a: [[Real; 3]; 3], y: [Real; 3]) -> Option<[Real; 3]> {
+    let det3 = |m: [[Real; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det3(a);
+    if d.abs() < 1e-12 {
+        return None;
+    }
+    Some(std::array::from_fn(|c| {
+        let mut m = a;
+        for r in 0..3 {
+            m[r][c] = y[r];
+        }
+        det3(m) / d
+    }))
+}
+
+type Compiled = (Kind, [Real; 3], [Real; 3], [Real; 3]);
+
+fn compile_polytope(rows: &[[Real; 4]]) -> Result<Compiled> {
+    let field = "robot.step_set.halfspaces";
+    if rows.len() < 4 || rows.len() > MAX_HALFSPACES {
+        return Err(Error::config(
+            field,
+            format!(
+                "needs 4 to {MAX_HALFSPACES} rows [a_x, a_y, a_theta, b], got {}",
+                rows.len()
+            ),
+        ));
+    }
+    let mut n = Vec::with_capacity(rows.len());
+    let mut b = Vec::with_capacity(rows.len());
+    for (i, r) in rows.iter().enumerate() {
+        if !r.iter().all(|v| v.is_finite()) {
+            return Err(Error::config(field, format!("row {i} {r:?} is not finite")));
+        }
+        let norm = r[0].hypot(r[1]).hypot(r[2]);
+        if norm < 1e-12 {
+            return Err(Error::config(field, format!("row {i} has a zero normal")));
+        }
+        if r[3] <= 0.0 {
+            return Err(Error::config(
+                field,
+                format!(
+                    "row {i}: b = {} must be > 0 (the zero step must be strictly inside the set)",
+                    r[3]
+                ),
+            ));
+        }
+        n.push([r[0], r[1], r[2]]);
+        b.push(r[3]);
+    }
+    // Bounding box from the vertices, with a far box added to detect unboundedness.
+    const FAR: Real = 100.0;
+    let mut all_n = n.clone();
+    let mut all_b = b.clone();
+    for k in 0..3 {
+        let mut e = [0.0; 3];
+        e[k] = 1.0;
+        all_n.push(e);
+        all_b.push(FAR);
+        e[k] = -1.0;
+        all_n.push(e);
+        all_b.push(FAR);
+    }
+    let (mut lo, mut hi) = ([Real::INFINITY; 3], [Real::NEG_INFINITY; 3]);
+    let m = all_n.len();
+    for i in 0..m {
+        for j in i + 1..m {
+            for k in j + 1..m {
+                let Some(q) = solve3([all_n[i], all_n[j], all_n[k]], [all_b[i], all_b[j], all_b[k]])
+                else {
+                    continue;
+                };
+                if all_n
+                    .iter()
+                    .zip(&all_b)
+                    .all(|(ni, bi)| dot(ni, &q) <= bi + 1e-9 * bi.max(1.0))
+                {
+                    for c in 0..3 {
+                        lo[c] = lo[c].min(q[c]);
+                        hi[c] = hi[c].max(q[c]);
+                    }
+                }
+            }
+        }
+    }
+    if (0..3).any(|c| lo[c] <= -FAR * 0.999 || hi[c] >= FAR * 0.999) {
+        return Err(Error::config(field, "the polytope is unbounded"));
+    }
+    let scale: [Real; 3] = std::array::from_fn(|k| hi[k].max(-lo[k]));
+    // Scaled: a·d ≤ b with d = s∘u is (a∘s)·u ≤ b; normalise the rows.
+    let mut sn = Vec::with_capacity(n.len());
+    let mut sb = Vec::with_capacity(n.len());
+    for (ni, bi) in n.iter().zip(&b) {
+        let a: [Real; 3] = std::array::from_fn(|k| ni[k] * scale[k]);
+        let l = a[0].hypot(a[1]).hypot(a[2]);
+        sn.push(a.map(|v| v / l));
+        sb.push(bi / l);
+    }
+    Ok((Kind::Polytope { n: sn, b: sb }, scale, lo, hi))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::RobotConfig;
+    use proptest::prelude::*;
+
+    /// The NAO-like robot of issue 11 with an asymmetric ellipsoid.
+    fn nao_asym() -> RobotConfig {
+        RobotConfig {
+            foot_length: 0.16,
+            foot_width: 0.09,
+            feet_spacing: 0.10,
+            max_forward: 0.06,
+            max_backward: 0.04,
+            max_lateral: 0.05,
+            max_rotation_deg: 25.0,
+            step_set: StepSet::AsymmetricEllipsoid {
+                max_inward: 0.02,
+                max_toe_in_deg: 10.0,
+            },
+            ..RobotConfig::default()
+        }
+    }
+
+    /// A polytope: a box with two corners cut (a long step allows less turn; inward
+    /// steps limited), in m / rad.
+    fn poly() -> RobotConfig {
+        RobotConfig {
+            step_set: StepSet::Polytope {
+                halfspaces: vec![
+                    [1.0, 0.0, 0.0, 0.06],
+                    [-1.0, 0.0, 0.0, 0.04],
+                    [0.0, 1.0, 0.0, 0.05],
+                    [0.0, -1.0, 0.0, 0.02],
+                    [0.0, 0.0, 1.0, 0.4],
+                    [0.0, 0.0, -1.0, 0.2],
+                    [1.0, 0.0, 0.1, 0.07],
+                    [1.0, 1.0, 0.0, 0.09],
+                    [-0.5, 0.3, -0.2, 0.05],
+                ],
+            },
+            ..nao_asym()
+        }
+    }
+
+    fn sample_inside(g: &StepGeometry, rng: &mut impl rand::Rng, n: usize) -> Vec<[Real; 3]> {
+        let (lo, hi) = g.bounds();
+        let mut v = Vec::with_capacity(n);
+        while v.len() < n {
+            let d: [Real; 3] = std::array::from_fn(|k| rng.random_range(lo[k]..=hi[k]));
+            if g.contains(d, 0.0) {
+                v.push(d);
+            }
+        }
+        v
+    }
+
+    fn scaled_dist(g: &StepGeometry, a: [Real; 3], b: [Real; 3]) -> Real {
+        let s = g.scale();
+        (0..3)
+            .map(|k| ((a[k] - b[k]) / s[k]).powi(2))
+            .sum::<Real>()
+            .sqrt()
+    }
+
+    #[test]
+    fn reference_clip_is_the_robots_clip_step() {
+        let r = RobotConfig::default();
+        let g = StepGeometry::new(&r);
+        assert!(g.is_reference());
+        for d in [
+            [0.1, 0.05, 0.5],
+            [-0.08, 0.01, -0.1],
+            [0.0, 0.0, 0.0],
+            [0.02, -0.03, 0.2],
+        ] {
+            // Same map; the environment's form multiplies by 1/n where clip_step divides.
+            let (a, b) = (g.clip(d), r.clip_step(d));
+            for k in 0..3 {
+                assert!((a[k] - b[k]).abs() <= 1e-16, "{a:?} {b:?}");
+            }
+            assert_eq!(g.gauge(d), r.ellipsoid_norm(d));
+        }
+        assert_eq!(g.scale(), r.action_box().1);
+    }
+
+    /// Sigmaban's set cannot put a foot on the other: the bound says so, and a dense grid
+    /// over the ellipsoid (boundary included) confirms it with the exact test.
+    #[test]
+    fn sigmaban_cannot_self_collide() {
+        let r = RobotConfig::default();
+        let g = StepGeometry::new(&r);
+        assert!(!g.can_self_collide());
+        let probe = StepGeometry {
+            can_self_collide: true,
+            ..g.clone()
+        };
+        let n = 40;
+        let mut tested = 0;
+        for i in 0..=n {
+            for j in 0..=n {
+                for k in 0..=n {
+                    let t = |m: usize| -1.0 + 2.0 * m as Real / n as Real;
+                    let d = g.clip([
+                        t(i) * r.max_forward,
+                        t(j) * r.max_lateral,
+                        t(k) * r.max_rotation(),
+                    ]);
+                    assert!(!probe.self_collides(d), "{d:?}");
+                    tested += 1;
+                }
+            }
+        }
+        assert!(tested > 60_000);
+        // The worst case (most inward, most turned) still has 8 mm to spare.
+        assert!(!probe.self_collides([0.0, -0.04, 0.0]));
+    }
+
+    #[test]
+    fn nao_self_collision_cases() {
+        let g = StepGeometry::new(&nao_asym());
+        assert!(g.can_self_collide());
+        // 0.10 m spacing, 0.09 m feet: 1 cm inward touches, 2 cm overlaps.
+        assert!(!g.self_collides([0.0, -0.009, 0.0]));
+        assert!(g.self_collides([0.0, -0.015, 0.0]));
+        // Toe-in of 10° at zero step: half extent 0.08 sin + 0.045 cos = 0.0582 > 0.055.
+        assert!(g.self_collides([0.0, 0.0, -10f64.to_radians()]));
+        // 5°: 0.08 sin + 0.045 cos = 0.0518 < 0.055.
+        assert!(!g.self_collides([0.0, 0.0, -5f64.to_radians()]));
+        // A forward step with the toe out brings the heel inward onto the support's toe.
+        assert!(g.self_collides([0.05, 0.0, 25f64.to_radians()]));
+        assert!(!g.self_collides([0.05, 0.0, -10f64.to_radians()]));
+        assert!(!g.self_collides([0.0, 0.0, 0.0]));
+        // Clearance grows the support foot.
+        let mut r = nao_asym();
+        r.feet_clearance = 0.006;
+        let g = StepGeometry::new(&r);
+        assert!(g.self_collides([0.0, -0.005, 0.0]));
+    }
+
+    #[test]
+    fn rects_overlap_matches_brute_force() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let (a, b) = ([0.08, 0.045], [0.07, 0.04]);
+        let inside = |p: [Real; 2], h: [Real; 2]| p[0].abs() < h[0] && p[1].abs() < h[1];
+        let mut hits = 0;
+        for _ in 0..3000 {
+            let pose = Pose2::new(
+                rng.random_range(-0.25..0.25),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(-3.2..3.2),
+            );
+            // Brute force: sample points of B and test them in A (and edges crossing).
+            let (s, c) = pose.theta.sin_cos();
+            let mut any = false;
+            for i in 0..=40 {
+                for j in 0..=40 {
+                    let u = -b[0] + 2.0 * b[0] * f64::from(i) / 40.0;
+                    let v = -b[1] + 2.0 * b[1] * f64::from(j) / 40.0;
+                    let p = [pose.x + c * u - s * v, pose.y + s * u + c * v];
+                    any |= inside(p, a);
+                }
+            }
+            let sat = rects_overlap(a, pose, b);
+            // The sampled test can miss thin overlaps, never invent one.
+            if any {
+                assert!(sat, "{pose:?}");
+                hits += 1;
+            }
+        }
+        assert!(hits > 300);
+        // A thin overlap the grid may miss is still found; touching is not an overlap.
+        assert!(rects_overlap(a, Pose2::new(0.0, 0.0849, 0.0), b));
+        assert!(!rects_overlap(a, Pose2::new(0.0, 0.085, 0.0), b));
+        // Diagonal corner-to-corner case that fails on A's axes only with SAT on B's axes.
+        assert!(!rects_overlap(
+            [0.05, 0.05],
+            Pose2::new(0.1, 0.1, std::f64::consts::FRAC_PI_4),
+            [0.05, 0.01]
+        ));
+    }
+
+    #[test]
+    fn polytope_validation_names_the_problem() {
+        let mut r = poly();
+        let StepSet::Polytope { halfspaces } = &mut r.step_set else {
+            unreachable!()
+        };
+        // No row bounds dx from above any more: unbounded forward.
+        halfspaces.retain(|h| h[0] <= 0.0);
+        let e = StepGeometry::try_new(&r).unwrap_err().to_string();
+        assert!(e.contains("unbounded"), "{e}");
+        let mut r = poly();
+        let StepSet::Polytope { halfspaces } = &mut r.step_set else {
+            unreachable!()
+        };
+        halfspaces[2][3] = 0.0;
+        let e = StepGeometry::try_new(&r).unwrap_err().to_string();
+        assert!(e.contains("strictly inside"), "{e}");
+        let r = RobotConfig {
+            step_set: StepSet::Polytope {
+                halfspaces: vec![[1.0, 0.0, 0.0, 1.0]],
+            },
+            ..RobotConfig::default()
+        };
+        assert!(StepGeometry::try_new(&r).is_err());
+    }
+
+    #[test]
+    fn polytope_bounds_are_its_box() {
+        let g = StepGeometry::new(&poly());
+        let (lo, hi) = g.bounds();
+        for (a, b) in lo.iter().zip([-0.04, -0.02, -0.2]) {
+            assert!((a - b).abs() < 1e-12, "{lo:?}");
+        }
+        assert!((hi[0] - 0.06).abs() < 1e-12 && (hi[1] - 0.05).abs() < 1e-12, "{hi:?}");
+        assert!((g.scale()[0] - 0.06).abs() < 1e-12);
+    }
+
+    fn check_projection(g: &StepGeometry, d: [Real; 3], inside: &[[Real; 3]]) {
+        let p = g.clip(d);
+        assert!(g.contains(p, 1e-9), "{d:?} -> {p:?} gauge {}", g.gauge(p));
+        // Idempotent (exactly).
+        assert_eq!(g.clip(p), p);
+        // Nearest: no sampled point of the set is closer (scaled metric).
+        let dp = scaled_dist(g, d, p);
+        for &q in inside {
+            assert!(scaled_dist(g, d, q) >= dp - 1e-9, "{q:?} closer to {d:?} than {p:?}");
+        }
+        if g.contains(d, 0.0) {
+            assert_eq!(p, d);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn asymmetric_ellipsoid_clip_is_the_nearest_point(
+            x in -0.15f64..0.15, y in -0.12f64..0.12, t in -1.0f64..1.0,
+        ) {
+            use rand::SeedableRng;
+            let g = StepGeometry::new(&nao_asym());
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+            let mut inside = sample_inside(&g, &mut rng, 3000);
+            // Boundary points too: radial scalings of samples onto the surface.
+            let surface: Vec<_> = inside.iter().map(|d| {
+                let k = g.gauge(*d);
+                d.map(|v| v / k)
+            }).collect();
+            inside.extend(surface);
+            check_projection(&g, [x, y, t], &inside);
+        }
+
+        #[test]
+        fn polytope_clip_is_the_nearest_point(
+            x in -0.15f64..0.15, y in -0.12f64..0.12, t in -1.0f64..1.0,
+        ) {
+            use rand::SeedableRng;
+            let g = StepGeometry::new(&poly());
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(8);
+            let mut inside = sample_inside(&g, &mut rng, 3000);
+            let surface: Vec<_> = inside.iter().map(|d| {
+                let k = g.gauge(*d);
+                d.map(|v| v / k)
+            }).collect();
+            inside.extend(surface);
+            check_projection(&g, [x, y, t], &inside);
+        }
+
+        /// The reference clip lands inside and is idempotent up to one rounding (a clipped
+        /// step's norm may come out at 1 + 1 ulp, which a second clip rescales); it is not
+        /// a nearest point.
+        #[test]
+        fn reference_clip_idempotent_inside(
+            x in -0.2f64..0.2, y in -0.2f64..0.2, t in -1.0f64..1.0,
+        ) {
+            let g = StepGeometry::new(&RobotConfig::default());
+            let p = g.clip([x, y, t]);
+            prop_assert!(g.contains(p, 1e-12));
+            let q = g.clip(p);
+            for k in 0..3 {
+                prop_assert!((q[k] - p[k]).abs() <= 1e-16, "{:?} {:?}", p, q);
+            }
+        }
+    }
+
+    /// The projection of a point far beyond a polytope vertex is that vertex; a point
+    /// beyond a face lands on the face.
+    #[test]
+    fn polytope_faces_and_vertices() {
+        let r = RobotConfig {
+            step_set: StepSet::Polytope {
+                halfspaces: vec![
+                    [1.0, 0.0, 0.0, 0.05],
+                    [-1.0, 0.0, 0.0, 0.05],
+                    [0.0, 1.0, 0.0, 0.05],
+                    [0.0, -1.0, 0.0, 0.05],
+                    [0.0, 0.0, 1.0, 0.5],
+                    [0.0, 0.0, -1.0, 0.5],
+                ],
+            },
+            ..RobotConfig::default()
+        };
+        let g = StepGeometry::new(&r);
+        let p = g.clip([1.0, 1.0, 10.0]);
+        for (a, b) in p.iter().zip([0.05, 0.05, 0.5]) {
+            assert!((a - b).abs() < 1e-12, "{p:?}");
+        }
+        let p = g.clip([0.07, 0.01, 0.1]);
+        for (a, b) in p.iter().zip([0.05, 0.01, 0.1]) {
+            assert!((a - b).abs() < 1e-12, "{p:?}");
+        }
+    }
+}
