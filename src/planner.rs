@@ -838,4 +838,51 @@ mod tests {
         let o = Circle::new(0.05, 0.2, 0.05);
         assert!(check_plan(&r, &[s, ok], &[o])[0].contains("collides"));
     }
+
+    /// An actor that always steps 2 cm inward (onto the support foot of the NAO-like
+    /// robot): the planner replaces each such step, with or without the guard, and every
+    /// plan it returns is clear of the support feet; check_plan reports a self-colliding
+    /// step.
+    #[test]
+    fn planner_never_lands_on_the_support_foot() {
+        let robot = RobotConfig::from_toml_file(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/configs/nao-like.robot.toml"
+        )))
+        .unwrap();
+        let scale = robot.action_box().1;
+        let want = [0.03, -0.02, 0.0];
+        let mut m = Model::embedded().unwrap();
+        let params = m.actor.params_mut();
+        params.fill(0.0);
+        let n = params.len();
+        for k in 0..3 {
+            params[n - 3 + k] = ((want[k] / scale[k]) as f32).atanh();
+        }
+        m.meta.robot = robot.clone();
+        m.meta.action_scale = scale;
+        let mut p = Planner::new(&m);
+        let start = (Foot::Right, Pose2::new(0.0, 0.0, 0.0));
+        let target = (Foot::Left, Pose2::new(1.0, 0.1, 0.0));
+        let a = p.act(&p.observe(start, target, &[]));
+        for k in 0..3 {
+            assert!((a[k] - want[k]).abs() < 1e-6, "{a:?}");
+        }
+        let bad = p.place(start, a);
+        assert!(p.lands_on_support(start, bad.pose));
+        let plan = [Footstep { foot: start.0, pose: start.1 }, bad];
+        assert!(check_plan(&robot, &plan, &[])
+            .iter()
+            .any(|m| m.contains("self-collision")));
+        for guard in [false, true] {
+            let mut req = PlanRequest::new(start, target);
+            req.horizon = Some(12);
+            req.guard = guard;
+            let plan = p.plan(&req).unwrap();
+            assert_eq!(plan.steps, 12);
+            assert!(plan.problems.is_empty(), "{:?}", plan.problems);
+            assert!(!crate::eval::plan_self_collides(&robot, &plan.footsteps));
+        }
+    }
+
 }

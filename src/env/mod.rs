@@ -1260,4 +1260,56 @@ mod tests {
             .to_string()
             .contains("start_foot_pose"));
     }
+
+    fn nao() -> RobotConfig {
+        RobotConfig::from_toml_file(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/configs/nao-like.robot.toml"
+        )))
+        .unwrap()
+    }
+
+    /// A step that would land on the support foot is refused: nothing moves, it pays the
+    /// collision penalty, `info.self_collision` says so. Inward is towards the support
+    /// foot on either side (the mirrored frame).
+    #[test]
+    fn self_colliding_step_is_refused() {
+        let mut cfg = EnvConfig::preset("any").unwrap();
+        cfg.robot = nao();
+        let mut rng = Rng64::seed_from_u64(0);
+        let mut env = FootstepEnv::new(cfg, &mut rng).unwrap();
+        for foot in [Foot::Left, Foot::Right] {
+            let start = Pose2::new(0.3, -0.2, 0.4);
+            env.set_state(start, foot, Pose2::new(1.5, 0.5, 0.0), foot.other());
+            let before = env.observation();
+            let s = env.step([0.0, -0.02, 0.0]);
+            assert!(s.info.self_collision && !s.info.collision && !s.terminated);
+            assert_eq!(s.obs, before);
+            assert_eq!((env.support_foot(), env.support_pose()), (foot, start));
+            assert!(s.reward <= -10.0, "{}", s.reward);
+            // Outward, and a little inward (1 cm leaves the feet apart): taken.
+            for dy in [0.02, -0.009] {
+                env.set_state(start, foot, Pose2::new(1.5, 0.5, 0.0), foot.other());
+                let s = env.step([0.0, dy, 0.0]);
+                assert!(!s.info.self_collision);
+                assert_eq!(env.support_foot(), foot.other());
+                let rel = start.relative(env.support_pose());
+                assert!((rel.y - foot.sigma() * (0.10 + dy)).abs() < 1e-12, "{rel:?}");
+            }
+        }
+    }
+
+    /// Sigmaban's environment never refuses a step (its set cannot self-collide).
+    #[test]
+    fn sigmaban_never_refuses_a_step() {
+        let cfg = EnvConfig::preset("any").unwrap();
+        let mut rng = Rng64::seed_from_u64(1);
+        let mut env = FootstepEnv::new(cfg, &mut rng).unwrap();
+        let (_, hi) = env.config().robot.action_box();
+        for _ in 0..2000 {
+            let a: [Real; 3] = std::array::from_fn(|k| rng.random_range(-1.5..1.5) * hi[k]);
+            assert!(!env.step(a).info.self_collision);
+        }
+    }
+
 }

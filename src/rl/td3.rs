@@ -624,8 +624,20 @@ mod tests {
     /// penalty) matches finite differences of `L(u) = c·project(u) + w·(norm(u) − 1)₊²`.
     #[test]
     fn feasible_set_projects_like_the_environment_with_exact_gradients() {
-        let robot = crate::robot::RobotConfig::default();
+        // The paper's ellipsoid (closed-form gradients) and an asymmetric one (the exact
+        // projection, central-difference Jacobian inside `backward`).
+        let asym = crate::robot::RobotConfig {
+            max_lateral: 0.05,
+            max_rotation_deg: 25.0,
+            step_set: crate::robot::StepSet::AsymmetricEllipsoid {
+                max_inward: 0.02,
+                max_toe_in_deg: 10.0,
+            },
+            ..crate::robot::RobotConfig::default()
+        };
+        for robot in [crate::robot::RobotConfig::default(), asym] {
         let f = FeasibleSet::of_robot(&robot);
+        let clip = crate::env::sim::StepClip::new(&robot);
         let (_, hi) = robot.action_box();
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
         let c = [0.7f32, -1.3, 0.4];
@@ -643,14 +655,14 @@ mod tests {
             // Same step as the environment's clip (physical units).
             let mut p = u;
             f.project(&mut p);
-            let d = robot.clip_step(std::array::from_fn(|k| f64::from(u[k]) * hi[k]));
+            let d = clip.clip_canonical(std::array::from_fn(|k| f64::from(u[k]) * hi[k]));
             for k in 0..3 {
                 assert!(
                     (f64::from(p[k]) * hi[k] - d[k]).abs() < 1e-6 * hi[k],
                     "{u:?}"
                 );
             }
-            if f.norm(&u) < 1.01 || u[0].abs() < 0.01 {
+            if f.norm(&u) < 1.01 || u.iter().any(|v| v.abs() < 0.02) {
                 continue; // keep the finite differences off the kinks
             }
             outside += 1;
@@ -675,6 +687,7 @@ mod tests {
         let mut g = c;
         assert_eq!(f.backward(&[0.2, 0.1, -0.1], &mut g, w), 0.0);
         assert_eq!(g, c);
+        }
     }
 
     #[test]

@@ -1833,4 +1833,63 @@ mod tests {
             }
         }
     }
+
+    /// For a robot whose set can put a foot on the other (the NAO-like example), every
+    /// lattice edge of both sets is feasible and clear of the support foot, the adapted
+    /// sets use the inward and toe-in half-axes within their own limits, and a plan
+    /// passes the check (which includes self-collision) and the world-pose overlap test.
+    #[test]
+    fn nao_lattice_never_lands_on_the_support_foot() {
+        let r = RobotConfig::from_toml_file(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/configs/nao-like.robot.toml"
+        )))
+        .unwrap();
+        let g = r.step_geometry();
+        assert!(g.can_self_collide());
+        for set in [FootstepSet::A, FootstepSet::B] {
+            let steps = set.steps(&r);
+            assert!(steps.iter().all(|d| g.contains(*d, 1e-12)), "{steps:?}");
+            // A has inward (dy < 0) and toe-in (dθ < 0) steps, scaled to their own limits.
+            if set == FootstepSet::A {
+                assert!(steps.iter().any(|d| d[1] < -0.005));
+                assert!(steps.iter().any(|d| d[2] < -0.05));
+                assert!(steps.iter().all(|d| d[1] >= -0.02 - 1e-12 && d[2] >= -10f64.to_radians() - 1e-12));
+            }
+            let c = AraPlannerConfig {
+                set,
+                ..AraPlannerConfig::default()
+            };
+            let lat = Lattice::new(&r, &c);
+            let n = lat.bins;
+            for (t, offs) in lat.table.iter().enumerate() {
+                let (side, k) = (code_side((t as i64 / n) as u8), t as i64 % n);
+                assert!(offs.len() >= 6, "{set:?} bin {k}: {} successors", offs.len());
+                let s = lat.pose(0, 0, k);
+                for o in offs {
+                    let p = lat.pose(i64::from(o.di), i64::from(o.dj), k + i64::from(o.dk));
+                    let d = mirror(side, displacement_between(&r, s, side, p));
+                    assert!(g.feasible(d, 0.0), "{set:?} {side} k {k} {o:?}: {d:?}");
+                    assert!(!crate::stepset::feet_overlap(s, p, r.foot_length, r.foot_width, 0.0));
+                }
+            }
+            let start = (Foot::Left, Pose2::new(0.0, 0.05, 0.0));
+            let target = (Foot::Right, Pose2::new(0.6, -0.3, -0.8));
+            let mut c = AraPlannerConfig {
+                set,
+                ..AraPlannerConfig::default()
+            };
+            c.ara.time_limit = None;
+            c.ara.search_until_first_solution = true;
+            let plan = plan_ara(start, target, &[], &r, &c).unwrap().expect("a plan");
+            check_plan(&plan.footsteps, &[], &r).unwrap();
+            let fs: Vec<_> = plan
+                .footsteps
+                .iter()
+                .map(|&(foot, pose)| crate::planner::Footstep { foot, pose })
+                .collect();
+            assert!(!crate::eval::plan_self_collides(&r, &fs));
+        }
+    }
+
 }
