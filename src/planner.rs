@@ -840,14 +840,14 @@ mod tests {
     }
 
     /// An actor that always steps 2 cm inward (onto the support foot of the NAO-like
-    /// robot): the planner replaces each such step, with or without the guard, and every
-    /// plan it returns is clear of the support feet; check_plan reports a self-colliding
-    /// step.
+    /// robot): the planner moves each such step off the support foot exactly as the
+    /// environment does, with or without the guard, and every plan it returns is clear of
+    /// the support feet; check_plan reports a self-colliding step.
     #[test]
     fn planner_never_lands_on_the_support_foot() {
         let robot = RobotConfig::from_toml_file(std::path::Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/configs/nao-like.robot.toml"
+            "/configs/robots/nao-like.toml"
         )))
         .unwrap();
         let scale = robot.action_box().1;
@@ -868,9 +868,35 @@ mod tests {
         for k in 0..3 {
             assert!((a[k] - want[k]).abs() < 1e-6, "{a:?}");
         }
-        let bad = p.place(start, a);
+        // The clipped action lands on the support foot; the planner's step is moved off it
+        // as the environment moves it.
+        let g = p.clip.geometry().clone();
+        let raw = g.clip(a);
+        assert!(g.self_collides(raw));
+        let (sn, cs) = start.1.theta.sin_cos();
+        let bad = Footstep {
+            foot: start.0.other(),
+            pose: sim::place_foot(&robot, start.1, sn, cs, start.0, raw),
+        };
         assert!(p.lands_on_support(start, bad.pose));
-        let plan = [Footstep { foot: start.0, pose: start.1 }, bad];
+        let moved = p.place(start, a);
+        assert!(!p.lands_on_support(start, moved.pose));
+        assert_eq!(moved.pose, {
+            use rand::SeedableRng;
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(0);
+            let mut cfg = crate::env::EnvConfig::preset("any").unwrap();
+            cfg.robot = robot.clone();
+            let mut env = crate::env::FootstepEnv::new(cfg, &mut rng).unwrap();
+            env.set_state(start.1, start.0, target.1, target.0);
+            env.step(a).info.support_pose
+        });
+        let plan = [
+            Footstep {
+                foot: start.0,
+                pose: start.1,
+            },
+            bad,
+        ];
         assert!(check_plan(&robot, &plan, &[])
             .iter()
             .any(|m| m.contains("self-collision")));
@@ -884,5 +910,4 @@ mod tests {
             assert!(!crate::eval::plan_self_collides(&robot, &plan.footsteps));
         }
     }
-
 }

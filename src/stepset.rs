@@ -39,6 +39,17 @@
 //!   active sets of one, two and three half-spaces and keeps the one satisfying the KKT
 //!   conditions.
 //!
+//! # The feasible clip ([`StepGeometry::clip_feasible`]): what the environment executes
+//! A clipped step that would put the swing foot on the support foot is moved off it, in
+//! this order: (1) outward along `dy` to the nearest clear position for the same `dx`
+//! and `dθ` (the overlapping `dy` form an interval; bisection to its outer end), if that
+//! is inside the set; (2) else the set's clip of that point, if clear; (3) else the
+//! longest clear fraction of the step toward the zero step (the neutral stance, clear by
+//! validation). The result is always feasible, feasible steps are unchanged, and it is
+//! the clip itself for a set that cannot self-collide (Sigmaban). It is a projection onto
+//! the feasible part along `dy` (the swing foot slides outward past the support foot, as
+//! a walking engine would place it), not a nearest point in 3D.
+//!
 //! # Self-collision ([`StepGeometry::self_collides`])
 //! A step is infeasible when the swing foot's `foot_length × foot_width` rectangle overlaps
 //! the support foot's rectangle grown by `feet_clearance` on every side (a larger
@@ -86,6 +97,10 @@ impl StepSet {
 /// Most half-spaces a polytope may have.
 pub const MAX_HALFSPACES: usize = 64;
 
+/// How far past the self-collision boundary a step moved off the support foot lands (m,
+/// or a fraction of the step toward zero).
+const MOVE_OFF_MARGIN: Real = 1e-6;
+
 /// A step inside the set within this gauge slack is left unchanged by the clip.
 const INSIDE_SLACK: Real = 1e-12;
 
@@ -129,11 +144,13 @@ impl StepGeometry {
     /// [`StepGeometry::try_new`]).
     #[must_use]
     pub fn new(robot: &crate::robot::RobotConfig) -> Self {
-        Self::try_new(robot).unwrap_or_else(|_| Self::try_new(&crate::robot::RobotConfig {
-            step_set: StepSet::Ellipsoid,
-            ..robot.clone()
+        Self::try_new(robot).unwrap_or_else(|_| {
+            Self::try_new(&crate::robot::RobotConfig {
+                step_set: StepSet::Ellipsoid,
+                ..robot.clone()
+            })
+            .unwrap_or_else(|_| unreachable!("the ellipsoid always compiles"))
         })
-        .unwrap_or_else(|_| unreachable!("the ellipsoid always compiles")))
     }
 
     /// Compiles and validates `robot`'s step set.
@@ -284,6 +301,7 @@ impl StepGeometry {
     /// Non-finite input gives the zero step.
     #[inline]
     #[must_use]
+    #[allow(clippy::single_match_else)] // the reference's arm reads as the original code
     pub fn clip(&self, d: [Real; 3]) -> [Real; 3] {
         match &self.kind {
             Kind::Reference {
@@ -348,7 +366,11 @@ impl StepGeometry {
 
     #[inline]
     fn to_scaled(&self, d: [Real; 3]) -> [Real; 3] {
-        [d[0] / self.scale[0], d[1] / self.scale[1], d[2] / self.scale[2]]
+        [
+            d[0] / self.scale[0],
+            d[1] / self.scale[1],
+            d[2] / self.scale[2],
+        ]
     }
 
     /// Can any step of the set put the swing foot on the support foot? (A conservative
@@ -369,6 +391,76 @@ impl StepGeometry {
                 Pose2::new(d[0], self.spacing + d[1], d[2]),
                 [self.half_length, self.half_width],
             )
+    }
+
+    /// The environment's and the planner's step: [`StepGeometry::clip`], then, if the
+    /// swing foot would land on the support foot, moved off it (module docs, "The feasible
+    /// clip"). Always feasible; a feasible step is returned unchanged; for a set that
+    /// cannot self-collide it is [`StepGeometry::clip`].
+    #[inline]
+    #[must_use]
+    pub fn clip_feasible(&self, d: [Real; 3]) -> [Real; 3] {
+        let c = self.clip(d);
+        if !self.self_collides(c) {
+            return c;
+        }
+        self.off_support(c)
+    }
+
+    /// Moves a self-colliding step `c` (inside the set) to a feasible one.
+    #[cold]
+    fn off_support(&self, c: [Real; 3]) -> [Real; 3] {
+        // 1. Outward along dy to the nearest clear position: for fixed (dx, dθ) the
+        // overlapping dy form an interval (a slice of the convex set of overlapping
+        // translations), above which a lateral gap of both half extents is clear.
+        let (s, co) = c[2].sin_cos();
+        let extent = self.half_length * s.abs() + self.half_width * co.abs();
+        let mut hi = self.support_half[1] + extent - self.spacing + 1e-9;
+        let mut lo = c[1];
+        if hi > lo {
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if self.self_collides([c[0], mid, c[2]]) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+        } else {
+            hi = lo;
+        }
+        // 1 µm beyond the boundary, so that the same test on world poses (other rounding)
+        // agrees.
+        let out = [c[0], hi + MOVE_OFF_MARGIN, c[2]];
+        if self.contains(out, 0.0) && !self.self_collides(out) {
+            return out;
+        }
+        // 2. Outside the set there: its clip, if clear.
+        let back = self.clip(out);
+        if self.contains(back, 0.0) && !self.self_collides(back) {
+            return back;
+        }
+        // 3. Toward the zero step (clear, checked by validation) along the segment to `c`:
+        // the largest clear fraction found by a scan and a bisection.
+        let at = |t: Real| c.map(|v| v * t);
+        let mut t_clear = 0.0;
+        for i in (0..32).rev() {
+            let t = Real::from(i) / 32.0;
+            if !self.self_collides(at(t)) {
+                t_clear = t;
+                break;
+            }
+        }
+        let (mut a, mut b) = (t_clear, (t_clear + 1.0 / 32.0).min(1.0));
+        for _ in 0..40 {
+            let m = 0.5 * (a + b);
+            if self.self_collides(at(m)) {
+                b = m;
+            } else {
+                a = m;
+            }
+        }
+        at((a - MOVE_OFF_MARGIN).max(0.0))
     }
 
     /// Is the canonical step feasible: inside the set (slack `tol`) and clear of the
@@ -594,6 +686,8 @@ fn solve3(a: [[Real; 3]; 3], y: [Real; 3]) -> Option<[Real; 3]> {
 type Compiled = (Kind, [Real; 3], [Real; 3], [Real; 3]);
 
 fn compile_polytope(rows: &[[Real; 4]]) -> Result<Compiled> {
+    /// The far box added to detect unboundedness.
+    const FAR: Real = 100.0;
     let field = "robot.step_set.halfspaces";
     if rows.len() < 4 || rows.len() > MAX_HALFSPACES {
         return Err(Error::config(
@@ -627,7 +721,6 @@ fn compile_polytope(rows: &[[Real; 4]]) -> Result<Compiled> {
         b.push(r[3]);
     }
     // Bounding box from the vertices, with a far box added to detect unboundedness.
-    const FAR: Real = 100.0;
     let mut all_n = n.clone();
     let mut all_b = b.clone();
     for k in 0..3 {
@@ -644,8 +737,10 @@ fn compile_polytope(rows: &[[Real; 4]]) -> Result<Compiled> {
     for i in 0..m {
         for j in i + 1..m {
             for k in j + 1..m {
-                let Some(q) = solve3([all_n[i], all_n[j], all_n[k]], [all_b[i], all_b[j], all_b[k]])
-                else {
+                let Some(q) = solve3(
+                    [all_n[i], all_n[j], all_n[k]],
+                    [all_b[i], all_b[j], all_b[k]],
+                ) else {
                     continue;
                 };
                 if all_n
@@ -893,7 +988,10 @@ mod tests {
         for (a, b) in lo.iter().zip([-0.04, -0.02, -0.2]) {
             assert!((a - b).abs() < 1e-12, "{lo:?}");
         }
-        assert!((hi[0] - 0.06).abs() < 1e-12 && (hi[1] - 0.05).abs() < 1e-12, "{hi:?}");
+        assert!(
+            (hi[0] - 0.06).abs() < 1e-12 && (hi[1] - 0.05).abs() < 1e-12,
+            "{hi:?}"
+        );
         assert!((g.scale()[0] - 0.06).abs() < 1e-12);
     }
 
@@ -905,7 +1003,10 @@ mod tests {
         // Nearest: no sampled point of the set is closer (scaled metric).
         let dp = scaled_dist(g, d, p);
         for &q in inside {
-            assert!(scaled_dist(g, d, q) >= dp - 1e-9, "{q:?} closer to {d:?} than {p:?}");
+            assert!(
+                scaled_dist(g, d, q) >= dp - 1e-9,
+                "{q:?} closer to {d:?} than {p:?}"
+            );
         }
         if g.contains(d, 0.0) {
             assert_eq!(p, d);
@@ -990,6 +1091,31 @@ mod tests {
         let p = g.clip([0.07, 0.01, 0.1]);
         for (a, b) in p.iter().zip([0.05, 0.01, 0.1]) {
             assert!((a - b).abs() < 1e-12, "{p:?}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// The feasible clip always lands inside the set and off the support foot, leaves
+        /// feasible steps alone, and is the plain clip for Sigmaban.
+        #[test]
+        fn feasible_clip_is_feasible(
+            x in -0.1f64..0.1, y in -0.08f64..0.08, t in -0.8f64..0.8,
+        ) {
+            let sig = StepGeometry::new(&RobotConfig::default());
+            prop_assert_eq!(sig.clip_feasible([x, y, t]), sig.clip([x, y, t]));
+            for r in [nao_asym(), poly()] {
+                let g = StepGeometry::new(&r);
+                let p = g.clip_feasible([x, y, t]);
+                prop_assert!(g.contains(p, 1e-9), "{:?}", p);
+                prop_assert!(!g.self_collides(p), "{:?}", p);
+                prop_assert_eq!(g.clip_feasible(p), p);
+                let c = g.clip([x, y, t]);
+                if !g.self_collides(c) {
+                    prop_assert_eq!(p, c);
+                }
+            }
         }
     }
 }

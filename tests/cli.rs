@@ -180,6 +180,21 @@ fn shipped_training_configs_are_valid() {
         }
     }
     assert!(n >= 2, "configs/ holds {n} configs");
+    // Every example robot file reads and validates, and the NAO-like training config's
+    // [robot] table is that robot.
+    let robots = dir.join("robots");
+    let mut m = 0;
+    for entry in std::fs::read_dir(&robots).unwrap() {
+        let path = entry.unwrap().path();
+        footstepnet::RobotConfig::from_toml_file(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        m += 1;
+    }
+    assert!(m >= 1);
+    let nao = footstepnet::RobotConfig::from_toml_file(&robots.join("nao-like.toml")).unwrap();
+    let c =
+        footstepnet::rl::train::TrainConfig::from_toml_file(&dir.join("nao-like.toml")).unwrap();
+    assert_eq!(c.robot, nao);
 }
 
 /// A reader that stops early (`footstepnet plan | head -1`) ends the process quietly:

@@ -53,7 +53,7 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
     } = args;
     let m = load_model(model.as_ref())?;
     let mut cfg = scene(&preset, &collision, None)?;
-    cfg.robot = m.meta.robot.clone();
+    cfg.set_robot(m.meta.robot.clone());
     if episodes == 0 {
         anyhow::bail!("--episodes must be >= 1");
     }

@@ -257,7 +257,7 @@ pub fn scene(preset: &str, collision: &str, robot: Option<&PathBuf>) -> Result<E
     let mut cfg = EnvConfig::preset(preset)?;
     cfg.collision = collision.parse::<CollisionModel>()?;
     if let Some(path) = robot {
-        cfg.robot = RobotConfig::from_toml_file(path).context("reading the robot file")?;
+        cfg.set_robot(RobotConfig::from_toml_file(path).context("reading the robot file")?);
     }
     cfg.validate()?;
     Ok(cfg)

@@ -22,6 +22,11 @@ pub struct TrainArgs {
     /// Override the config's total steps.
     #[arg(long)]
     pub steps: Option<u64>,
+    /// Robot TOML file (README "Robot configuration"): replaces the config's `[robot]`
+    /// table (the same as pasting the file there). The observation, the action scale and
+    /// the step set of the model follow the robot.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
 }
 
 /// Runs `footstepnet train`.
@@ -32,6 +37,7 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
         resume,
         seed,
         steps,
+        robot,
     } = args;
     let mut cfg = footstepnet::rl::train::TrainConfig::from_toml_file(&config)?;
     if let Some(s) = seed {
@@ -39,6 +45,9 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
     }
     if let Some(s) = steps {
         cfg.n_timesteps = s;
+    }
+    if let Some(path) = &robot {
+        cfg.robot = footstepnet::RobotConfig::from_toml_file(path)?;
     }
     cfg.validate()?;
     let mut obs = BarObserver::new(cfg.n_timesteps);

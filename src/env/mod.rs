@@ -242,6 +242,21 @@ pub const PRESETS: [&str; 16] = [
 ];
 
 impl EnvConfig {
+    /// Puts `robot` in this scene. The presets' time limits count Sigmaban's steps; for
+    /// a robot whose longest forward step is shorter, the limit grows in proportion
+    /// (`ceil(limit · old / new)`; never shrinks), so that the same targets stay
+    /// reachable in time. Sigmaban's scenes are unchanged.
+    pub fn set_robot(&mut self, robot: RobotConfig) {
+        let forward = |r: &RobotConfig| r.step_geometry().bounds().1[0];
+        let ratio = forward(&self.robot) / forward(&robot);
+        if let Some(limit) = self.max_episode_steps.as_mut() {
+            if ratio > 1.0 && ratio.is_finite() {
+                *limit = (Real::from(*limit) * ratio - 1e-9).ceil() as u32;
+            }
+        }
+        self.robot = robot;
+    }
+
     /// A named preset: one of [`PRESETS`]. The 15 reference variants use the `corners`
     /// collision model only if asked (the default is `exact`; set
     /// [`EnvConfig::collision`] for parity). `general` is the default model's training
@@ -479,9 +494,10 @@ impl ResetOptions {
 pub struct StepInfo {
     /// Did the new support foot hit the obstacle?
     pub collision: bool,
-    /// Was the step refused because the swing foot would have landed on the support foot
-    /// ([`crate::stepset::StepGeometry::self_collides`])? The feet then stay where they
-    /// were and the step pays the collision penalty. Never for Sigmaban's default set.
+    /// Would the clipped action have put the swing foot on the support foot
+    /// ([`crate::stepset::StepGeometry::self_collides`])? The step taken was then moved
+    /// off it ([`crate::stepset::StepGeometry::clip_feasible`]); no penalty. Never for
+    /// Sigmaban's default set.
     pub self_collision: bool,
     /// The support foot after the step.
     pub support_foot: Foot,
@@ -692,9 +708,13 @@ impl FootstepEnv {
     pub fn step(&mut self, action: [Real; 3]) -> Step {
         let action = action.map(|v| if v.is_finite() { v } else { 0.0 });
         let canonical = self.clip.clip_canonical(action);
-        if self.clip.geometry().self_collides(canonical) {
-            return self.refused_step();
-        }
+        let g = self.clip.geometry();
+        // A step onto the support foot is moved off it (never for Sigmaban's set).
+        let (canonical, self_collision) = if g.self_collides(canonical) {
+            (g.clip_feasible(canonical), true)
+        } else {
+            (canonical, false)
+        };
         let d = sim::mirror(self.support_foot, canonical);
         let robot = &self.config.robot;
         let off = self.support_foot.sigma() * robot.feet_spacing;
@@ -734,7 +754,7 @@ impl FootstepEnv {
                 }));
         let info = StepInfo {
             collision,
-            self_collision: false,
+            self_collision,
             support_foot: self.support_foot,
             support_pose: self.support,
         };
@@ -768,33 +788,6 @@ impl FootstepEnv {
             terminated: reached,
             truncated: false,
             info,
-        }
-    }
-
-    /// A step whose swing foot would land on the support foot: refused. Nothing moves, the
-    /// step pays the collision penalty plus the shaping of the unchanged state, and
-    /// `info.self_collision` says why.
-    #[cold]
-    fn refused_step(&self) -> Step {
-        let o = self.observation();
-        let r = &self.config.reward;
-        let shaping = if r.shaping {
-            let ang = crate::geom::wrap_angle(self.target.theta - self.support.theta).abs();
-            r.distance_weight * obs::target_distance(&o) + r.angle_weight * ang
-        } else {
-            0.0
-        };
-        Step {
-            obs: o,
-            reward: -r.collision_penalty - shaping,
-            terminated: false,
-            truncated: false,
-            info: StepInfo {
-                collision: false,
-                self_collision: true,
-                support_foot: self.support_foot,
-                support_pose: self.support,
-            },
         }
     }
 
@@ -1264,42 +1257,80 @@ mod tests {
     fn nao() -> RobotConfig {
         RobotConfig::from_toml_file(std::path::Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/configs/nao-like.robot.toml"
+            "/configs/robots/nao-like.toml"
         )))
         .unwrap()
     }
 
-    /// A step that would land on the support foot is refused: nothing moves, it pays the
-    /// collision penalty, `info.self_collision` says so. Inward is towards the support
-    /// foot on either side (the mirrored frame).
+    /// A step that would land on the support foot is moved off it, outward (towards the
+    /// support foot is inward on either side: the mirrored frame); `info.self_collision`
+    /// says so; no penalty. A clear step is taken as given.
     #[test]
-    fn self_colliding_step_is_refused() {
+    fn self_colliding_step_is_moved_off_the_support_foot() {
         let mut cfg = EnvConfig::preset("any").unwrap();
         cfg.robot = nao();
+        let r = cfg.robot.clone();
         let mut rng = Rng64::seed_from_u64(0);
         let mut env = FootstepEnv::new(cfg, &mut rng).unwrap();
         for foot in [Foot::Left, Foot::Right] {
             let start = Pose2::new(0.3, -0.2, 0.4);
-            env.set_state(start, foot, Pose2::new(1.5, 0.5, 0.0), foot.other());
-            let before = env.observation();
+            let target = Pose2::new(1.5, 0.5, 0.0);
+            env.set_state(start, foot, target, foot.other());
             let s = env.step([0.0, -0.02, 0.0]);
             assert!(s.info.self_collision && !s.info.collision && !s.terminated);
-            assert_eq!(s.obs, before);
-            assert_eq!((env.support_foot(), env.support_pose()), (foot, start));
-            assert!(s.reward <= -10.0, "{}", s.reward);
-            // Outward, and a little inward (1 cm leaves the feet apart): taken.
+            assert_eq!(env.support_foot(), foot.other());
+            assert!(s.reward > -2.0, "{}", s.reward);
+            let p = env.support_pose();
+            assert!(!crate::stepset::feet_overlap(
+                start,
+                p,
+                r.foot_length,
+                r.foot_width,
+                0.0
+            ));
+            // Moved outward just enough: the feet 0.09 m apart, side by side.
+            let rel = start.relative(p);
+            assert!((rel.y - foot.sigma() * 0.09).abs() < 2e-6, "{rel:?}");
+            assert!(rel.x.abs() < 1e-12 && rel.theta.abs() < 1e-12, "{rel:?}");
+            // Outward, and a little inward (1 cm leaves the feet apart): taken as given.
             for dy in [0.02, -0.009] {
-                env.set_state(start, foot, Pose2::new(1.5, 0.5, 0.0), foot.other());
+                env.set_state(start, foot, target, foot.other());
                 let s = env.step([0.0, dy, 0.0]);
                 assert!(!s.info.self_collision);
-                assert_eq!(env.support_foot(), foot.other());
                 let rel = start.relative(env.support_pose());
-                assert!((rel.y - foot.sigma() * (0.10 + dy)).abs() < 1e-12, "{rel:?}");
+                assert!(
+                    (rel.y - foot.sigma() * (0.10 + dy)).abs() < 1e-12,
+                    "{rel:?}"
+                );
+            }
+        }
+        // Whatever the action, the foot never lands on the support foot.
+        for _ in 0..3000 {
+            let support = env.support_pose();
+            let a: [Real; 3] =
+                std::array::from_fn(|k| rng.random_range(-1.5..1.5) * [0.06, 0.05, 0.44][k]);
+            let foot = env.support_foot();
+            let s = env.step(a);
+            assert!(
+                !crate::stepset::feet_overlap(
+                    support,
+                    s.info.support_pose,
+                    r.foot_length,
+                    r.foot_width,
+                    0.0
+                ),
+                "{foot} {a:?} {:?} {}",
+                support.relative(s.info.support_pose),
+                s.info.self_collision
+            );
+            if s.terminated {
+                env.reset(&mut rng);
             }
         }
     }
 
-    /// Sigmaban's environment never refuses a step (its set cannot self-collide).
+    /// Sigmaban's environment never moves a step off the support foot (its set cannot
+    /// self-collide).
     #[test]
     fn sigmaban_never_refuses_a_step() {
         let cfg = EnvConfig::preset("any").unwrap();
@@ -1311,5 +1342,4 @@ mod tests {
             assert!(!env.step(a).info.self_collision);
         }
     }
-
 }

@@ -6,7 +6,8 @@ use crate::robot::{RobotConfig, StepGeometry};
 
 /// The displacement actually taken for a raw policy action on `support_foot`: the action
 /// (in the policy's mirrored, canonical frame: right support) is clipped onto the robot's
-/// step set ([`crate::stepset::StepGeometry::clip`]), then mirrored to the real support
+/// step set and moved off the support foot if it would land on it
+/// ([`crate::stepset::StepGeometry::clip_feasible`]), then mirrored to the real support
 /// frame (`dy`, `dθ` negated on a left support, [`mirror`]). For the paper's symmetric
 /// ellipsoid this is bit for bit the reference's "mirror, then clip". The result is
 /// relative to the neutral pose. Compiles the step set on every call: hot paths use
@@ -48,11 +49,13 @@ impl StepClip {
         &self.geometry
     }
 
-    /// The real displacement for a raw action on `support_foot` (see [`displacement`]).
+    /// The real displacement for a raw action on `support_foot` (see [`displacement`]):
+    /// the feasible clip ([`StepGeometry::clip_feasible`]) mirrored, what the environment
+    /// executes.
     #[inline]
     #[must_use]
     pub fn clip(&self, support_foot: Foot, action: [Real; 3]) -> [Real; 3] {
-        mirror(support_foot, self.geometry.clip(action))
+        mirror(support_foot, self.geometry.clip_feasible(action))
     }
 
     /// The clipped step in the canonical frame.

@@ -636,57 +636,57 @@ mod tests {
             ..crate::robot::RobotConfig::default()
         };
         for robot in [crate::robot::RobotConfig::default(), asym] {
-        let f = FeasibleSet::of_robot(&robot);
-        let clip = crate::env::sim::StepClip::new(&robot);
-        let (_, hi) = robot.action_box();
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
-        let c = [0.7f32, -1.3, 0.4];
-        let w = 0.8f32;
-        let loss = |u: &[f32; 3]| -> f64 {
-            let mut p = *u;
-            f.project(&mut p);
-            let e = f64::from(f.norm(u));
-            (0..3).map(|k| f64::from(c[k] * p[k])).sum::<f64>()
-                + f64::from(w) * (e - 1.0).max(0.0).powi(2)
-        };
-        let mut outside = 0;
-        for _ in 0..500 {
-            let u: [f32; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-            // Same step as the environment's clip (physical units).
-            let mut p = u;
-            f.project(&mut p);
-            let d = clip.clip_canonical(std::array::from_fn(|k| f64::from(u[k]) * hi[k]));
-            for k in 0..3 {
-                assert!(
-                    (f64::from(p[k]) * hi[k] - d[k]).abs() < 1e-6 * hi[k],
-                    "{u:?}"
-                );
+            let f = FeasibleSet::of_robot(&robot);
+            let clip = crate::env::sim::StepClip::new(&robot);
+            let (_, hi) = robot.action_box();
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+            let c = [0.7f32, -1.3, 0.4];
+            let w = 0.8f32;
+            let loss = |u: &[f32; 3]| -> f64 {
+                let mut p = *u;
+                f.project(&mut p);
+                let e = f64::from(f.norm(u));
+                (0..3).map(|k| f64::from(c[k] * p[k])).sum::<f64>()
+                    + f64::from(w) * (e - 1.0).max(0.0).powi(2)
+            };
+            let mut outside = 0;
+            for _ in 0..500 {
+                let u: [f32; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                // Same step as the environment's clip (physical units).
+                let mut p = u;
+                f.project(&mut p);
+                let d = clip.clip_canonical(std::array::from_fn(|k| f64::from(u[k]) * hi[k]));
+                for k in 0..3 {
+                    assert!(
+                        (f64::from(p[k]) * hi[k] - d[k]).abs() < 1e-6 * hi[k],
+                        "{u:?}"
+                    );
+                }
+                if f.norm(&u) < 1.01 || u.iter().any(|v| v.abs() < 0.02) {
+                    continue; // keep the finite differences off the kinks
+                }
+                outside += 1;
+                let mut g = c;
+                let pen = f.backward(&u, &mut g, w);
+                assert!(pen > 0.0);
+                for k in 0..3 {
+                    let h = 1e-3f32;
+                    let (mut up, mut dn) = (u, u);
+                    up[k] += h;
+                    dn[k] -= h;
+                    let fd = (loss(&up) - loss(&dn)) / (2.0 * f64::from(h));
+                    assert!(
+                        (fd - f64::from(g[k])).abs() < 2e-3,
+                        "{u:?} axis {k}: {fd} vs {}",
+                        g[k]
+                    );
+                }
             }
-            if f.norm(&u) < 1.01 || u.iter().any(|v| v.abs() < 0.02) {
-                continue; // keep the finite differences off the kinks
-            }
-            outside += 1;
+            assert!(outside > 100);
+            // Inside: identity and no penalty.
             let mut g = c;
-            let pen = f.backward(&u, &mut g, w);
-            assert!(pen > 0.0);
-            for k in 0..3 {
-                let h = 1e-3f32;
-                let (mut up, mut dn) = (u, u);
-                up[k] += h;
-                dn[k] -= h;
-                let fd = (loss(&up) - loss(&dn)) / (2.0 * f64::from(h));
-                assert!(
-                    (fd - f64::from(g[k])).abs() < 2e-3,
-                    "{u:?} axis {k}: {fd} vs {}",
-                    g[k]
-                );
-            }
-        }
-        assert!(outside > 100);
-        // Inside: identity and no penalty.
-        let mut g = c;
-        assert_eq!(f.backward(&[0.2, 0.1, -0.1], &mut g, w), 0.0);
-        assert_eq!(g, c);
+            assert_eq!(f.backward(&[0.2, 0.1, -0.1], &mut g, w), 0.0);
+            assert_eq!(g, c);
         }
     }
 

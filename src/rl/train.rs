@@ -114,7 +114,7 @@ impl TrainConfig {
         let mut e =
             EnvConfig::preset(&self.env).map_err(|err| Error::config("env", err.to_string()))?;
         e.collision = self.collision;
-        e.robot = self.robot.clone();
+        e.set_robot(self.robot.clone());
         if let Some(r) = &self.reward {
             e.reward = r.clone();
         }

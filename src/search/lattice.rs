@@ -1048,7 +1048,9 @@ impl HeuristicGrid {
                 target_theta: target_pose.theta,
                 max_rotation: max_rotation(robot),
                 // Consecutive feet are at least `spacing − max inward` apart.
-                min_step_mm: (1000.0 * (robot.feet_spacing + robot.step_geometry().bounds().0[1]).max(0.0)) as u64
+                min_step_mm: (1000.0
+                    * (robot.feet_spacing + robot.step_geometry().bounds().0[1]).max(0.0))
+                    as u64
                     + step_mm,
             }
         });
@@ -1205,7 +1207,10 @@ fn reachable(
 ) -> bool {
     let (dx, dy) = (to.x - from.x, to.y - from.y);
     dx * dx + dy * dy <= reach2
-        && geometry.feasible(mirror(side, displacement_between(robot, from, side, to)), 0.0)
+        && geometry.feasible(
+            mirror(side, displacement_between(robot, from, side, to)),
+            0.0,
+        )
 }
 
 /// Plans footsteps with ARA* from the support foot `start` (the other foot moves first)
@@ -1283,7 +1288,16 @@ pub fn plan_ara(
     // The start's successors, computed once on its continuous pose.
     let start_succ: Vec<(Node, u64)> = {
         let swing = start_side.other();
-        if swing == target_side && reachable(robot, &lattice.geometry, start_pose, start_side, target_pose, reach2) {
+        if swing == target_side
+            && reachable(
+                robot,
+                &lattice.geometry,
+                start_pose,
+                start_side,
+                target_pose,
+                reach2,
+            )
+        {
             let d = (start_pose.position() - target_pose.position()).norm();
             vec![(Node::GOAL, lattice.cost(d))]
         } else {
@@ -1324,7 +1338,9 @@ pub fn plan_ara(
         side => {
             let pose = lattice.node_pose(*n);
             let support = code_side(side);
-            if side != target_code && reachable(robot, &lattice.geometry, pose, support, target_pose, reach2) {
+            if side != target_code
+                && reachable(robot, &lattice.geometry, pose, support, target_pose, reach2)
+            {
                 let d = (pose.position() - target_pose.position()).norm();
                 out.push((Node::GOAL, lattice.cost(d)));
                 return;
@@ -1842,7 +1858,7 @@ mod tests {
     fn nao_lattice_never_lands_on_the_support_foot() {
         let r = RobotConfig::from_toml_file(std::path::Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/configs/nao-like.robot.toml"
+            "/configs/robots/nao-like.toml"
         )))
         .unwrap();
         let g = r.step_geometry();
@@ -1854,7 +1870,9 @@ mod tests {
             if set == FootstepSet::A {
                 assert!(steps.iter().any(|d| d[1] < -0.005));
                 assert!(steps.iter().any(|d| d[2] < -0.05));
-                assert!(steps.iter().all(|d| d[1] >= -0.02 - 1e-12 && d[2] >= -10f64.to_radians() - 1e-12));
+                assert!(steps
+                    .iter()
+                    .all(|d| d[1] >= -0.02 - 1e-12 && d[2] >= -10f64.to_radians() - 1e-12));
             }
             let c = AraPlannerConfig {
                 set,
@@ -1864,13 +1882,23 @@ mod tests {
             let n = lat.bins;
             for (t, offs) in lat.table.iter().enumerate() {
                 let (side, k) = (code_side((t as i64 / n) as u8), t as i64 % n);
-                assert!(offs.len() >= 6, "{set:?} bin {k}: {} successors", offs.len());
+                assert!(
+                    offs.len() >= 6,
+                    "{set:?} bin {k}: {} successors",
+                    offs.len()
+                );
                 let s = lat.pose(0, 0, k);
                 for o in offs {
                     let p = lat.pose(i64::from(o.di), i64::from(o.dj), k + i64::from(o.dk));
                     let d = mirror(side, displacement_between(&r, s, side, p));
                     assert!(g.feasible(d, 0.0), "{set:?} {side} k {k} {o:?}: {d:?}");
-                    assert!(!crate::stepset::feet_overlap(s, p, r.foot_length, r.foot_width, 0.0));
+                    assert!(!crate::stepset::feet_overlap(
+                        s,
+                        p,
+                        r.foot_length,
+                        r.foot_width,
+                        0.0
+                    ));
                 }
             }
             let start = (Foot::Left, Pose2::new(0.0, 0.05, 0.0));
@@ -1881,7 +1909,9 @@ mod tests {
             };
             c.ara.time_limit = None;
             c.ara.search_until_first_solution = true;
-            let plan = plan_ara(start, target, &[], &r, &c).unwrap().expect("a plan");
+            let plan = plan_ara(start, target, &[], &r, &c)
+                .unwrap()
+                .expect("a plan");
             check_plan(&plan.footsteps, &[], &r).unwrap();
             let fs: Vec<_> = plan
                 .footsteps
@@ -1891,5 +1921,4 @@ mod tests {
             assert!(!crate::eval::plan_self_collides(&r, &fs));
         }
     }
-
 }
