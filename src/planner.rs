@@ -394,7 +394,7 @@ impl Planner {
     /// Would a footstep at `pose` from the support foot `support` overlap it
     /// ([`crate::stepset::StepGeometry::self_collides`])? Always `false` for a step set
     /// that cannot self-collide (Sigmaban's), without computing anything.
-    #[inline]
+    #[cfg(test)]
     fn lands_on_support(&self, support: (Foot, Pose2), pose: Pose2) -> bool {
         let g = self.clip.geometry();
         g.can_self_collide() && {

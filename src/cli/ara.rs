@@ -46,7 +46,9 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
     }
     let sc = parse_scene(&scene, false)?;
     if !sc.polygons.is_empty() {
-        anyhow::bail!("ara: polygon obstacles are not supported by the ARA* baseline yet (circles only)");
+        anyhow::bail!(
+            "ara: polygon obstacles are not supported by the ARA* baseline yet (circles only)"
+        );
     }
     if sc.targets.len() != 1 {
         anyhow::bail!("ara takes one --target");

@@ -53,7 +53,7 @@ impl Planner {
             let d = self
                 .clip
                 .geometry()
-                .clip(std::array::from_fn(|k| u[k] * scale[k]));
+                .clip_feasible(std::array::from_fn(|k| u[k] * scale[k]));
             if !steps
                 .iter()
                 .any(|s| (0..3).all(|k| (s[k] - d[k]).abs() < 1e-9))
