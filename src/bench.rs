@@ -155,3 +155,88 @@ pub fn inference_us(model: &crate::model::Model, total: Duration) -> [f64; 4] {
     );
     [actor * 1e6, forecast * 1e6, plan * 1e6, batch * 1e6 / 64.0]
 }
+
+/// Fixed generated scenes for the anytime planner's latency: `(no, wall)`, 64 each,
+/// seeded. NO: a random start within 2 m of the target, no obstacle. WALL: 3–5
+/// overlapping circles of radius 0.12–0.18 m across the way at 40–60 % of it.
+#[must_use]
+pub fn latency_scenes() -> (Vec<crate::scene::Scene>, Vec<crate::scene::Scene>) {
+    use crate::geom::{Circle, Foot, Pose2, Vec2};
+    use crate::scene::Scene;
+    let robot = crate::RobotConfig::default();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
+    let mut no = Vec::new();
+    let mut wall = Vec::new();
+    while no.len() < 64 || wall.len() < 64 {
+        let d: f64 = rng.random_range(1.0..2.0);
+        let a: f64 = rng.random_range(-3.1..3.1);
+        let foot = |rng: &mut Xoshiro256PlusPlus| {
+            if rng.random_bool(0.5) {
+                Foot::Left
+            } else {
+                Foot::Right
+            }
+        };
+        let start = (
+            foot(&mut rng),
+            Pose2::new(d * a.cos(), d * a.sin(), rng.random_range(-3.1..3.1)),
+        );
+        let target = (foot(&mut rng), Pose2::new(0.0, 0.0, 0.0));
+        let s = Scene::new(start, target);
+        if no.len() < 64 {
+            no.push(s);
+            continue;
+        }
+        let (p, t) = (start.1.position(), target.1.position());
+        let m = p + (t - p).scale(rng.random_range(0.4..0.6));
+        let dir = (t - p).scale(1.0 / (t - p).norm());
+        let perp = Vec2::new(-dir.y, dir.x);
+        let k = rng.random_range(3..=5);
+        let r: f64 = rng.random_range(0.12..0.18);
+        let mut w = s;
+        for i in 0..k {
+            let c = m + perp.scale((f64::from(i) - f64::from(k - 1) / 2.0) * r * 1.6);
+            w.circles.push(Circle::new(c.x, c.y, r));
+        }
+        if w.validate(&robot, false).is_ok() {
+            wall.push(w);
+        }
+    }
+    (no, wall)
+}
+
+/// Anytime planner latency with the default budget on [`latency_scenes`], ms:
+/// `(no_p95, no_first_valid_p95, wall_p50, wall_p95)`.
+#[must_use]
+pub fn anytime_latency_ms(model: &crate::model::Model) -> [f64; 4] {
+    use crate::planner::{AnytimeOptions, Planner};
+    let mut planner = Planner::new(model);
+    let (no, wall) = latency_scenes();
+    let mut run = |scenes: &[crate::scene::Scene]| {
+        let mut t = Vec::new();
+        let mut first = Vec::new();
+        for s in scenes {
+            let t0 = std::time::Instant::now();
+            if let Ok(a) = planner.plan_anytime(s, &AnytimeOptions::default()) {
+                t.push(t0.elapsed().as_secs_f64() * 1e3);
+                first.push(
+                    a.first_valid
+                        .map_or(f64::INFINITY, |d| d.as_secs_f64() * 1e3),
+                );
+            }
+        }
+        (t, first)
+    };
+    let q = |mut v: Vec<f64>, f: f64| {
+        v.sort_by(f64::total_cmp);
+        v[((v.len() - 1) as f64 * f).round() as usize]
+    };
+    let (no_t, no_first) = run(&no);
+    let (wall_t, _) = run(&wall);
+    [
+        q(no_t, 0.95),
+        q(no_first, 0.95),
+        q(wall_t.clone(), 0.5),
+        q(wall_t, 0.95),
+    ]
+}

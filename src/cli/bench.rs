@@ -42,6 +42,11 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
     results.push(("actor_us", actor, "µs"));
     results.push(("forecast_us", fc, "µs"));
     results.push(("plan_h5_us", plan, "µs"));
+    let [no95, first95, wall50, wall95] = footstepnet::bench::anytime_latency_ms(&model);
+    results.push(("plan_no_ms_p95", no95, "ms"));
+    results.push(("plan_no_first_valid_ms_p95", first95, "ms"));
+    results.push(("plan_wall_ms_p50", wall50, "ms"));
+    results.push(("plan_wall_ms_p95", wall95, "ms"));
     results.push(("forecast_batch64_us_per_target", batch, "µs"));
     results.push((
         "td3_step_ms",

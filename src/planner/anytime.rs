@@ -18,6 +18,10 @@
 //!    footstep lattice ([`lattice_search`](super::lattice_search)) with the guide's distance
 //!    as cost-to-go.
 //!
+//! Until a first valid plan exists, the roll-outs and the lattice search may use up to
+//! [`FIRST_PLAN_BUDGET_FACTOR`] budgets; once one exists, the loop stops at the budget
+//! (checked inside the roll-outs and the optimizer's iterations).
+//!
 //! Every plan returned as valid passes [`check_footsteps`](super::check_footsteps): sides
 //! alternate, every displacement is feasible, no footstep meets an obstacle.
 //!
@@ -48,6 +52,10 @@ pub enum Budget {
 
 /// The default time budget of [`AnytimeOptions`], ms.
 pub const DEFAULT_BUDGET_MS: u64 = 8;
+
+/// Until it has a first valid plan, the planner may run this many time budgets (the
+/// roll-outs, then the lattice search): a valid plan matters more than latency.
+pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 4;
 
 /// Options of [`Planner::plan_anytime`].
 #[derive(Debug, Clone, PartialEq)]
@@ -119,6 +127,12 @@ impl Planner {
             Budget::Rounds(n) => n,
             Budget::Time(_) => u32::MAX,
         };
+        // Until a first valid plan is found the planner may use up to
+        // FIRST_PLAN_BUDGET_FACTOR budgets: a valid plan matters more than latency.
+        let first_deadline = match opts.budget {
+            Budget::Time(d) => Some(t0 + d * FIRST_PLAN_BUDGET_FACTOR),
+            Budget::Rounds(_) => None,
+        };
         let out_of_time = || deadline.is_some_and(|d| Instant::now() >= d);
         let robot = self.robot.clone();
         let sh = Shortener {
@@ -128,6 +142,7 @@ impl Planner {
             polygons: &scene.polygons,
             target: scene.target,
             iterations: 30,
+            deadline,
         };
         let mut best: Option<(Vec<Footstep>, String)> = None;
         let mut first_valid = None;
@@ -153,7 +168,7 @@ impl Planner {
             }
             let bl = best.as_ref().map_or(usize::MAX, |b| b.0.len());
             // Only a candidate that can beat the best after shortening is worth it.
-            if f.len() > bl.saturating_add(2) {
+            if f.len() > bl {
                 return false;
             }
             let mut cur = f;
@@ -177,17 +192,15 @@ impl Planner {
             }
         };
 
-        // 1. The direct roll-out.
-        let (f, r) = self.rollout(&req, req.max_steps, None);
-        offer(f, r, "rollout", &mut best, &mut fallback);
-
-        // The guide, when something stands in the way.
-        let has_obstacles = scene.obstacle_count() > 0;
+        // The guide, when something may stand in the way.
+        let (s_pos, t_pos) = (scene.start.1.position(), scene.target.1.position());
+        let straight = (t_pos - s_pos).norm();
         let mut guide_path: Option<Vec<crate::geom::Vec2>> = None;
         let mut blocked = false;
-        if has_obstacles {
+        let mut way = straight;
+        if scene.obstacle_count() > 0 {
             let g = Guide::new(
-                scene.target.1.position(),
+                t_pos,
                 &scene.circles,
                 &scene.polygons,
                 scene.bounds(),
@@ -195,32 +208,65 @@ impl Planner {
                 0.05,
                 0.5 * robot.foot_width,
             );
-            let (s, t) = (scene.start.1.position(), scene.target.1.position());
-            if let Some(p) = g.path(s, t) {
-                blocked = path_length(&p) > 1.01 * (t - s).norm();
+            if let Some(p) = g.path(s_pos, t_pos) {
+                way = path_length(&p);
+                blocked = way > 1.01 * straight;
                 guide_path = Some(p);
             }
         }
+        // No roll-out needs more than about twice the way's strides (plus turning).
+        let cap0 = ((2.0 * way / robot.max_forward.max(1e-3)) as usize + 40).min(req.max_steps);
+        let cap = |best: &Option<(Vec<Footstep>, String)>| {
+            best.as_ref().map_or(cap0, |b| cap0.min(b.0.len() - 1))
+        };
         let carrots: [Real; 3] = [0.6, 0.35, 1.0];
+
+        // 1. The deterministic roll-outs: guided first when the way is blocked.
         if let (true, Some(p)) = (blocked, &guide_path) {
             for &l in &carrots[..2] {
-                let (f, r) = self.guided_rollout(&req, p, l, None);
+                let c = cap(&best);
+                let dl = if best.is_some() {
+                    deadline
+                } else {
+                    first_deadline
+                };
+                let (f, r) = self.guided_rollout(&req, Some(p), l, c, dl, None);
                 offer(f, r, "guided-rollout", &mut best, &mut fallback);
             }
         }
+        let c = cap(&best);
+        let dl = if best.is_some() {
+            deadline
+        } else {
+            first_deadline
+        };
+        let (f, r) = self.guided_rollout(&req, None, 0.0, c, dl, None);
+        offer(f, r, "rollout", &mut best, &mut fallback);
 
         // 3. Perturbed roll-outs.
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(opts.seed);
         let mut rounds = 0;
         let mut idle = 0;
-        while rounds < max_rounds && !out_of_time() && (best.is_none() || idle < opts.patience) {
+        while rounds < max_rounds
+            && (best.is_some() && !out_of_time() && idle < opts.patience
+                || best.is_none() && first_deadline.is_none_or(|d| Instant::now() < d))
+        {
+            let dl = if best.is_some() {
+                deadline
+            } else {
+                first_deadline
+            };
             rounds += 1;
             let mut improved = false;
-            let (f, r) = self.rollout(&req, req.max_steps, Some(&mut rng));
-            improved |= offer(f, r, "perturbed-rollout", &mut best, &mut fallback);
+            if !blocked || rounds % 2 == 0 {
+                let c = cap(&best);
+                let (f, r) = self.guided_rollout(&req, None, 0.0, c, dl, Some(&mut rng));
+                improved |= offer(f, r, "perturbed-rollout", &mut best, &mut fallback);
+            }
             if let (true, Some(p)) = (blocked || best.is_none(), &guide_path) {
                 let l = carrots[rounds as usize % carrots.len()];
-                let (f, r) = self.guided_rollout(&req, p, l, Some(&mut rng));
+                let c = cap(&best);
+                let (f, r) = self.guided_rollout(&req, Some(p), l, c, dl, Some(&mut rng));
                 improved |= offer(f, r, "guided-rollout", &mut best, &mut fallback);
             }
             if improved {
@@ -228,7 +274,7 @@ impl Planner {
             } else {
                 idle += 1;
             }
-            if best.is_none() && rounds >= 4 {
+            if best.is_none() && rounds >= 8 {
                 break;
             }
         }
@@ -236,7 +282,11 @@ impl Planner {
         // 4. The lattice search when nothing valid was found.
         let mut exhausted = false;
         if best.is_none() {
-            let remaining = deadline.map(|d| d.saturating_duration_since(Instant::now()));
+            // The completeness guarantee gets at least one whole budget of its own.
+            let remaining = first_deadline.map(|d| {
+                d.saturating_duration_since(Instant::now())
+                    .max(deadline.map_or(Duration::ZERO, |e| e.saturating_duration_since(t0)))
+            });
             let (found, ex) = self.lattice_search(scene, opts.max_steps, remaining);
             exhausted = ex;
             if let Some(f) = found {
@@ -286,12 +336,16 @@ impl Planner {
         })
     }
 
-    /// A roll-out towards carrots `ahead` metres along `path`, then the target.
+    /// A guarded roll-out of at most `cap` steps (stopping at `deadline`), towards
+    /// carrots `ahead` metres along `path` then the target, or straight to the target
+    /// without a path; with `noise`, actions are perturbed.
     fn guided_rollout(
         &mut self,
         req: &PlanRequest,
-        path: &[crate::geom::Vec2],
+        path: Option<&[crate::geom::Vec2]>,
         ahead: Real,
+        cap: usize,
+        deadline: Option<Instant>,
         mut noise: Option<&mut rand_xoshiro::Xoshiro256PlusPlus>,
     ) -> (Vec<Footstep>, bool) {
         use rand_distr::{Distribution, StandardNormal};
@@ -303,11 +357,14 @@ impl Planner {
         });
         let mut reached =
             self.is_reached(&self.observe_all(cur, req.target, &req.obstacles, &req.polygons));
-        let mut final_leg = false;
-        while !reached && footsteps.len() <= req.max_steps {
+        let mut final_leg = path.is_none();
+        while !reached && footsteps.len() <= cap {
+            if footsteps.len() % 16 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+                break;
+            }
             let goal = if final_leg {
                 req.target
-            } else if let Some((c, th)) = carrot(path, cur.1.position(), ahead) {
+            } else if let Some((c, th)) = path.and_then(|p| carrot(p, cur.1.position(), ahead)) {
                 (req.target.0, Pose2::new(c.x, c.y, th))
             } else {
                 final_leg = true;

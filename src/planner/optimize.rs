@@ -37,6 +37,8 @@ pub(crate) struct Shortener<'a> {
     pub target: (Foot, Pose2),
     /// LM iterations per attempt.
     pub iterations: usize,
+    /// Give up when this instant passes.
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// A plan as displacements.
@@ -204,6 +206,12 @@ impl Shortener<'_> {
             if let Some(f) = self.accept(&ch) {
                 return Some(f);
             }
+            if self
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+            {
+                return None;
+            }
             let m = r.len();
             // Jacobian rows over the 3n scaled variables.
             let mut jac = vec![0.0; m * 3 * n];
@@ -234,17 +242,20 @@ impl Shortener<'_> {
                 }
             }
             // Δu = −Jᵀ (J Jᵀ + λ I)⁻¹ r.
+            let mut jjt = vec![0.0; m * m];
+            for p in 0..m {
+                for q in p..m {
+                    let v: Real = (0..3 * n)
+                        .map(|k| jac[p * 3 * n + k] * jac[q * 3 * n + k])
+                        .sum();
+                    jjt[p * m + q] = v;
+                    jjt[q * m + p] = v;
+                }
+            }
             let mut improved = false;
             for _ in 0..6 {
-                let mut a = vec![0.0; m * m];
+                let mut a = jjt.clone();
                 for p in 0..m {
-                    for q in p..m {
-                        let v: Real = (0..3 * n)
-                            .map(|k| jac[p * 3 * n + k] * jac[q * 3 * n + k])
-                            .sum();
-                        a[p * m + q] = v;
-                        a[q * m + p] = v;
-                    }
                     a[p * m + p] += lambda;
                 }
                 let Some(z) = solve_spd(&mut a, &r, m) else {
@@ -392,6 +403,7 @@ mod tests {
             polygons: &[],
             target: (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
             iterations: 10,
+            deadline: None,
         };
         let ch = Chain {
             start: (Foot::Left, Pose2::new(0.1, -0.2, 0.7)),
