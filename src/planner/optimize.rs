@@ -26,7 +26,7 @@ use crate::robot::RobotConfig;
 pub const CLEARANCE: Real = 0.008;
 
 /// Fraction of the distance and angle tolerances a shortened plan must reach within.
-const GOAL_MARGIN: Real = 0.9;
+const GOAL_MARGIN: Real = 0.95;
 
 /// Shortens plans in one scene.
 pub(crate) struct Shortener<'a> {
