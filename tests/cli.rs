@@ -106,6 +106,26 @@ fn bad_input_is_exit_code_2_with_a_message() {
         ],
         vec!["env", "--preset", "nowhere"],
         vec!["eval", "--model", "/nonexistent", "--episodes", "1"],
+        // The embedded model is Sigmaban's, not the NAO-like robot's.
+        vec![
+            "experiment",
+            "table1",
+            "--robot",
+            "configs/robots/nao-like.toml",
+            "--episodes",
+            "1",
+            "--out",
+            "/nonexistent/table1",
+        ],
+        vec![
+            "plan",
+            "--robot",
+            "configs/robots/nao-like.toml",
+            "--start",
+            "1,1,0",
+            "--target",
+            "0,0,0",
+        ],
     ] {
         let out = bin().args(&args).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");

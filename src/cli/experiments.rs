@@ -37,6 +37,11 @@ pub enum ExperimentCmd {
         /// Model folder (default: the embedded model).
         #[arg(long)]
         model: Option<PathBuf>,
+        /// Robot TOML file: the model must have been trained for it (checked). The
+        /// scenes, FootstepNet and ARA* (its sets A′/B′ scaled to the robot's step set)
+        /// all use the model's robot; without --robot, whatever robot the model is for.
+        #[arg(long)]
+        robot: Option<PathBuf>,
         /// Print one JSON object {"columns": [...]}.
         #[arg(long)]
         json: bool,
@@ -89,6 +94,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             ara_time_limit,
             out,
             model,
+            robot,
             json,
         } => {
             if episodes == 0 {
@@ -98,6 +104,11 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                 anyhow::bail!("--ara-time-limit must be in (0, 3600] s");
             }
             let m = load_model(model.as_ref())?;
+            if let Some(r) = &robot {
+                let robot = footstepnet::RobotConfig::from_toml_file(r)
+                    .context("reading the robot file")?;
+                m.check_robot(&robot)?;
+            }
             let planner = Planner::new(&m);
             std::fs::create_dir_all(out.join("figures"))
                 .with_context(|| format!("creating {}", out.display()))?;
