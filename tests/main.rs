@@ -4,3 +4,4 @@ mod forecast;
 mod geometry;
 mod parity;
 mod protocol;
+mod robots;
