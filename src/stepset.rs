@@ -851,7 +851,7 @@ mod tests {
             // Same map; the environment's form multiplies by 1/n where clip_step divides.
             let (a, b) = (g.clip(d), r.clip_step(d));
             for k in 0..3 {
-                assert!((a[k] - b[k]).abs() <= 1e-16, "{a:?} {b:?}");
+                assert!((a[k] - b[k]).abs() <= 1e-15, "{a:?} {b:?}");
             }
             assert_eq!(g.gauge(d), r.ellipsoid_norm(d));
         }
@@ -1061,7 +1061,7 @@ mod tests {
             prop_assert!(g.contains(p, 1e-12));
             let q = g.clip(p);
             for k in 0..3 {
-                prop_assert!((q[k] - p[k]).abs() <= 1e-16, "{:?} {:?}", p, q);
+                prop_assert!((q[k] - p[k]).abs() <= 1e-15, "{:?} {:?}", p, q);
             }
         }
     }

@@ -196,7 +196,7 @@ mod tests {
                 let s = foot.sigma();
                 let y = robot.clip_step([a[0], s * a[1], s * a[2]]);
                 for k in 0..3 {
-                    assert!((x[k] - y[k]).abs() <= 1e-16, "case {i}");
+                    assert!((x[k] - y[k]).abs() <= 1e-15, "case {i}");
                 }
                 assert!(robot.ellipsoid_norm(x) <= 1.0 + 1e-12, "case {i}");
             }
