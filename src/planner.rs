@@ -508,7 +508,9 @@ impl Planner {
         let physical = action_lattice(GUARD_LATTICE)
             .map(|u| std::array::from_fn(|k| u[k] * scale[k]))
             .chain(shortened);
-        let mut best: Option<(f32, Footstep)> = None;
+        // The clear candidates, then one batched critic pass over them.
+        let mut feet = Vec::with_capacity(GUARD_LATTICE.pow(3) + 3);
+        let mut x = Vec::with_capacity(feet.capacity() * 11);
         for cand in physical {
             let f = self.place(cur, cand);
             if foot_collides_any(&self.robot, f.pose, obstacles, polygons) {
@@ -517,18 +519,25 @@ impl Planner {
             // The critic judges the executed (clipped) step in the policy's frame
             // (right support: no mirroring), in scaled units.
             let d = self.clip.clip(Foot::Right, cand);
-            let mut x = [0.0f32; 11];
-            x[..8].copy_from_slice(obs);
+            x.extend_from_slice(obs);
             for k in 0..3 {
-                x[8 + k] = (d[k] / self.scale[k]) as f32;
+                x.push((d[k] / self.scale[k]) as f32);
             }
-            let mut q = [0.0f32; 1];
-            self.critic.forward(&x, &mut q, &mut self.scratch);
-            if best.is_none_or(|(bq, _)| q[0] > bq) {
-                best = Some((q[0], f));
+            feet.push(f);
+        }
+        if feet.is_empty() {
+            return None;
+        }
+        let mut q = vec![0.0f32; feet.len()];
+        self.critic
+            .forward_batch(&x, feet.len(), &mut q, &mut self.scratch);
+        let mut best = 0;
+        for (i, v) in q.iter().enumerate() {
+            if *v > q[best] {
+                best = i;
             }
         }
-        best.map(|(_, f)| f)
+        Some(feet[best])
     }
 }
 

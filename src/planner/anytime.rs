@@ -51,7 +51,7 @@ pub enum Budget {
 }
 
 /// The default time budget of [`AnytimeOptions`], ms.
-pub const DEFAULT_BUDGET_MS: u64 = 8;
+pub const DEFAULT_BUDGET_MS: u64 = 6;
 
 /// Until it has a first valid plan, the planner may run this many time budgets (the
 /// roll-outs, then the lattice search): a valid plan matters more than latency.
