@@ -1,0 +1,158 @@
+"""Type stubs of the native module (Rust, PyO3). Units: metres and radians."""
+
+from os import PathLike
+from typing import Any, Callable, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Pose = Sequence[float]  # (x, y, θ)
+_Obstacles = Optional[Union[Sequence[Sequence[float]], npt.NDArray[np.float64]]]  # rows (x, y, r)
+_Path = Union[str, PathLike[str]]
+
+class Env:
+    """One environment of a preset, without time limit (gymnasium's TimeLimit truncates)."""
+
+    def __init__(self, preset: str, collision: str = "exact") -> None: ...
+    def reset(self, seed: Optional[int] = None, options: Optional[str] = None) -> npt.NDArray[np.float32]:
+        """Resets (re-seeding when `seed` is given); `options` is a JSON object of the reset options."""
+    def step(self, action: Union[Sequence[float], npt.NDArray[Any]]) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """`(obs, reward, terminated, False, {})`; raises ValueError for a non-finite or mis-sized action."""
+    def state(self) -> dict[str, Any]: ...
+    @property
+    def action_high(self) -> tuple[float, float, float]: ...
+
+class VecEnv:
+    """N environments stepped in Rust with next-step or same-step autoreset."""
+
+    def __init__(self, preset: str, num_envs: int, max_episode_steps: int, collision: str = "exact", same_step: bool = False) -> None: ...
+    def reset(self, seed: Optional[int] = None, options: Optional[str] = None, mask: Optional[Sequence[bool]] = None) -> npt.NDArray[np.float32]: ...
+    def step(
+        self, actions: npt.NDArray[Any]
+    ) -> tuple[
+        npt.NDArray[np.float32],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        Optional[tuple[npt.NDArray[np.float32], npt.NDArray[np.bool_]]],
+    ]: ...
+    @property
+    def num_envs(self) -> int: ...
+
+class Robot:
+    """A biped's geometry and step limits (distances in m, angles in degrees)."""
+
+    foot_length: float
+    foot_width: float
+    feet_spacing: float
+    max_forward: float
+    max_backward: float
+    max_lateral: float
+    max_rotation_deg: float
+    distance_tolerance: float
+    angle_tolerance_deg: float
+    def __init__(self, **fields: float) -> None:
+        """The default robot (Sigmaban), with any fields replaced; ValueError for an unknown or invalid field."""
+    @staticmethod
+    def from_toml(path: _Path) -> Robot: ...
+    def to_dict(self) -> dict[str, float]: ...
+
+class Model:
+    """A trained model: `Model()` is the embedded default, `Model(path)` a saved folder."""
+
+    def __init__(self, path: Optional[_Path] = None) -> None: ...
+    @staticmethod
+    def default() -> Model: ...
+    @staticmethod
+    def load(path: _Path) -> Model: ...
+    def save(self, path: _Path) -> None: ...
+    @property
+    def meta(self) -> dict[str, Any]: ...
+    @property
+    def robot(self) -> Robot: ...
+    def act(self, obs: Sequence[float]) -> tuple[float, float, float]:
+        """The deterministic actor's physical action (dx, dy, dθ) for an 8-float observation."""
+
+class Plan:
+    """A planned footstep sequence."""
+
+    @property
+    def footsteps(self) -> npt.NDArray[np.float64]:
+        """(K, 3) world poses x, y, θ; row 0 is the start support foot."""
+    @property
+    def feet(self) -> list[str]: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def reached(self) -> bool: ...
+    @property
+    def valid(self) -> bool: ...
+    @property
+    def problems(self) -> list[str]: ...
+    def to_json(self) -> str: ...
+    def svg(self, numbers: bool = False, title: Optional[str] = None) -> str: ...
+    def __len__(self) -> int: ...
+
+class Planner:
+    """The actor (roll-out planner) and critic (forecast) of a model."""
+
+    def __init__(self, model: Optional[Model] = None, robot: Optional[Robot] = None) -> None: ...
+    def plan(
+        self,
+        start: _Pose,
+        target: _Pose,
+        obstacles: _Obstacles = None,
+        *,
+        start_foot: str = "left",
+        target_foot: str = "right",
+        horizon: Optional[int] = None,
+        max_steps: int = 200,
+        rollouts: int = 16,
+        seed: int = 0,
+        guard: bool = True,
+        allow_start_in_obstacle: bool = False,
+    ) -> Plan:
+        """Plans as `footstepnet plan` (same defaults); ValueError for bad input."""
+    def forecast(self, start: _Pose, target: _Pose, obstacles: _Obstacles = None, *, start_foot: str = "left", target_foot: str = "right") -> tuple[float, float]:
+        """(steps, q): the critic's estimate of the steps to the target."""
+    def forecast_batch(
+        self,
+        start: _Pose,
+        targets: npt.NDArray[np.float64],
+        obstacles: _Obstacles = None,
+        *,
+        start_foot: str = "left",
+        target_feet: Optional[Union[str, Sequence[str]]] = None,
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], Optional[int]]:
+        """(steps, q, best) for (M, 3) candidate targets."""
+    @property
+    def robot(self) -> Robot: ...
+
+def evaluate(
+    model: Optional[Model] = None,
+    env: str = "general",
+    episodes: int = 300,
+    seed: int = 1_000_000,
+    *,
+    collision: str = "exact",
+    planner: bool = False,
+    rollouts: int = 1,
+    guard: bool = False,
+) -> dict[str, Any]:
+    """Success, collision and truncation rates and step statistics on fixed episodes."""
+
+def train(
+    config: Union[_Path, dict[str, Any]],
+    out: _Path,
+    *,
+    resume: bool = False,
+    seed: Optional[int] = None,
+    steps: Optional[int] = None,
+    callback: Optional[Callable[[str, dict[str, Any]], None]] = None,
+) -> Model:
+    """TD3 training into the run folder `out` (as `footstepnet train`); resume is bit-exact."""
+
+def presets() -> list[str]: ...
+def _bench_plan_rust(start: _Pose, target: _Pose, obstacles: Sequence[Sequence[float]], rollouts: int, calls: int, repeats: int) -> float: ...

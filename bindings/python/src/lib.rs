@@ -1,0 +1,1004 @@
+//! Python bindings of footstepnet: thin wrappers around the core crate's environment,
+//! planner, forecast, rendering and training (no planning logic here).
+//!
+//! Every function runs its body through [`guard`]: a library error becomes a Python
+//! exception carrying the library's message ([`to_py_err`], the one conversion place), and
+//! a panic becomes a `RuntimeError` instead of reaching the interpreter.
+
+use footstepnet::env::{EnvConfig, FootstepEnv, Obs, ResetOptions, OBS_DIM};
+use footstepnet::geom::{Circle, CollisionModel, Foot, Pose2};
+use footstepnet::model::Model;
+use footstepnet::planner::{PlanRequest, Planner};
+use footstepnet::robot::RobotConfig;
+use footstepnet::Error;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use rand::SeedableRng;
+use rand_xoshiro::Xoshiro256PlusPlus;
+use rayon::prelude::*;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+
+mod train;
+
+/// The one place where library errors become Python exceptions: bad configs, inputs and
+/// files are `ValueError`, a missing file `FileNotFoundError`, other I/O `OSError`.
+fn to_py_err(e: Error) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(msg)
+        }
+        Error::Io { .. } => PyOSError::new_err(msg),
+        _ => PyValueError::new_err(msg),
+    }
+}
+
+/// Runs `f`, turning a library error into its Python exception and a panic into
+/// `RuntimeError` (no panic unwinds into the interpreter).
+fn guard<T>(f: impl FnOnce() -> Result<T, PyErr>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(PyRuntimeError::new_err(format!(
+                "footstepnet internal error (please report): {what}"
+            )))
+        }
+    }
+}
+
+/// `Result<T, footstepnet::Error>` → `PyResult<T>`.
+trait IntoPy<T> {
+    fn py(self) -> PyResult<T>;
+}
+impl<T> IntoPy<T> for footstepnet::Result<T> {
+    fn py(self) -> PyResult<T> {
+        self.map_err(to_py_err)
+    }
+}
+
+fn invalid(msg: impl Into<String>) -> PyErr {
+    to_py_err(Error::InvalidInput(msg.into()))
+}
+
+fn parse_foot(what: &str, s: &str) -> PyResult<Foot> {
+    s.parse::<Foot>()
+        .map_err(|e| invalid(format!("{what}: {e}")))
+}
+
+fn parse_collision(s: &str) -> PyResult<CollisionModel> {
+    match s {
+        "exact" => Ok(CollisionModel::Exact),
+        "corners" => Ok(CollisionModel::Corners),
+        _ => Err(invalid(format!(
+            "collision must be \"exact\" or \"corners\", got {s:?}"
+        ))),
+    }
+}
+
+fn pose(what: &str, p: [f64; 3]) -> PyResult<Pose2> {
+    if p.iter().any(|v| !v.is_finite()) {
+        return Err(invalid(format!("{what} pose must be finite, got {p:?}")));
+    }
+    Ok(Pose2::new(p[0], p[1], p[2]))
+}
+
+fn circles(obstacles: Option<Vec<[f64; 3]>>) -> Vec<Circle> {
+    obstacles
+        .unwrap_or_default()
+        .into_iter()
+        .map(|o| Circle::new(o[0], o[1], o[2]))
+        .collect()
+}
+
+fn reset_options(json: Option<&str>) -> PyResult<ResetOptions> {
+    match json {
+        None => Ok(ResetOptions::default()),
+        Some(j) => {
+            let o: ResetOptions = serde_json::from_str(j)
+                .map_err(|e| invalid(format!("reset options: {e}")))?;
+            o.validate().py()?;
+            Ok(o)
+        }
+    }
+}
+
+/// The reference's observation box (float32): ±√32 m for positions, [−1, 1] for the
+/// target's cos/sin, {0, 1} for the target-foot flag, [0, 0.25] m for the radius.
+fn obs_bounds() -> ([f32; OBS_DIM], [f32; OBS_DIM]) {
+    let d = 32f64.sqrt() as f32;
+    (
+        [-d, -d, -1.0, -1.0, 0.0, -d, -d, 0.0],
+        [d, d, 1.0, 1.0, 1.0, d, d, 0.25],
+    )
+}
+
+/// Clips an observation into the declared box (only positions beyond √32 m and radii above
+/// 0.25 m are affected).
+#[inline]
+fn clip_obs(o: &Obs, lo: &[f32; OBS_DIM], hi: &[f32; OBS_DIM]) -> Obs {
+    std::array::from_fn(|i| o[i].clamp(lo[i], hi[i]))
+}
+
+fn action3(a: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
+    let v: Vec<f64> = if let Ok(arr) = a.cast::<PyArray1<f32>>() {
+        arr.readonly().as_slice()?.iter().map(|&x| f64::from(x)).collect()
+    } else if let Ok(arr) = a.cast::<PyArray1<f64>>() {
+        arr.readonly().as_slice()?.to_vec()
+    } else {
+        a.extract().map_err(|_| {
+            invalid("action must be a sequence of 3 numbers (dx [m], dy [m], dθ [rad])")
+        })?
+    };
+    if v.len() != 3 {
+        return Err(invalid(format!(
+            "action must have 3 entries (dx, dy, dθ), got {}",
+            v.len()
+        )));
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(invalid(format!("action must be finite, got {v:?}")));
+    }
+    Ok([v[0], v[1], v[2]])
+}
+
+fn env_config(preset: &str, collision: &str) -> PyResult<EnvConfig> {
+    let mut cfg = EnvConfig::preset(preset).py()?;
+    cfg.collision = parse_collision(collision)?;
+    Ok(cfg)
+}
+
+/// One footstep environment of a preset, without time limit (gymnasium's `TimeLimit`
+/// truncates). Used by `footstepnet.envs.FootstepsPlanningEnv`.
+#[pyclass(module = "footstepnet._footstepnet", name = "Env")]
+struct PyEnv {
+    env: FootstepEnv,
+    rng: Xoshiro256PlusPlus,
+    lo: [f32; OBS_DIM],
+    hi: [f32; OBS_DIM],
+}
+
+#[pymethods]
+impl PyEnv {
+    #[new]
+    #[pyo3(signature = (preset, collision = "exact"))]
+    fn new(preset: &str, collision: &str) -> PyResult<Self> {
+        guard(|| {
+            let cfg = env_config(preset, collision)?;
+            let mut rng = Xoshiro256PlusPlus::seed_from_u64(0);
+            let env = FootstepEnv::new(cfg, &mut rng).py()?;
+            let (lo, hi) = obs_bounds();
+            Ok(Self { env, rng, lo, hi })
+        })
+    }
+
+    /// Resets (re-seeding the environment's stream when `seed` is given) with the
+    /// reference's options, given as a JSON object; returns the observation.
+    #[pyo3(signature = (seed = None, options = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        options: Option<&str>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        guard(|| {
+            if let Some(s) = seed {
+                self.rng = Xoshiro256PlusPlus::seed_from_u64(s);
+            }
+            let opts = reset_options(options)?;
+            let o = self.env.reset_with(&mut self.rng, &opts).py()?;
+            Ok(PyArray1::from_slice(py, &clip_obs(&o, &self.lo, &self.hi)))
+        })
+    }
+
+    /// One step: `(obs, reward, terminated, False, {})`.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+        guard(|| {
+            let a = action3(action)?;
+            let s = self.env.step(a);
+            Ok((
+                PyArray1::from_slice(py, &clip_obs(&s.obs, &self.lo, &self.hi)),
+                s.reward,
+                s.terminated,
+                false,
+                PyDict::new(py),
+            ))
+        })
+    }
+
+    /// The current state as a dict: support foot and pose, target foot and pose,
+    /// obstacle `(x, y, r)` or `None`.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let d = PyDict::new(py);
+            let p = self.env.support_pose();
+            let t = self.env.target_pose();
+            d.set_item("support_foot", self.env.support_foot().as_str())?;
+            d.set_item("support_pose", (p.x, p.y, p.theta))?;
+            d.set_item("target_foot", self.env.target_foot().as_str())?;
+            d.set_item("target_pose", (t.x, t.y, t.theta))?;
+            d.set_item(
+                "obstacle",
+                self.env
+                    .obstacle()
+                    .map(|c| (c.center.x, c.center.y, c.radius)),
+            )?;
+            Ok(d)
+        })
+    }
+
+    /// Half-extents of the action box `(dx, dy, dθ)` (m, m, rad).
+    #[getter]
+    fn action_high(&self) -> [f64; 3] {
+        self.env.config().robot.action_box().1
+    }
+}
+
+struct Slot {
+    env: FootstepEnv,
+    rng: Xoshiro256PlusPlus,
+    elapsed: u32,
+    needs_reset: bool,
+}
+
+#[derive(Clone, Copy, Default)]
+struct SlotOut {
+    obs: Obs,
+    reward: f64,
+    terminated: bool,
+    truncated: bool,
+    /// The episode's last observation, in same-step mode when it ended.
+    final_obs: Option<Obs>,
+}
+
+/// N environments of one preset stepped in Rust (in parallel on large batches) with
+/// gymnasium 1.x autoreset: `next_step` (the default: an ended environment is reset by the
+/// next `step`, whose action it ignores, returning reward 0) or `same_step` (reset at once;
+/// the last observation is returned separately).
+#[pyclass(module = "footstepnet._footstepnet", name = "VecEnv")]
+struct PyVecEnv {
+    slots: Vec<Slot>,
+    max_steps: u32,
+    same_step: bool,
+    lo: [f32; OBS_DIM],
+    hi: [f32; OBS_DIM],
+    out: Vec<SlotOut>,
+}
+
+impl PyVecEnv {
+    fn obs_array<'py>(&self, py: Python<'py>, pick: impl Fn(&SlotOut) -> Obs) -> Bound<'py, PyArray2<f32>> {
+        let n = self.out.len();
+        let mut v = Vec::with_capacity(n * OBS_DIM);
+        for o in &self.out {
+            v.extend_from_slice(&clip_obs(&pick(o), &self.lo, &self.hi));
+        }
+        // cannot fail: n * OBS_DIM values
+        Array2::from_shape_vec((n, OBS_DIM), v)
+            .expect("shape matches")
+            .into_pyarray(py)
+    }
+}
+
+type VecStepOut<'py> = (
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+    Option<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<bool>>)>,
+);
+
+#[pymethods]
+impl PyVecEnv {
+    #[new]
+    #[pyo3(signature = (preset, num_envs, max_episode_steps, collision = "exact", same_step = false))]
+    fn new(
+        preset: &str,
+        num_envs: usize,
+        max_episode_steps: u32,
+        collision: &str,
+        same_step: bool,
+    ) -> PyResult<Self> {
+        guard(|| {
+            if num_envs == 0 || num_envs > 1 << 20 {
+                return Err(invalid(format!(
+                    "num_envs must be in 1..=1048576, got {num_envs}"
+                )));
+            }
+            if max_episode_steps == 0 {
+                return Err(invalid("max_episode_steps must be >= 1"));
+            }
+            let cfg = env_config(preset, collision)?;
+            let mut slots = Vec::with_capacity(num_envs);
+            for i in 0..num_envs {
+                let mut rng = Xoshiro256PlusPlus::seed_from_u64(i as u64);
+                let env = FootstepEnv::new(cfg.clone(), &mut rng).py()?;
+                slots.push(Slot {
+                    env,
+                    rng,
+                    elapsed: 0,
+                    needs_reset: false,
+                });
+            }
+            let (lo, hi) = obs_bounds();
+            Ok(Self {
+                slots,
+                max_steps: max_episode_steps,
+                same_step,
+                lo,
+                hi,
+                out: vec![SlotOut::default(); num_envs],
+            })
+        })
+    }
+
+    /// Resets the environments (all, or those where `mask` is true); with `seed`,
+    /// environment `i` is re-seeded with `seed + i` (as gymnasium's vector envs). Returns
+    /// the observations of all environments.
+    #[pyo3(signature = (seed = None, options = None, mask = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        options: Option<&str>,
+        mask: Option<Vec<bool>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        guard(|| {
+            let opts = reset_options(options)?;
+            if let Some(m) = &mask {
+                if m.len() != self.slots.len() {
+                    return Err(invalid(format!(
+                        "reset mask has {} entries for {} environments",
+                        m.len(),
+                        self.slots.len()
+                    )));
+                }
+            }
+            for (i, s) in self.slots.iter_mut().enumerate() {
+                if mask.as_ref().is_some_and(|m| !m[i]) {
+                    continue;
+                }
+                if let Some(sd) = seed {
+                    s.rng = Xoshiro256PlusPlus::seed_from_u64(sd.wrapping_add(i as u64));
+                }
+                let o = s.env.reset_with(&mut s.rng, &opts).py()?;
+                s.elapsed = 0;
+                s.needs_reset = false;
+                self.out[i].obs = o;
+            }
+            Ok(self.obs_array(py, |o| o.obs))
+        })
+    }
+
+    /// Steps every environment with its row of `actions` (shape `(num_envs, 3)`, float32
+    /// or float64): `(obs, rewards, terminated, truncated, final)` where `final` is `None`
+    /// in next-step mode and `(final_obs, ended)` in same-step mode.
+    fn step<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<VecStepOut<'py>> {
+        guard(|| {
+            let n = self.slots.len();
+            let acts: Vec<[f64; 3]> = if let Ok(a) = actions.extract::<PyReadonlyArray2<'_, f32>>() {
+                rows(&a.as_array().mapv(f64::from).view(), n)?
+            } else if let Ok(a) = actions.extract::<PyReadonlyArray2<'_, f64>>() {
+                rows(&a.as_array(), n)?
+            } else {
+                return Err(invalid(format!(
+                    "actions must be a float32 or float64 array of shape ({n}, 3)"
+                )));
+            };
+            let max = self.max_steps;
+            let same = self.same_step;
+            let work = |s: &mut Slot, a: &[f64; 3], o: &mut SlotOut| {
+                if s.needs_reset {
+                    *o = SlotOut {
+                        obs: s.env.reset(&mut s.rng),
+                        ..SlotOut::default()
+                    };
+                    s.elapsed = 0;
+                    s.needs_reset = false;
+                    return;
+                }
+                let st = s.env.step(*a);
+                s.elapsed += 1;
+                let truncated = s.elapsed >= max;
+                let ended = st.terminated || truncated;
+                *o = SlotOut {
+                    obs: st.obs,
+                    reward: st.reward,
+                    terminated: st.terminated,
+                    truncated,
+                    final_obs: None,
+                };
+                if ended {
+                    if same {
+                        o.final_obs = Some(st.obs);
+                        o.obs = s.env.reset(&mut s.rng);
+                        s.elapsed = 0;
+                    } else {
+                        s.needs_reset = true;
+                    }
+                }
+            };
+            let slots = &mut self.slots;
+            let out = &mut self.out;
+            py.detach(|| {
+                if n >= 256 {
+                    slots
+                        .par_chunks_mut(128)
+                        .zip(acts.par_chunks(128))
+                        .zip(out.par_chunks_mut(128))
+                        .for_each(|((s, a), o)| {
+                            for i in 0..s.len() {
+                                work(&mut s[i], &a[i], &mut o[i]);
+                            }
+                        });
+                } else {
+                    for i in 0..n {
+                        work(&mut slots[i], &acts[i], &mut out[i]);
+                    }
+                }
+            });
+            let obs = self.obs_array(py, |o| o.obs);
+            let rew: Vec<f64> = self.out.iter().map(|o| o.reward).collect();
+            let term: Vec<bool> = self.out.iter().map(|o| o.terminated).collect();
+            let trunc: Vec<bool> = self.out.iter().map(|o| o.truncated).collect();
+            let fin = if self.same_step {
+                let ended: Vec<bool> = self.out.iter().map(|o| o.final_obs.is_some()).collect();
+                let fo = self.obs_array(py, |o| o.final_obs.unwrap_or(o.obs));
+                Some((fo, ended.into_pyarray(py)))
+            } else {
+                None
+            };
+            Ok((
+                obs,
+                rew.into_pyarray(py),
+                term.into_pyarray(py),
+                trunc.into_pyarray(py),
+                fin,
+            ))
+        })
+    }
+
+    /// Number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.slots.len()
+    }
+}
+
+fn rows(a: &numpy::ndarray::ArrayView2<'_, f64>, n: usize) -> PyResult<Vec<[f64; 3]>> {
+    if a.shape() != [n, 3] {
+        return Err(invalid(format!(
+            "actions must have shape ({n}, 3), got {:?}",
+            a.shape()
+        )));
+    }
+    let v: Vec<[f64; 3]> = a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect();
+    if v.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(invalid("actions must be finite"));
+    }
+    Ok(v)
+}
+
+/// A biped's geometry and step limits (`footstepnet::robot::RobotConfig`): distances in
+/// metres, angles in degrees.
+#[pyclass(module = "footstepnet._footstepnet", name = "Robot")]
+#[derive(Clone)]
+struct PyRobot {
+    inner: RobotConfig,
+}
+
+#[pymethods]
+impl PyRobot {
+    /// The default robot (the paper's Sigmaban), or one from keyword fields.
+    #[new]
+    #[pyo3(signature = (**fields))]
+    fn new(fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        guard(|| {
+            let inner = match fields {
+                None => RobotConfig::default(),
+                Some(d) => {
+                    let mut t = toml::Table::new();
+                    for (k, v) in d.iter() {
+                        let k: String = k.extract()?;
+                        let v: f64 = v
+                            .extract()
+                            .map_err(|_| invalid(format!("robot field {k} must be a number")))?;
+                        t.insert(k, toml::Value::Float(v));
+                    }
+                    let r: RobotConfig = t
+                        .try_into()
+                        .map_err(|e| invalid(format!("robot: {e}")))?;
+                    r.validate().py()?;
+                    r
+                }
+            };
+            Ok(Self { inner })
+        })
+    }
+
+    /// Reads a robot TOML file (unspecified fields keep Sigmaban's values).
+    #[staticmethod]
+    fn from_toml(path: PathBuf) -> PyResult<Self> {
+        guard(|| {
+            Ok(Self {
+                inner: RobotConfig::from_toml_file(&path).py()?,
+            })
+        })
+    }
+
+    /// The fields as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| json_to_py(py, &serde_json::to_string(&self.inner).map_err(|e| invalid(e.to_string()))?))
+    }
+
+    fn __getattr__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
+        let d = self.to_dict(py)?;
+        d.get_item(name)
+            .map(Bound::unbind)
+            .map_err(|_| pyo3::exceptions::PyAttributeError::new_err(format!("Robot has no field {name:?}")))
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner == other.inner
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Robot({:?})", self.inner)
+    }
+}
+
+fn json_to_py<'py>(py: Python<'py>, s: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (s,))
+}
+
+/// A trained model: the embedded default or a saved model folder.
+#[pyclass(module = "footstepnet._footstepnet", name = "Model")]
+struct PyModel {
+    inner: Model,
+}
+
+#[pymethods]
+impl PyModel {
+    /// `Model()` is the embedded default model; `Model(path)` loads a model folder.
+    #[new]
+    #[pyo3(signature = (path = None))]
+    fn new(path: Option<PathBuf>) -> PyResult<Self> {
+        guard(|| {
+            let inner = match path {
+                None => Model::embedded().py()?,
+                Some(p) => Model::load(&p).py()?,
+            };
+            Ok(Self { inner })
+        })
+    }
+
+    /// The embedded default model.
+    #[staticmethod]
+    fn default() -> PyResult<Self> {
+        Self::new(None)
+    }
+
+    /// Loads a model folder (`model.safetensors` + `model.json`).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        Self::new(Some(path))
+    }
+
+    /// Saves the model into a folder (files written atomically).
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        guard(|| self.inner.save(&path).py())
+    }
+
+    /// The model's metadata (`model.json`) as a dict.
+    #[getter]
+    fn meta<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            json_to_py(
+                py,
+                &serde_json::to_string(&self.inner.meta).map_err(|e| invalid(e.to_string()))?,
+            )
+        })
+    }
+
+    /// The robot the model was trained for.
+    #[getter]
+    fn robot(&self) -> PyRobot {
+        PyRobot {
+            inner: self.inner.meta.robot.clone(),
+        }
+    }
+
+    /// The deterministic actor's physical action `(dx, dy, dθ)` for an observation.
+    fn act(&self, obs: [f32; OBS_DIM]) -> PyResult<[f64; 3]> {
+        guard(|| {
+            let mut scratch = Vec::new();
+            Ok(self.inner.policy_action(&obs, &mut scratch))
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Model(env_preset={:?}, training_steps={})",
+            self.inner.meta.env_preset, self.inner.meta.training_steps
+        )
+    }
+}
+
+/// A planned footstep sequence: `footsteps` (K × 3: x, y, θ), `feet`, `steps`,
+/// `reached`, `valid`, `problems`.
+#[pyclass(module = "footstepnet._footstepnet", name = "Plan")]
+struct PyPlan {
+    plan: footstepnet::planner::Plan,
+    robot: RobotConfig,
+    target: (Foot, Pose2),
+    obstacles: Vec<Circle>,
+}
+
+#[pymethods]
+impl PyPlan {
+    /// The footsteps as a `(K, 3)` float64 array of world poses `x, y, θ` (m, m, rad); the
+    /// first is the start support foot.
+    #[getter]
+    fn footsteps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let v: Vec<f64> = self
+            .plan
+            .footsteps
+            .iter()
+            .flat_map(|f| [f.pose.x, f.pose.y, f.pose.theta])
+            .collect();
+        // cannot fail: 3 values per footstep
+        Array2::from_shape_vec((self.plan.footsteps.len(), 3), v)
+            .expect("shape matches")
+            .into_pyarray(py)
+    }
+    /// Which foot each footstep is (`"left"` / `"right"`).
+    #[getter]
+    fn feet<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        PyList::new(py, self.plan.footsteps.iter().map(|f| f.foot.as_str()))
+    }
+    /// Number of steps (footsteps − 1).
+    #[getter]
+    fn steps(&self) -> usize {
+        self.plan.steps
+    }
+    /// The target foot ends on the target.
+    #[getter]
+    fn reached(&self) -> bool {
+        self.plan.reached
+    }
+    /// Every step feasible and collision-free (and, for a full roll-out, reached).
+    #[getter]
+    fn valid(&self) -> bool {
+        self.plan.valid
+    }
+    /// What failed the check.
+    #[getter]
+    fn problems(&self) -> Vec<String> {
+        self.plan.problems.clone()
+    }
+    /// The plan as JSON (the CLI's `plan --json` footstep objects).
+    fn to_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.plan).map_err(|e| invalid(e.to_string()))
+    }
+    /// An SVG picture of the plan, its target and obstacles.
+    #[pyo3(signature = (numbers = false, title = None))]
+    fn svg(&self, numbers: bool, title: Option<String>) -> PyResult<String> {
+        guard(|| {
+            Ok(footstepnet::render::plan_svg(
+                &self.robot,
+                &self.plan.footsteps,
+                Some(self.target),
+                &self.obstacles,
+                &[],
+                numbers,
+                &format!("FootstepNet ({} steps)", self.plan.steps),
+                title,
+            ))
+        })
+    }
+    fn __len__(&self) -> usize {
+        self.plan.footsteps.len()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Plan(steps={}, reached={}, valid={}, problems={:?})",
+            self.plan.steps, self.plan.reached, self.plan.valid, self.plan.problems
+        )
+    }
+}
+
+/// The actor and critic ready for on-line planning and forecasting.
+#[pyclass(module = "footstepnet._footstepnet", name = "Planner")]
+struct PyPlanner {
+    inner: Planner,
+}
+
+#[pymethods]
+impl PyPlanner {
+    /// A planner for `model` (default: the embedded model); with `robot`, checks the model
+    /// was trained for it.
+    #[new]
+    #[pyo3(signature = (model = None, robot = None))]
+    fn new(model: Option<PyRef<'_, PyModel>>, robot: Option<PyRef<'_, PyRobot>>) -> PyResult<Self> {
+        guard(|| {
+            let inner = match &model {
+                Some(m) => {
+                    if let Some(r) = &robot {
+                        m.inner.check_robot(&r.inner).py()?;
+                    }
+                    Planner::new(&m.inner)
+                }
+                None => {
+                    let m = Model::embedded().py()?;
+                    if let Some(r) = &robot {
+                        m.check_robot(&r.inner).py()?;
+                    }
+                    Planner::new(&m)
+                }
+            };
+            Ok(Self { inner })
+        })
+    }
+
+    /// Plans from the support foot `start` (x, y, θ in m, m, rad; foot `start_foot`) to
+    /// place `target_foot` at `target`, around circular `obstacles` (rows x, y, r).
+    /// Defaults are the CLI's `footstepnet plan`: 16 roll-outs, collision guard on,
+    /// 200-step cap, seed 0.
+    #[pyo3(signature = (start, target, obstacles = None, *, start_foot = "left", target_foot = "right", horizon = None, max_steps = 200, rollouts = 16, seed = 0, guard = true, allow_start_in_obstacle = false))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        &mut self,
+        py: Python<'_>,
+        start: [f64; 3],
+        target: [f64; 3],
+        obstacles: Option<Vec<[f64; 3]>>,
+        start_foot: &str,
+        target_foot: &str,
+        horizon: Option<usize>,
+        max_steps: usize,
+        rollouts: usize,
+        seed: u64,
+        guard: bool,
+        allow_start_in_obstacle: bool,
+    ) -> PyResult<PyPlan> {
+        self::guard(|| {
+            let req = PlanRequest {
+                start: (parse_foot("start_foot", start_foot)?, pose("start", start)?),
+                target: (parse_foot("target_foot", target_foot)?, pose("target", target)?),
+                obstacles: circles(obstacles),
+                horizon,
+                max_steps,
+                rollouts,
+                seed,
+                guard,
+                allow_start_in_obstacle,
+            };
+            let planner = &mut self.inner;
+            let plan = py.detach(|| planner.plan(&req)).py()?;
+            Ok(PyPlan {
+                plan,
+                robot: self.inner.robot().clone(),
+                target: req.target,
+                obstacles: req.obstacles,
+            })
+        })
+    }
+
+    /// The critic's forecast of the steps from `start` to `target`: `(steps, q)`.
+    #[pyo3(signature = (start, target, obstacles = None, *, start_foot = "left", target_foot = "right"))]
+    fn forecast(
+        &mut self,
+        start: [f64; 3],
+        target: [f64; 3],
+        obstacles: Option<Vec<[f64; 3]>>,
+        start_foot: &str,
+        target_foot: &str,
+    ) -> PyResult<(f64, f64)> {
+        guard(|| {
+            let s = (parse_foot("start_foot", start_foot)?, pose("start", start)?);
+            let t = (parse_foot("target_foot", target_foot)?, pose("target", target)?);
+            let obs = circles(obstacles);
+            for (i, o) in obs.iter().enumerate() {
+                o.validate().map_err(|e| invalid(format!("obstacle {i}: {e}")))?;
+            }
+            let f = self.inner.forecast(s, t, &obs);
+            Ok((f.steps, f.q))
+        })
+    }
+
+    /// Forecasts a batch of candidate targets (`targets`: `(M, 3)` array of x, y, θ; one
+    /// foot for all or one per candidate): `(steps, q, best)` with `best` the index of the
+    /// fewest steps (`None` for no candidate).
+    #[pyo3(signature = (start, targets, obstacles = None, *, start_foot = "left", target_feet = None))]
+    #[allow(clippy::type_complexity)]
+    fn forecast_batch<'py>(
+        &mut self,
+        py: Python<'py>,
+        start: [f64; 3],
+        targets: PyReadonlyArray2<'py, f64>,
+        obstacles: Option<Vec<[f64; 3]>>,
+        start_foot: &str,
+        target_feet: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<usize>)> {
+        guard(|| {
+            let s = (parse_foot("start_foot", start_foot)?, pose("start", start)?);
+            let a = targets.as_array();
+            if a.ncols() != 3 {
+                return Err(invalid(format!(
+                    "targets must have shape (M, 3), got {:?}",
+                    a.shape()
+                )));
+            }
+            let m = a.nrows();
+            let feet: Vec<Foot> = match target_feet {
+                None => vec![Foot::Right; m],
+                Some(f) => {
+                    if let Ok(one) = f.extract::<String>() {
+                        vec![parse_foot("target_feet", &one)?; m]
+                    } else {
+                        let v: Vec<String> = f.extract().map_err(|_| {
+                            invalid("target_feet must be a foot name or a list of them")
+                        })?;
+                        if v.len() != m {
+                            return Err(invalid(format!(
+                                "target_feet has {} entries for {m} targets",
+                                v.len()
+                            )));
+                        }
+                        v.iter()
+                            .map(|x| parse_foot("target_feet", x))
+                            .collect::<PyResult<_>>()?
+                    }
+                }
+            };
+            let mut ts = Vec::with_capacity(m);
+            for (i, r) in a.rows().into_iter().enumerate() {
+                ts.push((feet[i], pose(&format!("target {i}"), [r[0], r[1], r[2]])?));
+            }
+            let obs = circles(obstacles);
+            for (i, o) in obs.iter().enumerate() {
+                o.validate().map_err(|e| invalid(format!("obstacle {i}: {e}")))?;
+            }
+            let planner = &mut self.inner;
+            let (f, best) = py.detach(|| planner.forecast_candidates(s, &ts, &obs));
+            let steps: Vec<f64> = f.iter().map(|x| x.steps).collect();
+            let q: Vec<f64> = f.iter().map(|x| x.q).collect();
+            Ok((steps.into_pyarray(py), q.into_pyarray(py), best))
+        })
+    }
+
+    /// The robot the model was trained for.
+    #[getter]
+    fn robot(&self) -> PyRobot {
+        PyRobot {
+            inner: self.inner.robot().clone(),
+        }
+    }
+}
+
+/// Evaluates a model's deterministic actor (or, with `planner=True`, the planner) on
+/// `episodes` fixed episodes (seeds `seed..`) of a preset; returns the report as a dict.
+#[pyfunction]
+#[pyo3(signature = (model = None, env = "general", episodes = 300, seed = 1_000_000, *, collision = "exact", planner = false, rollouts = 1, guard = false))]
+#[allow(clippy::too_many_arguments)]
+fn evaluate<'py>(
+    py: Python<'py>,
+    model: Option<PyRef<'_, PyModel>>,
+    env: &str,
+    episodes: usize,
+    seed: u64,
+    collision: &str,
+    planner: bool,
+    rollouts: usize,
+    guard: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    self::guard(|| {
+        if episodes == 0 {
+            return Err(invalid("episodes must be >= 1"));
+        }
+        let cfg = env_config(env, collision)?;
+        let embedded;
+        let m = match &model {
+            Some(m) => &m.inner,
+            None => {
+                embedded = Model::embedded().py()?;
+                &embedded
+            }
+        };
+        let report = py
+            .detach(|| {
+                if planner {
+                    let mut p = Planner::new(m);
+                    footstepnet::eval::evaluate_planner(
+                        &cfg,
+                        &ResetOptions::default(),
+                        episodes,
+                        seed,
+                        &mut p,
+                        rollouts,
+                        guard,
+                    )
+                } else {
+                    footstepnet::rl::train::evaluate_model(m, &cfg, episodes, seed)
+                }
+            })
+            .py()?
+            .0;
+        json_to_py(
+            py,
+            &serde_json::to_string(&report).map_err(|e| invalid(e.to_string()))?,
+        )
+    })
+}
+
+/// Median seconds per `Planner::plan` call timed inside Rust (for `footstepnet.bench`: the
+/// same request as `Planner.plan` with these arguments and the CLI's other defaults).
+#[pyfunction]
+#[pyo3(name = "_bench_plan_rust")]
+fn bench_plan_rust(
+    py: Python<'_>,
+    start: [f64; 3],
+    target: [f64; 3],
+    obstacles: Vec<[f64; 3]>,
+    rollouts: usize,
+    calls: usize,
+    repeats: usize,
+) -> PyResult<f64> {
+    guard(|| {
+        let mut planner = Planner::new(&Model::embedded().py()?);
+        let mut req = PlanRequest::new(
+            (Foot::Left, pose("start", start)?),
+            (Foot::Right, pose("target", target)?),
+        );
+        req.obstacles = circles(Some(obstacles));
+        req.rollouts = rollouts;
+        planner.plan(&req).py()?;
+        let mut times = py.detach(|| {
+            (0..repeats.max(1))
+                .map(|_| {
+                    let t = std::time::Instant::now();
+                    for _ in 0..calls.max(1) {
+                        std::hint::black_box(planner.plan(std::hint::black_box(&req)).ok());
+                    }
+                    t.elapsed().as_secs_f64() / calls.max(1) as f64
+                })
+                .collect::<Vec<_>>()
+        });
+        times.sort_by(f64::total_cmp);
+        Ok(times[times.len() / 2])
+    })
+}
+
+/// The names of the environment presets (the reference's 15 and ours).
+#[pyfunction]
+fn presets() -> Vec<&'static str> {
+    footstepnet::env::PRESETS.to_vec()
+}
+
+/// The native part of the `footstepnet` package.
+#[pymodule]
+fn _footstepnet(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyEnv>()?;
+    m.add_class::<PyVecEnv>()?;
+    m.add_class::<PyRobot>()?;
+    m.add_class::<PyModel>()?;
+    m.add_class::<PyPlan>()?;
+    m.add_class::<PyPlanner>()?;
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(bench_plan_rust, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

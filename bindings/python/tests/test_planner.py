@@ -1,0 +1,168 @@
+"""Model, Planner, forecast, rendering, Robot, evaluate and train from Python."""
+
+import json
+import math
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import footstepnet
+
+REPO = pathlib.Path(__file__).resolve().parents[3]
+# The README's demo scene (`footstepnet plan` with no arguments).
+DEMO_START = (-1.2, 0.6, math.radians(-30))
+DEMO_TARGET = (0.0, 0.0, 0.0)
+DEMO_OBSTACLES = [(-0.55, 0.25, 0.15)]
+
+
+def test_plan_equals_the_cli_plan_on_the_demo_scene(cli):
+    out = subprocess.run([cli, "plan", "--json"], capture_output=True, text=True, check=True)
+    ref = json.loads(out.stdout)
+    plan = footstepnet.Planner().plan(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES)
+    assert plan.steps == ref["steps"] and plan.reached == ref["reached"] and plan.valid == ref["valid"]
+    assert plan.problems == ref["problems"]
+    assert plan.footsteps.shape == (ref["steps"] + 1, 3) and plan.footsteps.dtype == np.float64
+    assert np.array_equal(plan.footsteps, np.array([f["pose"] for f in ref["footsteps"]]))
+    assert plan.feet == [f["foot"] for f in ref["footsteps"]]
+    assert len(plan) == ref["steps"] + 1
+    # The CLI's forecast of the same scene.
+    steps, q = footstepnet.Planner().forecast(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES)
+    assert steps == ref["forecast_steps"] and q < 0
+
+
+def test_plan_options_and_svg():
+    p = footstepnet.Planner(footstepnet.Model())
+    one = p.plan(DEMO_START, DEMO_TARGET, np.array(DEMO_OBSTACLES), rollouts=1)
+    many = p.plan(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES)
+    assert one.valid and many.valid and many.steps <= one.steps
+    h = p.plan(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, horizon=3)
+    assert h.steps == 3 and not h.reached and h.valid
+    svg = many.svg(numbers=True, title="demo")
+    assert svg.lstrip().startswith(("<svg", "<?xml")) and "demo" in svg
+    assert json.loads(many.to_json())["steps"] == many.steps
+    capped = p.plan((-1.5, 1.5, 0.0), DEMO_TARGET, max_steps=3)
+    assert not capped.valid and "target not reached within 3 steps" in capped.problems
+
+
+def test_forecast_batch_matches_single_forecasts():
+    p = footstepnet.Planner()
+    rng = np.random.default_rng(1)
+    targets = np.column_stack([rng.uniform(-1, 1, 20), rng.uniform(-1, 1, 20), rng.uniform(-3, 3, 20)])
+    steps, q, best = p.forecast_batch(DEMO_START, targets, DEMO_OBSTACLES)
+    assert steps.shape == (20,) and q.shape == (20,)
+    assert best == int(np.argmin(steps))
+    for i in range(20):
+        s, qi = p.forecast(DEMO_START, tuple(targets[i]), DEMO_OBSTACLES)
+        assert s == pytest.approx(steps[i], rel=1e-4)
+    left, _, _ = p.forecast_batch(DEMO_START, targets, target_feet=["left"] * 20)
+    assert not np.allclose(left, steps)
+    assert p.forecast_batch(DEMO_START, np.zeros((0, 3)))[2] is None
+
+
+def test_bad_input_raises_with_the_librarys_message(tmp_path):
+    p = footstepnet.Planner()
+    with pytest.raises(ValueError, match="start pose must be finite"):
+        p.plan((math.nan, 0, 0), DEMO_TARGET)
+    with pytest.raises(ValueError, match="overlaps obstacle 0"):
+        p.plan(DEMO_START, DEMO_TARGET, [(DEMO_START[0], DEMO_START[1], 0.2)])
+    with pytest.raises(ValueError, match="rollouts must be in"):
+        p.plan(DEMO_START, DEMO_TARGET, rollouts=0)
+    with pytest.raises(ValueError, match="start_foot"):
+        p.plan(DEMO_START, DEMO_TARGET, start_foot="middle")
+    with pytest.raises(ValueError, match="radius"):
+        p.forecast(DEMO_START, DEMO_TARGET, [(0.5, 0.5, -1.0)])
+    with pytest.raises(ValueError, match=r"shape \(M, 3\)"):
+        p.forecast_batch(DEMO_START, np.zeros((4, 2)))
+    with pytest.raises(TypeError):
+        p.plan(DEMO_START)
+    with pytest.raises(FileNotFoundError):
+        footstepnet.Model(tmp_path / "nothing")
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "model.json").write_text("{}")
+    (tmp_path / "bad" / "model.safetensors").write_bytes(b"\0" * 16)
+    with pytest.raises(ValueError):
+        footstepnet.Model(tmp_path / "bad")
+    (tmp_path / "robot.toml").write_text("foot_length = -1.0\n")
+    with pytest.raises(ValueError, match="foot_length"):
+        footstepnet.Robot.from_toml(tmp_path / "robot.toml")
+    (tmp_path / "big.toml").write_text("foot_length = 0.3\n")
+    big = footstepnet.Robot.from_toml(tmp_path / "big.toml")
+    with pytest.raises(ValueError, match="robot"):
+        footstepnet.Planner(footstepnet.Model(), robot=big)
+    with pytest.raises(ValueError, match="unknown field"):
+        footstepnet.Robot(foot_size=0.1)
+
+
+def test_model_folder_robot_and_meta(tmp_path):
+    m = footstepnet.Model.default()
+    m.save(tmp_path / "m")
+    m2 = footstepnet.Model.load(tmp_path / "m")
+    assert m2.meta == m.meta
+    assert m.robot == footstepnet.Robot()
+    assert m.robot.foot_length == 0.14
+    assert footstepnet.Robot(foot_length=0.16).foot_length == 0.16
+    a = footstepnet.Planner(m2).plan(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES)
+    b = footstepnet.Planner().plan(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES)
+    assert np.array_equal(a.footsteps, b.footsteps)
+    (tmp_path / "sigmaban.toml").write_text("foot_length = 0.14\n")
+    footstepnet.Planner(m, robot=footstepnet.Robot.from_toml(tmp_path / "sigmaban.toml"))
+    dx, dy, dth = m.act(np.zeros(8, dtype=np.float32))
+    assert abs(dx) <= 0.08 and abs(dy) <= 0.04
+
+
+def test_evaluate_runs_the_rust_evaluation():
+    r = footstepnet.evaluate(env="any-withball", episodes=20, seed=5)
+    assert r["episodes"] == 20 and 0.5 <= r["success_rate"] <= 1.0
+    assert footstepnet.evaluate(env="any-withball", episodes=20, seed=5) == r
+    p = footstepnet.evaluate(footstepnet.Model(), "any-withball", 20, 5, planner=True, rollouts=4, guard=True)
+    assert p["success_rate"] >= r["success_rate"]
+    with pytest.raises(ValueError, match="unknown preset"):
+        footstepnet.evaluate(env="nowhere")
+
+
+TINY = {
+    "env": "any",
+    "n_timesteps": 1500,
+    "seed": 3,
+    "eval_freq": 500,
+    "eval_episodes": 3,
+    "checkpoint_freq": 500,
+    "td3": {"net_arch": [8, 8], "learning_starts": 300, "batch_size": 16, "buffer_size": 2000},
+}
+
+
+def test_train_with_callback_stop_and_exact_resume(tmp_path):
+    events = []
+
+    def cb(event, data):
+        events.append((event, data))
+
+    m = footstepnet.train(TINY, tmp_path / "run", callback=cb)
+    assert m.meta["training_steps"] == 1500
+    evals = [d for e, d in events if e == "eval"]
+    assert [d["steps"] for d in evals] == [500, 1000, 1500]
+    assert "success_rate" in evals[0]["report"]
+
+    class Stop(Exception):
+        pass
+
+    def stop_at_1000(event, data):
+        if event == "checkpoint" and data["steps"] == 1000:
+            raise Stop()
+
+    with pytest.raises(Stop):
+        footstepnet.train(TINY, tmp_path / "cut", callback=stop_at_1000)
+    with pytest.raises(ValueError, match="--resume"):
+        footstepnet.train(TINY, tmp_path / "cut")
+    resumed = footstepnet.train(TINY, tmp_path / "cut", resume=True)
+    # Bit-exact resume: the same weights as the uninterrupted run.
+    a = (tmp_path / "run" / "model" / "model.safetensors").read_bytes()
+    b = (tmp_path / "cut" / "model" / "model.safetensors").read_bytes()
+    assert a == b
+    assert resumed.meta["training_steps"] == 1500
+    with pytest.raises(ValueError, match="n_timesteps"):
+        footstepnet.train({**TINY, "n_timesteps": 0}, tmp_path / "bad")
+    with pytest.raises(ValueError, match="unknown field"):
+        footstepnet.train({**TINY, "learning_rate": 0.1}, tmp_path / "bad2")
