@@ -103,8 +103,8 @@ fn reset_options(json: Option<&str>) -> PyResult<ResetOptions> {
     match json {
         None => Ok(ResetOptions::default()),
         Some(j) => {
-            let o: ResetOptions = serde_json::from_str(j)
-                .map_err(|e| invalid(format!("reset options: {e}")))?;
+            let o: ResetOptions =
+                serde_json::from_str(j).map_err(|e| invalid(format!("reset options: {e}")))?;
             o.validate().py()?;
             Ok(o)
         }
@@ -130,7 +130,11 @@ fn clip_obs(o: &Obs, lo: &[f32; OBS_DIM], hi: &[f32; OBS_DIM]) -> Obs {
 
 fn action3(a: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
     let v: Vec<f64> = if let Ok(arr) = a.cast::<PyArray1<f32>>() {
-        arr.readonly().as_slice()?.iter().map(|&x| f64::from(x)).collect()
+        arr.readonly()
+            .as_slice()?
+            .iter()
+            .map(|&x| f64::from(x))
+            .collect()
     } else if let Ok(arr) = a.cast::<PyArray1<f64>>() {
         arr.readonly().as_slice()?.to_vec()
     } else {
@@ -204,7 +208,13 @@ impl PyEnv {
         &mut self,
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
         guard(|| {
             let a = action3(action)?;
             let s = self.env.step(a);
@@ -278,7 +288,11 @@ struct PyVecEnv {
 }
 
 impl PyVecEnv {
-    fn obs_array<'py>(&self, py: Python<'py>, pick: impl Fn(&SlotOut) -> Obs) -> Bound<'py, PyArray2<f32>> {
+    fn obs_array<'py>(
+        &self,
+        py: Python<'py>,
+        pick: impl Fn(&SlotOut) -> Obs,
+    ) -> Bound<'py, PyArray2<f32>> {
         let n = self.out.len();
         let mut v = Vec::with_capacity(n * OBS_DIM);
         for o in &self.out {
@@ -384,10 +398,15 @@ impl PyVecEnv {
     /// Steps every environment with its row of `actions` (shape `(num_envs, 3)`, float32
     /// or float64): `(obs, rewards, terminated, truncated, final)` where `final` is `None`
     /// in next-step mode and `(final_obs, ended)` in same-step mode.
-    fn step<'py>(&mut self, py: Python<'py>, actions: &Bound<'py, PyAny>) -> PyResult<VecStepOut<'py>> {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> PyResult<VecStepOut<'py>> {
         guard(|| {
             let n = self.slots.len();
-            let acts: Vec<[f64; 3]> = if let Ok(a) = actions.extract::<PyReadonlyArray2<'_, f32>>() {
+            let acts: Vec<[f64; 3]> = if let Ok(a) = actions.extract::<PyReadonlyArray2<'_, f32>>()
+            {
                 rows(&a.as_array().mapv(f64::from).view(), n)?
             } else if let Ok(a) = actions.extract::<PyReadonlyArray2<'_, f64>>() {
                 rows(&a.as_array(), n)?
@@ -516,9 +535,8 @@ impl PyRobot {
                             .map_err(|_| invalid(format!("robot field {k} must be a number")))?;
                         t.insert(k, toml::Value::Float(v));
                     }
-                    let r: RobotConfig = t
-                        .try_into()
-                        .map_err(|e| invalid(format!("robot: {e}")))?;
+                    let r: RobotConfig =
+                        t.try_into().map_err(|e| invalid(format!("robot: {e}")))?;
                     r.validate().py()?;
                     r
                 }
@@ -539,14 +557,19 @@ impl PyRobot {
 
     /// The fields as a dict.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        guard(|| json_to_py(py, &serde_json::to_string(&self.inner).map_err(|e| invalid(e.to_string()))?))
+        guard(|| {
+            json_to_py(
+                py,
+                &serde_json::to_string(&self.inner).map_err(|e| invalid(e.to_string()))?,
+            )
+        })
     }
 
     fn __getattr__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
         let d = self.to_dict(py)?;
-        d.get_item(name)
-            .map(Bound::unbind)
-            .map_err(|_| pyo3::exceptions::PyAttributeError::new_err(format!("Robot has no field {name:?}")))
+        d.get_item(name).map(Bound::unbind).map_err(|_| {
+            pyo3::exceptions::PyAttributeError::new_err(format!("Robot has no field {name:?}"))
+        })
     }
 
     fn __eq__(&self, other: &Self) -> bool {
@@ -775,7 +798,10 @@ impl PyPlanner {
         self::guard(|| {
             let req = PlanRequest {
                 start: (parse_foot("start_foot", start_foot)?, pose("start", start)?),
-                target: (parse_foot("target_foot", target_foot)?, pose("target", target)?),
+                target: (
+                    parse_foot("target_foot", target_foot)?,
+                    pose("target", target)?,
+                ),
                 obstacles: circles(obstacles),
                 horizon,
                 max_steps,
@@ -807,10 +833,14 @@ impl PyPlanner {
     ) -> PyResult<(f64, f64)> {
         guard(|| {
             let s = (parse_foot("start_foot", start_foot)?, pose("start", start)?);
-            let t = (parse_foot("target_foot", target_foot)?, pose("target", target)?);
+            let t = (
+                parse_foot("target_foot", target_foot)?,
+                pose("target", target)?,
+            );
             let obs = circles(obstacles);
             for (i, o) in obs.iter().enumerate() {
-                o.validate().map_err(|e| invalid(format!("obstacle {i}: {e}")))?;
+                o.validate()
+                    .map_err(|e| invalid(format!("obstacle {i}: {e}")))?;
             }
             let f = self.inner.forecast(s, t, &obs);
             Ok((f.steps, f.q))
@@ -830,7 +860,11 @@ impl PyPlanner {
         obstacles: Option<Vec<[f64; 3]>>,
         start_foot: &str,
         target_feet: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Option<usize>)> {
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Option<usize>,
+    )> {
         guard(|| {
             let s = (parse_foot("start_foot", start_foot)?, pose("start", start)?);
             let a = targets.as_array();
@@ -868,7 +902,8 @@ impl PyPlanner {
             }
             let obs = circles(obstacles);
             for (i, o) in obs.iter().enumerate() {
-                o.validate().map_err(|e| invalid(format!("obstacle {i}: {e}")))?;
+                o.validate()
+                    .map_err(|e| invalid(format!("obstacle {i}: {e}")))?;
             }
             let planner = &mut self.inner;
             let (f, best) = py.detach(|| planner.forecast_candidates(s, &ts, &obs));

@@ -17,7 +17,11 @@ struct PyObserver {
 }
 
 impl PyObserver {
-    fn send(&mut self, event: &str, fill: impl FnOnce(Python<'_>, &Bound<'_, PyDict>) -> PyResult<()>) {
+    fn send(
+        &mut self,
+        event: &str,
+        fill: impl FnOnce(Python<'_>, &Bound<'_, PyDict>) -> PyResult<()>,
+    ) {
         if self.error.is_some() {
             return;
         }
@@ -82,10 +86,7 @@ pub(crate) fn train(
 ) -> PyResult<PyModel> {
     guard(|| {
         let mut cfg = if let Ok(d) = config.cast::<PyDict>() {
-            let json: String = py
-                .import("json")?
-                .call_method1("dumps", (d,))?
-                .extract()?;
+            let json: String = py.import("json")?.call_method1("dumps", (d,))?.extract()?;
             let c: TrainConfig = serde_json::from_str(&json)
                 .map_err(|e| invalid(format!("training config: {e}")))?;
             c
