@@ -718,15 +718,18 @@ impl PyPlan {
     #[pyo3(signature = (numbers = false, title = None))]
     fn svg(&self, numbers: bool, title: Option<String>) -> PyResult<String> {
         guard(|| {
+            let label = format!("FootstepNet ({} steps)", self.plan.steps);
             Ok(footstepnet::render::plan_svg(
                 &self.robot,
-                &self.plan.footsteps,
-                Some(self.target),
-                &self.obstacles,
-                &[],
-                numbers,
-                &format!("FootstepNet ({} steps)", self.plan.steps),
-                title,
+                &footstepnet::render::PlanSvg {
+                    footsteps: &self.plan.footsteps,
+                    target: Some(self.target),
+                    obstacles: &self.obstacles,
+                    candidates: &[],
+                    numbers,
+                    label: &label,
+                    title: title.as_deref(),
+                },
             ))
         })
     }
