@@ -1,4 +1,5 @@
-/* Plans the README's demo scene (`footstepnet plan` with no arguments) through the C API,
+/* Plans the README's demo scene (`footstepnet plan` with no arguments) with the roll-out
+ * planner and the options of `footstepnet plan --rollouts 16`, through the C API,
  * forecasts a few candidate targets, and shows an error message.
  *
  * Build (after `cargo build -p footstepnet-c`):

@@ -415,6 +415,7 @@ pub unsafe extern "C" fn fsn_plan(
             start: footstep("start", start)?,
             target: footstep("target", target)?,
             obstacles: obs,
+            polygons: Vec::new(),
             horizon: (o.horizon > 0).then_some(o.horizon),
             max_steps: o.max_steps,
             rollouts: o.rollouts,

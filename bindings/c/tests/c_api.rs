@@ -85,7 +85,8 @@ fn compile_example(out: &Path) {
     assert!(st.success(), "compiling examples/c/plan_demo.c");
 }
 
-/// The C example's footsteps are the CLI's (`footstepnet plan --json`, the demo scene),
+/// The C example's footsteps are the CLI's roll-out plan (`footstepnet plan --rollouts 16
+/// --json`, the demo scene),
 /// bit for bit; its forecast picks a candidate and bad input gives the library's message.
 #[test]
 fn c_example_plans_the_demo_scene_like_the_cli() {
@@ -100,7 +101,7 @@ fn c_example_plans_the_demo_scene_like_the_cli() {
         String::from_utf8_lossy(&out.stderr)
     );
     let cli_out = Command::new(cli())
-        .args(["plan", "--json"])
+        .args(["plan", "--rollouts", "16", "--json"])
         .output()
         .unwrap();
     assert!(cli_out.status.success());
@@ -257,9 +258,9 @@ fn statuses_and_messages() {
         assert!(r.n_footsteps > 4 && r.valid);
         // A capped plan reports its problem.
         let mut o = fsn_plan_options_default();
-        o.max_steps = 2;
+        o.max_steps = 18;
         o.rollouts = 1;
-        let mut buf = vec![start; 8];
+        let mut buf = vec![start; 32];
         let st = fsn_plan(
             planner,
             start,
@@ -268,7 +269,7 @@ fn statuses_and_messages() {
             1,
             &raw const o,
             buf.as_mut_ptr(),
-            8,
+            32,
             &raw mut r,
         );
         assert_eq!(st, FsnStatus::Ok);
@@ -276,7 +277,7 @@ fn statuses_and_messages() {
         let p = CStr::from_ptr(fsn_planner_problem(planner, 0))
             .to_str()
             .unwrap();
-        assert!(p.contains("target not reached within 2 steps"), "{p}");
+        assert!(p.contains("target not reached within 18 steps"), "{p}");
         assert!(fsn_planner_problem(planner, 1).is_null());
 
         let targets = [

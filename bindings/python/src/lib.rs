@@ -6,7 +6,7 @@
 //! a panic becomes a `RuntimeError` instead of reaching the interpreter.
 
 use footstepnet::env::{EnvConfig, FootstepEnv, Obs, ResetOptions, OBS_DIM};
-use footstepnet::geom::{Circle, CollisionModel, Foot, Pose2};
+use footstepnet::geom::{Circle, CollisionModel, ConvexPolygon, Foot, Pose2, Vec2};
 use footstepnet::model::Model;
 use footstepnet::planner::{PlanRequest, Planner};
 use footstepnet::robot::RobotConfig;
@@ -96,6 +96,17 @@ fn circles(obstacles: Option<Vec<[f64; 3]>>) -> Vec<Circle> {
         .unwrap_or_default()
         .into_iter()
         .map(|o| Circle::new(o[0], o[1], o[2]))
+        .collect()
+}
+
+fn polygons(p: Option<Vec<Vec<[f64; 2]>>>) -> PyResult<Vec<ConvexPolygon>> {
+    p.unwrap_or_default()
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| {
+            ConvexPolygon::new(v.into_iter().map(|q| Vec2::new(q[0], q[1])).collect())
+                .map_err(|e| invalid(format!("polygon {i}: {e}")))
+        })
         .collect()
 }
 
@@ -666,10 +677,17 @@ struct PyPlan {
     robot: RobotConfig,
     target: (Foot, Pose2),
     obstacles: Vec<Circle>,
+    polygons: Vec<ConvexPolygon>,
+    source: Option<String>,
 }
 
 #[pymethods]
 impl PyPlan {
+    /// Which method of the anytime planner produced the plan (`None` for a roll-out plan).
+    #[getter]
+    fn source(&self) -> Option<String> {
+        self.source.clone()
+    }
     /// The footsteps as a `(K, 3)` float64 array of world poses `x, y, θ` (m, m, rad); the
     /// first is the start support foot.
     #[getter]
@@ -725,10 +743,11 @@ impl PyPlan {
                     footsteps: &self.plan.footsteps,
                     target: Some(self.target),
                     obstacles: &self.obstacles,
-                    candidates: &[],
+                    polygons: &self.polygons,
                     numbers,
                     label: &label,
                     title: title.as_deref(),
+                    ..footstepnet::render::PlanSvg::default()
                 },
             ))
         })
@@ -777,11 +796,12 @@ impl PyPlanner {
         })
     }
 
-    /// Plans from the support foot `start` (x, y, θ in m, m, rad; foot `start_foot`) to
-    /// place `target_foot` at `target`, around circular `obstacles` (rows x, y, r).
-    /// Defaults are the CLI's `footstepnet plan`: 16 roll-outs, collision guard on,
-    /// 200-step cap, seed 0.
-    #[pyo3(signature = (start, target, obstacles = None, *, start_foot = "left", target_foot = "right", horizon = None, max_steps = 200, rollouts = 16, seed = 0, guard = true, allow_start_in_obstacle = false))]
+    /// The roll-out planner: from the support foot `start` (x, y, θ in m, m, rad; foot
+    /// `start_foot`) to place `target_foot` at `target`, around circular `obstacles`
+    /// (rows x, y, r) and convex `polygons` (vertex lists). Defaults are those of
+    /// `footstepnet plan --rollouts 16`: 16 roll-outs, collision guard on, 200-step cap,
+    /// seed 0.
+    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", horizon = None, max_steps = 200, rollouts = 16, seed = 0, guard = true, allow_start_in_obstacle = false))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &mut self,
@@ -789,6 +809,7 @@ impl PyPlanner {
         start: [f64; 3],
         target: [f64; 3],
         obstacles: Option<Vec<[f64; 3]>>,
+        polygons: Option<Vec<Vec<[f64; 2]>>>,
         start_foot: &str,
         target_foot: &str,
         horizon: Option<usize>,
@@ -806,6 +827,7 @@ impl PyPlanner {
                     pose("target", target)?,
                 ),
                 obstacles: circles(obstacles),
+                polygons: self::polygons(polygons)?,
                 horizon,
                 max_steps,
                 rollouts,
@@ -820,6 +842,74 @@ impl PyPlanner {
                 robot: self.inner.robot().clone(),
                 target: req.target,
                 obstacles: req.obstacles,
+                polygons: req.polygons,
+                source: None,
+            })
+        })
+    }
+
+    /// The anytime planner (what `footstepnet plan` runs without `--rollouts`): a valid
+    /// plan whenever its search space holds one, then shorter ones until the budget —
+    /// `budget_ms` of wall time (default 8), or `budget_rounds` improvement rounds (the
+    /// same plan on every machine).
+    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan_anytime(
+        &mut self,
+        py: Python<'_>,
+        start: [f64; 3],
+        target: [f64; 3],
+        obstacles: Option<Vec<[f64; 3]>>,
+        polygons: Option<Vec<Vec<[f64; 2]>>>,
+        start_foot: &str,
+        target_foot: &str,
+        budget_ms: Option<f64>,
+        budget_rounds: Option<u32>,
+        max_steps: usize,
+        seed: u64,
+        allow_start_in_obstacle: bool,
+    ) -> PyResult<PyPlan> {
+        guard(|| {
+            let budget = match (budget_ms, budget_rounds) {
+                (Some(_), Some(_)) => {
+                    return Err(invalid("give budget_ms or budget_rounds, not both"))
+                }
+                (_, Some(n)) => footstepnet::planner::Budget::Rounds(n),
+                (ms, None) => {
+                    let ms = ms.unwrap_or(footstepnet::planner::DEFAULT_BUDGET_MS as f64);
+                    if !(ms.is_finite() && ms > 0.0 && ms <= 600_000.0) {
+                        return Err(invalid(format!(
+                            "budget_ms must be in (0, 600000], got {ms}"
+                        )));
+                    }
+                    footstepnet::planner::Budget::Time(std::time::Duration::from_secs_f64(ms / 1e3))
+                }
+            };
+            let scene = footstepnet::scene::Scene {
+                start: (parse_foot("start_foot", start_foot)?, pose("start", start)?),
+                target: (
+                    parse_foot("target_foot", target_foot)?,
+                    pose("target", target)?,
+                ),
+                circles: circles(obstacles),
+                polygons: self::polygons(polygons)?,
+            };
+            let opts = footstepnet::planner::AnytimeOptions {
+                budget,
+                seed,
+                max_steps,
+                allow_start_in_obstacle,
+                ..footstepnet::planner::AnytimeOptions::default()
+            };
+            let planner = &mut self.inner;
+            let a = py.detach(|| planner.plan_anytime(&scene, &opts)).py()?;
+            Ok(PyPlan {
+                plan: a.plan,
+                robot: self.inner.robot().clone(),
+                target: scene.target,
+                obstacles: scene.circles,
+                polygons: scene.polygons,
+                source: Some(a.source),
             })
         })
     }

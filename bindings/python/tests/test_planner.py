@@ -18,7 +18,7 @@ DEMO_OBSTACLES = [(-0.55, 0.25, 0.15)]
 
 
 def test_plan_equals_the_cli_plan_on_the_demo_scene(cli):
-    out = subprocess.run([cli, "plan", "--json"], capture_output=True, text=True, check=True)
+    out = subprocess.run([cli, "plan", "--rollouts", "16", "--json"], capture_output=True, text=True, check=True)
     ref = json.loads(out.stdout)
     plan = footstepnet.Planner().plan(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES)
     assert plan.steps == ref["steps"] and plan.reached == ref["reached"] and plan.valid == ref["valid"]
@@ -32,6 +32,31 @@ def test_plan_equals_the_cli_plan_on_the_demo_scene(cli):
     assert steps == ref["forecast_steps"] and q < 0
 
 
+def test_plan_anytime_equals_the_cli_and_polygons_are_avoided(cli):
+    out = subprocess.run([cli, "plan", "--budget-rounds", "3", "--json"], capture_output=True, text=True, check=True)
+    ref = json.loads(out.stdout)
+    p = footstepnet.Planner()
+    plan = p.plan_anytime(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, budget_rounds=3)
+    assert plan.source == ref["source"] and plan.steps == ref["steps"] and plan.valid == ref["valid"]
+    assert np.array_equal(plan.footsteps, np.array([f["pose"] for f in ref["footsteps"]]))
+    assert plan.feet == [f["foot"] for f in ref["footsteps"]]
+    assert p.plan_anytime(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, budget_ms=2.0).valid
+    # A wall between start and target: every footstep stays clear of it.
+    wall = [[(-0.6, -0.1), (-0.5, -0.1), (-0.5, 0.9), (-0.6, 0.9)]]
+    w = p.plan_anytime(DEMO_START, DEMO_TARGET, polygons=wall, budget_rounds=3)
+    assert w.valid and w.reached, w.problems
+    assert "<polygon" in w.svg() or "polygon" in w.svg()
+    # The roll-out planner gets stuck behind it, where the anytime planner goes around.
+    r = p.plan(DEMO_START, DEMO_TARGET, polygons=wall)
+    assert not r.valid and r.problems == ["target not reached within 200 steps"]
+    with pytest.raises(ValueError, match="polygon 0"):
+        p.plan(DEMO_START, DEMO_TARGET, polygons=[[(0, 0), (1, 0)]])
+    with pytest.raises(ValueError, match="not both"):
+        p.plan_anytime(DEMO_START, DEMO_TARGET, budget_ms=1.0, budget_rounds=2)
+    with pytest.raises(ValueError, match="budget_ms"):
+        p.plan_anytime(DEMO_START, DEMO_TARGET, budget_ms=-1.0)
+
+
 def test_plan_options_and_svg():
     p = footstepnet.Planner(footstepnet.Model())
     one = p.plan(DEMO_START, DEMO_TARGET, np.array(DEMO_OBSTACLES), rollouts=1)
@@ -42,8 +67,10 @@ def test_plan_options_and_svg():
     svg = many.svg(numbers=True, title="demo")
     assert svg.lstrip().startswith(("<svg", "<?xml")) and "demo" in svg
     assert json.loads(many.to_json())["steps"] == many.steps
-    capped = p.plan((-1.5, 1.5, 0.0), DEMO_TARGET, max_steps=3)
-    assert not capped.valid and "target not reached within 3 steps" in capped.problems
+    capped = p.plan(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, max_steps=18, rollouts=1)
+    assert not capped.valid and "target not reached within 18 steps" in capped.problems
+    with pytest.raises(ValueError, match="raise max_steps"):
+        p.plan(DEMO_START, DEMO_TARGET, max_steps=3)
 
 
 def test_forecast_batch_matches_single_forecasts():

@@ -11,6 +11,7 @@ __version__: str
 _Pose = Sequence[float]  # (x, y, θ)
 _Obstacles = Optional[Union[Sequence[Sequence[float]], npt.NDArray[np.float64]]]  # rows (x, y, r)
 _Path = Union[str, PathLike[str]]
+_Polygons = Optional[Sequence[Sequence[Sequence[float]]]]  # convex vertex lists [(x, y), ...]
 
 class Env:
     """One environment of a preset, without time limit (gymnasium's TimeLimit truncates)."""
@@ -91,6 +92,9 @@ class Plan:
     def valid(self) -> bool: ...
     @property
     def problems(self) -> list[str]: ...
+    @property
+    def source(self) -> Optional[str]:
+        """The anytime planner's method that produced the plan (None for a roll-out plan)."""
     def to_json(self) -> str: ...
     def svg(self, numbers: bool = False, title: Optional[str] = None) -> str: ...
     def __len__(self) -> int: ...
@@ -104,6 +108,7 @@ class Planner:
         start: _Pose,
         target: _Pose,
         obstacles: _Obstacles = None,
+        polygons: _Polygons = None,
         *,
         start_foot: str = "left",
         target_foot: str = "right",
@@ -114,7 +119,23 @@ class Planner:
         guard: bool = True,
         allow_start_in_obstacle: bool = False,
     ) -> Plan:
-        """Plans as `footstepnet plan` (same defaults); ValueError for bad input."""
+        """The roll-out planner, as `footstepnet plan --rollouts 16` (same defaults); ValueError for bad input."""
+    def plan_anytime(
+        self,
+        start: _Pose,
+        target: _Pose,
+        obstacles: _Obstacles = None,
+        polygons: _Polygons = None,
+        *,
+        start_foot: str = "left",
+        target_foot: str = "right",
+        budget_ms: Optional[float] = None,
+        budget_rounds: Optional[int] = None,
+        max_steps: int = 200,
+        seed: int = 0,
+        allow_start_in_obstacle: bool = False,
+    ) -> Plan:
+        """The anytime planner, as `footstepnet plan` (8 ms by default; budget_rounds for a reproducible plan)."""
     def forecast(self, start: _Pose, target: _Pose, obstacles: _Obstacles = None, *, start_foot: str = "left", target_foot: str = "right") -> tuple[float, float]:
         """(steps, q): the critic's estimate of the steps to the target."""
     def forecast_batch(
