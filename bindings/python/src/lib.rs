@@ -171,6 +171,15 @@ fn env_config(preset: &str, collision: &str) -> PyResult<EnvConfig> {
     Ok(cfg)
 }
 
+/// `(obs, reward, terminated, truncated, info)` of [`PyEnv::step`].
+type EnvStepOut<'py> = (
+    Bound<'py, PyArray1<f32>>,
+    f64,
+    bool,
+    bool,
+    Bound<'py, PyDict>,
+);
+
 /// One footstep environment of a preset, without time limit (gymnasium's `TimeLimit`
 /// truncates). Used by `footstepnet.envs.FootstepsPlanningEnv`.
 #[pyclass(module = "footstepnet._footstepnet", name = "Env")]
@@ -219,13 +228,7 @@ impl PyEnv {
         &mut self,
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f32>>,
-        f64,
-        bool,
-        bool,
-        Bound<'py, PyDict>,
-    )> {
+    ) -> PyResult<EnvStepOut<'py>> {
         guard(|| {
             let a = action3(action)?;
             let s = self.env.step(a);
@@ -777,22 +780,19 @@ impl PyPlanner {
     #[pyo3(signature = (model = None, robot = None))]
     fn new(model: Option<PyRef<'_, PyModel>>, robot: Option<PyRef<'_, PyRobot>>) -> PyResult<Self> {
         guard(|| {
-            let inner = match &model {
-                Some(m) => {
-                    if let Some(r) = &robot {
-                        m.inner.check_robot(&r.inner).py()?;
-                    }
-                    Planner::new(&m.inner)
-                }
-                None => {
-                    let m = Model::embedded().py()?;
-                    if let Some(r) = &robot {
-                        m.check_robot(&r.inner).py()?;
-                    }
-                    Planner::new(&m)
-                }
+            let embedded;
+            let m = if let Some(m) = &model {
+                &m.inner
+            } else {
+                embedded = Model::embedded().py()?;
+                &embedded
             };
-            Ok(Self { inner })
+            if let Some(r) = &robot {
+                m.check_robot(&r.inner).py()?;
+            }
+            Ok(Self {
+                inner: Planner::new(m),
+            })
         })
     }
 
@@ -850,8 +850,8 @@ impl PyPlanner {
 
     /// The anytime planner (what `footstepnet plan` runs without `--rollouts`): a valid
     /// plan whenever its search space holds one, then shorter ones until the budget —
-    /// `budget_ms` of wall time (default 8), or `budget_rounds` improvement rounds (the
-    /// same plan on every machine).
+    /// `budget_ms` of wall time (default: the CLI's `--budget-ms`), or `budget_rounds`
+    /// improvement rounds (the same plan on every machine).
     #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false))]
     #[allow(clippy::too_many_arguments)]
     fn plan_anytime(
@@ -1037,12 +1037,11 @@ fn evaluate<'py>(
         }
         let cfg = env_config(env, collision)?;
         let embedded;
-        let m = match &model {
-            Some(m) => &m.inner,
-            None => {
-                embedded = Model::embedded().py()?;
-                &embedded
-            }
+        let m = if let Some(m) = &model {
+            &m.inner
+        } else {
+            embedded = Model::embedded().py()?;
+            &embedded
         };
         let report = py
             .detach(|| {

@@ -135,7 +135,7 @@ class Planner:
         seed: int = 0,
         allow_start_in_obstacle: bool = False,
     ) -> Plan:
-        """The anytime planner, as `footstepnet plan` (8 ms by default; budget_rounds for a reproducible plan)."""
+        """The anytime planner, as `footstepnet plan` (the CLI's default budget; budget_rounds for a reproducible plan)."""
     def forecast(self, start: _Pose, target: _Pose, obstacles: _Obstacles = None, *, start_foot: str = "left", target_foot: str = "right") -> tuple[float, float]:
         """(steps, q): the critic's estimate of the steps to the target."""
     def forecast_batch(
