@@ -81,10 +81,24 @@ fn foot(rng: &mut impl Rng) -> Foot {
 /// The obstacle of a situation with radius `r` (none for NO).
 #[must_use]
 pub fn obstacle(situation: Situation, r: Real) -> Option<Circle> {
+    obstacle_for(situation, r, &RobotConfig::default())
+}
+
+/// [`obstacle`] for `robot`: FO's ball stands `0.3 + (foot_length − 0.14) / 2` m ahead of
+/// the target (0.3 m for Sigmaban), so that it cuts the same 2 cm into the toe of a longer
+/// or shorter foot as into Sigmaban's with a 0.25 m ball (at 0.3 m a 0.25 m ball would
+/// cut 3 cm into the NAO-like robot's 0.16 m foot, more than half the distance tolerance:
+/// no pose within tolerance would be clear).
+#[must_use]
+pub fn obstacle_for(situation: Situation, r: Real, robot: &RobotConfig) -> Option<Circle> {
     match situation {
         Situation::No => None,
         Situation::Ao => Some(Circle::new(0.0, 0.0, r)),
-        Situation::Fo => Some(Circle::new(0.3, 0.0, r)),
+        Situation::Fo => Some(Circle::new(
+            0.3 + 0.5 * (robot.foot_length - 0.14),
+            0.0,
+            r,
+        )),
     }
 }
 
@@ -111,7 +125,7 @@ pub fn sample_episode(
     robot: &RobotConfig,
     rng: &mut impl Rng,
 ) -> Episode {
-    let obstacles: Vec<Circle> = obstacle(situation, r).into_iter().collect();
+    let obstacles: Vec<Circle> = obstacle_for(situation, r, robot).into_iter().collect();
     let target = match situation {
         Situation::No | Situation::Fo => (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
         Situation::Ao => (
@@ -229,4 +243,27 @@ mod tests {
         assert_eq!(a, b);
         assert_ne!(a, c);
     }
+
+    /// FO's ball follows the foot length: Sigmaban's stays at 0.3 m, and for the NAO-like
+    /// robot's longer foot the 0.25 m ball cuts the toe without blocking the target.
+    #[test]
+    fn fo_ball_follows_the_foot_length() {
+        let sig = RobotConfig::default();
+        assert_eq!(
+            obstacle_for(Situation::Fo, 0.25, &sig),
+            Some(Circle::new(0.3, 0.0, 0.25))
+        );
+        let nao = RobotConfig::from_toml_file(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/configs/robots/nao-like.toml"
+        )))
+        .unwrap();
+        let target = Pose2::new(0.0, 0.0, 0.0);
+        let at_03 = Circle::new(0.3, 0.0, 0.25);
+        assert!(crate::env::target_blocked(target, &nao, &at_03));
+        let o = obstacle_for(Situation::Fo, 0.25, &nao).unwrap();
+        assert!(!crate::env::target_blocked(target, &nao, &o));
+        assert!(foot_collides(target, nao.foot_length, nao.foot_width, &o, CollisionModel::Exact));
+    }
+
 }
