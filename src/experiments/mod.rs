@@ -94,11 +94,7 @@ pub fn obstacle_for(situation: Situation, r: Real, robot: &RobotConfig) -> Optio
     match situation {
         Situation::No => None,
         Situation::Ao => Some(Circle::new(0.0, 0.0, r)),
-        Situation::Fo => Some(Circle::new(
-            0.3 + 0.5 * (robot.foot_length - 0.14),
-            0.0,
-            r,
-        )),
+        Situation::Fo => Some(Circle::new(0.3 + 0.5 * (robot.foot_length - 0.14), 0.0, r)),
     }
 }
 
@@ -263,7 +259,12 @@ mod tests {
         assert!(crate::env::target_blocked(target, &nao, &at_03));
         let o = obstacle_for(Situation::Fo, 0.25, &nao).unwrap();
         assert!(!crate::env::target_blocked(target, &nao, &o));
-        assert!(foot_collides(target, nao.foot_length, nao.foot_width, &o, CollisionModel::Exact));
+        assert!(foot_collides(
+            target,
+            nao.foot_length,
+            nao.foot_width,
+            &o,
+            CollisionModel::Exact
+        ));
     }
-
 }
