@@ -381,4 +381,49 @@ mod tests {
     fn unknown_toml_key_rejected() {
         assert!(toml::from_str::<RobotConfig>("foot_lenght = 0.1").is_err());
     }
+
+    /// The `[step_set]` table: each type parses, unknown types and keys are errors, bad
+    /// values name their field, and Sigmaban's file without it serialises as before.
+    #[test]
+    fn step_set_tables_parse_and_validate() {
+        let r: RobotConfig = toml::from_str(
+            "[step_set]\ntype = \"asymmetric_ellipsoid\"\nmax_inward = 0.02\nmax_toe_in_deg = 10",
+        )
+        .unwrap();
+        r.validate().unwrap();
+        assert!(matches!(r.step_set, StepSet::AsymmetricEllipsoid { .. }));
+        let r: RobotConfig = toml::from_str(
+            "[step_set]\ntype = \"polytope\"\nhalfspaces = [[1, 0, 0, 0.08], [-1, 0, 0, 0.03], [0, 1, 0, 0.04], [0, -1, 0, 0.04], [0, 0, 1, 0.3], [0, 0, -1, 0.3]]",
+        )
+        .unwrap();
+        r.validate().unwrap();
+        assert_eq!(r.action_box().1, [0.08, 0.04, 0.3]);
+        for bad in [
+            "[step_set]\ntype = \"sphere\"",
+            "[step_set]\ntype = \"asymmetric_ellipsoid\"\nmax_inward = 0.02\nmax_toe_in_deg = 10\nmax_outward = 0.1",
+            "[step_set]\ntype = \"asymmetric_ellipsoid\"\nmax_inward = 0.02",
+        ] {
+            assert!(toml::from_str::<RobotConfig>(bad).is_err(), "{bad}");
+        }
+        let r: RobotConfig = toml::from_str(
+            "[step_set]\ntype = \"asymmetric_ellipsoid\"\nmax_inward = -0.02\nmax_toe_in_deg = 10",
+        )
+        .unwrap();
+        assert!(r.validate().unwrap_err().to_string().contains("max_inward"));
+        // Feet that overlap in the neutral stance.
+        let r = RobotConfig {
+            feet_spacing: 0.07,
+            ..RobotConfig::default()
+        };
+        assert!(r
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("feet_spacing"));
+        let json = serde_json::to_string(&RobotConfig::default()).unwrap();
+        assert!(
+            !json.contains("step_set") && !json.contains("feet_clearance"),
+            "{json}"
+        );
+    }
 }
