@@ -520,9 +520,7 @@ impl Planner {
             // (right support: no mirroring), in scaled units.
             let d = self.clip.clip(Foot::Right, cand);
             x.extend_from_slice(obs);
-            for k in 0..3 {
-                x.push((d[k] / self.scale[k]) as f32);
-            }
+            x.extend(d.iter().zip(&self.scale).map(|(v, s)| (v / s) as f32));
             feet.push(f);
         }
         if feet.is_empty() {

@@ -57,6 +57,10 @@ pub const DEFAULT_BUDGET_MS: u64 = 6;
 /// roll-outs, then the lattice search): a valid plan matters more than latency.
 pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 4;
 
+/// Share of the time budget the final polish (the slower shortening of the best plan)
+/// may take.
+pub const POLISH_SHARE: f64 = 0.12;
+
 /// Options of [`Planner::plan_anytime`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct AnytimeOptions {
@@ -174,7 +178,7 @@ impl Planner {
             let mut cur = f;
             let mut tag = src.to_string();
             while !out_of_time() {
-                match sh.shorten(&cur) {
+                match sh.shorten(&cur, false) {
                     Some(s) => {
                         cur = s;
                         if !tag.ends_with("+shortened") {
@@ -276,6 +280,34 @@ impl Planner {
             }
             if best.is_none() && rounds >= 8 {
                 break;
+            }
+        }
+
+        // Polish the best plan with the slower, stronger shortening, for at most
+        // POLISH_SHARE of the budget (and within it).
+        if let Some((b, tag)) = best.as_mut() {
+            let polish = Shortener {
+                robot: &robot,
+                clip: self.clip.clone(),
+                circles: &scene.circles,
+                polygons: &scene.polygons,
+                target: scene.target,
+                iterations: 30,
+                deadline: match opts.budget {
+                    Budget::Time(d) => Some((Instant::now() + d.mul_f64(POLISH_SHARE)).min(t0 + d)),
+                    Budget::Rounds(_) => None,
+                },
+            };
+            while polish.deadline.is_none_or(|d| Instant::now() < d) {
+                match polish.shorten(b, true) {
+                    Some(s) => {
+                        *b = s;
+                        if !tag.ends_with("+shortened") {
+                            tag.push_str("+shortened");
+                        }
+                    }
+                    None => break,
+                }
             }
         }
 

@@ -25,6 +25,9 @@ use crate::robot::RobotConfig;
 /// Distance the optimizer keeps between a foot and an obstacle, m.
 pub const CLEARANCE: Real = 0.008;
 
+/// Weight of the feasibility penalty (per unit of normalised step outside the set).
+const FEAS_WEIGHT: Real = 30.0;
+
 /// Fraction of the distance and angle tolerances a shortened plan must reach within.
 const GOAL_MARGIN: Real = 0.95;
 
@@ -155,6 +158,39 @@ impl Shortener<'_> {
         (r, rows)
     }
 
+    /// Feasibility hinge residuals: per step outside the set, `FEAS_WEIGHT ·` its
+    /// normalised distance to its clipped value, with the gradient in the step's scaled
+    /// variables.
+    fn feas_residuals(
+        &self,
+        ch: &Chain,
+        s: [Real; 3],
+        soft: bool,
+    ) -> (Vec<Real>, Vec<(usize, [Real; 3])>) {
+        let mut r = Vec::new();
+        let mut rows = Vec::new();
+        if !soft {
+            return (r, rows);
+        }
+        let mut foot = ch.start.0;
+        for (j, d) in ch.d.iter().enumerate() {
+            let sg = foot.sigma();
+            let c = self.clip.clip(foot, [d[0], sg * d[1], sg * d[2]]);
+            let v = [
+                (d[0] - c[0]) / s[0],
+                (d[1] - c[1]) / s[1],
+                (d[2] - c[2]) / s[2],
+            ];
+            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            if n > 1e-12 {
+                r.push(FEAS_WEIGHT * n);
+                rows.push((j, v.map(|x| FEAS_WEIGHT * x / n)));
+            }
+            foot = foot.other();
+        }
+        (r, rows)
+    }
+
     /// Does the chain reach the target within the margin?
     fn reaches(&self, ch: &Chain) -> bool {
         let poses = self.poses(ch);
@@ -167,6 +203,9 @@ impl Shortener<'_> {
 
     /// Is the chain a valid plan reaching the target?
     pub fn accept(&self, ch: &Chain) -> Option<Vec<Footstep>> {
+        let mut ch = ch.clone();
+        self.project(&mut ch);
+        let ch = &ch;
         if !self.reaches(ch) {
             return None;
         }
@@ -187,7 +226,7 @@ impl Shortener<'_> {
 
     /// Projected Levenberg–Marquardt from `ch`; returns the footsteps when it ends on a
     /// valid plan.
-    pub fn solve(&self, mut ch: Chain) -> Option<Vec<Footstep>> {
+    pub fn solve(&self, mut ch: Chain, soft: bool) -> Option<Vec<Footstep>> {
         let n = ch.d.len();
         if n == 0 {
             return None;
@@ -201,6 +240,8 @@ impl Shortener<'_> {
         let mut lambda = 1e-2;
         let mut poses = self.poses(&ch);
         let (mut r, mut rows) = self.residuals(&poses);
+        let (fr, mut frows) = self.feas_residuals(&ch, s, soft);
+        r.extend(fr);
         let mut cost: Real = r.iter().map(|v| v * v).sum();
         for _ in 0..self.iterations {
             if let Some(f) = self.accept(&ch) {
@@ -241,13 +282,32 @@ impl Shortener<'_> {
                     }
                 }
             }
+            for (row, &(j, g)) in frows.iter().enumerate() {
+                let at = (3 + rows.len() + row) * 3 * n + 3 * j;
+                jac[at..at + 3].copy_from_slice(&g);
+            }
             // Δu = −Jᵀ (J Jᵀ + λ I)⁻¹ r.
+            // Feasibility rows touch only their step's three columns.
+            let dense = 3 + rows.len();
+            let cols = |p: usize| {
+                if p < dense {
+                    0..3 * n
+                } else {
+                    let j = frows[p - dense].0;
+                    3 * j..3 * j + 3
+                }
+            };
             let mut jjt = vec![0.0; m * m];
             for p in 0..m {
                 for q in p..m {
-                    let v: Real = (0..3 * n)
-                        .map(|k| jac[p * 3 * n + k] * jac[q * 3 * n + k])
-                        .sum();
+                    if p >= dense && q > p {
+                        // Two different steps' feasibility rows never share a column.
+                        if frows[p - dense].0 != frows[q - dense].0 {
+                            continue;
+                        }
+                    }
+                    let range = if q >= dense { cols(q) } else { cols(p) };
+                    let v: Real = range.map(|k| jac[p * 3 * n + k] * jac[q * 3 * n + k]).sum();
                     jjt[p * m + q] = v;
                     jjt[q * m + p] = v;
                 }
@@ -269,15 +329,20 @@ impl Shortener<'_> {
                         d[c] -= du * s[c];
                     }
                 }
-                self.project(&mut trial);
+                if !soft {
+                    self.project(&mut trial);
+                }
                 let tp = self.poses(&trial);
-                let (tr, trows) = self.residuals(&tp);
+                let (mut tr, trows) = self.residuals(&tp);
+                let (tfr, tfrows) = self.feas_residuals(&trial, s, soft);
+                tr.extend(tfr);
                 let tc: Real = tr.iter().map(|v| v * v).sum();
                 if tc < cost {
                     ch = trial;
                     poses = tp;
                     r = tr;
                     rows = trows;
+                    frows = tfrows;
                     cost = tc;
                     lambda = (lambda * 0.3).max(1e-6);
                     improved = true;
@@ -293,8 +358,10 @@ impl Shortener<'_> {
     }
 
     /// Tries to shorten a valid plan by two steps (several ways of removing two
-    /// consecutive steps); `None` when none converges.
-    pub fn shorten(&self, footsteps: &[Footstep]) -> Option<Vec<Footstep>> {
+    /// consecutive steps); `None` when none converges. With `soft`, when no cut converges
+    /// with projection after every iteration, the two likeliest cuts are retried with
+    /// feasibility as a penalty (projecting only to accept): slower, and it finds more.
+    pub fn shorten(&self, footsteps: &[Footstep], soft: bool) -> Option<Vec<Footstep>> {
         let ch = Chain::of(self.robot, footsteps);
         let n = ch.d.len();
         if n < 3 {
@@ -316,15 +383,27 @@ impl Shortener<'_> {
         let mut cuts = vec![weakest, n - 2, 0, n / 2 - 1];
         cuts.dedup();
         let mut seen = Vec::new();
-        for k in cuts {
+        for &k in &cuts {
             if seen.contains(&k) {
                 continue;
             }
             seen.push(k);
             let mut c = ch.clone();
             c.d.drain(k..k + 2);
-            if let Some(f) = self.solve(c) {
+            if let Some(f) = self.solve(c, false) {
                 return Some(f);
+            }
+        }
+        // A second, slower pass for the two likeliest cuts: feasibility as a penalty lets
+        // the steps slide along the set's boundary, which projecting after every
+        // iteration does not.
+        if soft {
+            for &k in seen.iter().take(2) {
+                let mut c = ch.clone();
+                c.d.drain(k..k + 2);
+                if let Some(f) = self.solve(c, true) {
+                    return Some(f);
+                }
             }
         }
         None
