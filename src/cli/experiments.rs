@@ -2,6 +2,7 @@
 
 use super::load_model;
 use anyhow::{Context, Result};
+use footstepnet::experiments::scenes::SceneKind;
 use footstepnet::experiments::{table1, table2, Situation};
 use footstepnet::planner::Planner;
 use footstepnet::render::svg::{PlanLayer, RenderOptions, Scene};
@@ -20,11 +21,15 @@ pub struct ExperimentArgs {
 
 #[derive(clap::Subcommand)]
 pub enum ExperimentCmd {
-    /// Table I: FootstepNet against ARA* (sets A and B) on NO, AO, FO.
+    /// Table I: FootstepNet against ARA* (sets A and B) on NO, AO, FO, and our planner
+    /// against ARA* on the generated WALL, CLUTTER, POLY and BORDER scenes.
     Table1 {
         /// Episodes per situation.
         #[arg(long, default_value_t = 1000)]
         episodes: usize,
+        /// Situations, comma-separated: NO, AO, FO (the paper's), WALL, CLUTTER, POLY, BORDER.
+        #[arg(long, default_value = "NO,AO,FO,WALL,CLUTTER,POLY,BORDER")]
+        situations: String,
         /// Seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -43,6 +48,32 @@ pub enum ExperimentCmd {
         #[arg(long)]
         robot: Option<PathBuf>,
         /// Print one JSON object {"columns": [...]}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Our planner against the long-search reference on generated scenes: reached %,
+    /// valid %, mean steps, + % over the best known plans, latency p50 / p95.
+    Compare {
+        /// Situations, comma-separated: NO, AO, FO, WALL, CLUTTER, POLY, BORDER.
+        #[arg(long, default_value = "WALL,CLUTTER,POLY,BORDER,NO,FO")]
+        situations: String,
+        /// Scenes per situation.
+        #[arg(long, default_value_t = 50)]
+        scenes: usize,
+        /// Seed of the scenes.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Beam width of the reference search.
+        #[arg(long, default_value_t = 2000)]
+        beam: usize,
+        /// Folder of the reference cache (one JSON file per situation, seed and beam;
+        /// reused while the scenes are the same) and of the outputs.
+        #[arg(long, default_value = "results/compare")]
+        out: PathBuf,
+        /// Model folder (default: the embedded model).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Print one JSON object {"planner": ..., "situations": [...]}.
         #[arg(long)]
         json: bool,
     },
@@ -90,6 +121,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
     match args.which {
         ExperimentCmd::Table1 {
             episodes,
+            situations,
             seed,
             ara_time_limit,
             out,
@@ -103,6 +135,11 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             if !(ara_time_limit.is_finite() && ara_time_limit > 0.0 && ara_time_limit <= 3600.0) {
                 anyhow::bail!("--ara-time-limit must be in (0, 3600] s");
             }
+            let kinds: Vec<SceneKind> = situations
+                .split(',')
+                .map(SceneKind::parse)
+                .collect::<footstepnet::Result<_>>()
+                .map_err(|e| anyhow::anyhow!("--situations: {e}"))?;
             let m = load_model(model.as_ref())?;
             if let Some(r) = &robot {
                 let robot = footstepnet::RobotConfig::from_toml_file(r)
@@ -115,13 +152,21 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             let started = Instant::now();
             let mut columns = Vec::new();
             let mut rows = Vec::new();
-            for (sit, r) in table1::COLUMNS {
-                let fig =
-                    footstepnet::experiments::situation_svg(sit, r, planner.robot(), 40, seed);
-                footstepnet::error::write_atomic(
-                    &out.join(format!("figures/situation_{}.svg", sit.name())),
-                    fig.as_bytes(),
-                )?;
+            for sit in kinds {
+                let r = sit.paper().map_or(0.0, |p| p.1);
+                if let Some((paper, _)) = sit.paper() {
+                    let fig = footstepnet::experiments::situation_svg(
+                        paper,
+                        r,
+                        planner.robot(),
+                        40,
+                        seed,
+                    );
+                    footstepnet::error::write_atomic(
+                        &out.join(format!("figures/situation_{}.svg", sit.name())),
+                        fig.as_bytes(),
+                    )?;
+                }
                 let b = bar(episodes as u64, &format!("Table I {} r={r}", sit.name()));
                 let inc = || b.inc(1);
                 let eps = table1::run_situation(
@@ -140,8 +185,8 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                 for (i, e) in eps.iter().take(3).enumerate() {
                     let scene = Scene {
                         robot: planner.robot().clone(),
-                        obstacles: e.episode.obstacles.clone(),
-                        polygons: Vec::new(),
+                        obstacles: e.episode.circles.clone(),
+                        polygons: e.episode.polygons.clone(),
                         target: Some(e.episode.target),
                         start: Some(e.episode.start),
                         plans: vec![
@@ -198,6 +243,15 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                 json,
             )
         }
+        ExperimentCmd::Compare {
+            situations,
+            scenes,
+            seed,
+            beam,
+            out,
+            model,
+            json,
+        } => run_compare(&situations, scenes, seed, beam, &out, model.as_ref(), json),
         ExperimentCmd::Table2 {
             episodes,
             seed,
@@ -241,6 +295,87 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             )
         }
     }
+}
+
+fn run_compare(
+    situations: &str,
+    n: usize,
+    seed: u64,
+    beam: usize,
+    out: &Path,
+    model: Option<&PathBuf>,
+    json: bool,
+) -> Result<ExitCode> {
+    use footstepnet::experiments::{compare, reference::ReferenceConfig, scenes::SceneKind};
+    if n == 0 || n > 100_000 {
+        anyhow::bail!("--scenes must be in 1..=100000");
+    }
+    if beam == 0 || beam > 1_000_000 {
+        anyhow::bail!("--beam must be in 1..=1000000");
+    }
+    let kinds: Vec<SceneKind> = situations
+        .split(',')
+        .map(SceneKind::parse)
+        .collect::<footstepnet::Result<_>>()
+        .map_err(|e| anyhow::anyhow!("--situations: {e}"))?;
+    let m = load_model(model)?;
+    let mut planner = Planner::new(&m);
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let cfg = ReferenceConfig {
+        beam_width: beam,
+        ..ReferenceConfig::default()
+    };
+    let started = Instant::now();
+    let mut rows = Vec::new();
+    for kind in kinds {
+        let robot = planner.robot().clone();
+        let sc = compare::scenes(kind, &robot, seed, n);
+        let cache = out.join(format!("reference_{}_s{seed}_b{beam}.json", kind.name()));
+        let b = bar(n as u64, &format!("reference {}", kind.name()));
+        let inc = || b.inc(1);
+        let refs = compare::references(kind, &robot, seed, &sc, &cfg, Some(&cache), &inc)?;
+        b.finish_and_clear();
+        let b = bar(n as u64, &format!("ours {}", kind.name()));
+        let inc = || b.inc(1);
+        let ours = compare::run_ours(&mut planner, &sc, &inc);
+        b.finish_and_clear();
+        rows.push(compare::summarize(kind, &ours, &refs));
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Ours ({}) against the long-search reference (beam {beam}) — {n} scenes per situation, seed {seed}, wall time {wall:.0} s\n",
+        compare::OURS
+    );
+    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | mean steps | best known | + % over best | ours < best | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for r in &rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.situation.name(),
+            fmt(r.reached_pct, 1),
+            fmt(r.valid_pct, 1),
+            r.reached_invalid,
+            fmt(r.mean_steps, 2),
+            fmt(r.best_mean_steps, 2),
+            fmt(r.over_best_pct, 1),
+            r.better_than_reference,
+            fmt(r.lower_bound_mean, 1),
+            fmt(r.p50_ms, 2),
+            fmt(r.p95_ms, 2),
+            fmt(r.max_ms, 2),
+            fmt(r.reference_mean_s, 2),
+        );
+    }
+    write_outputs(
+        out,
+        "compare",
+        &md,
+        &serde_json::json!({ "planner": compare::OURS, "situations": rows }),
+        json,
+    )
 }
 
 /// Writes `NAME.md` and `NAME.json` into `out` and prints one of them.
@@ -333,8 +468,12 @@ fn table1_markdown(
 ) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "Table I — {episodes} episodes per situation, seed {seed}, ARA* time limit {limit} s, wall time {wall:.0} s\n");
-    let _ = writeln!(s, "| | NO A | NO B | AO A | AO B | FO A | FO B |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let heads: Vec<String> = cols
+        .iter()
+        .map(|c| format!("{} {}", c.situation.name(), c.set))
+        .collect();
+    let _ = writeln!(s, "| | {} |", heads.join(" | "));
+    let _ = writeln!(s, "|---|{}", "---|".repeat(cols.len()));
     let row = |name: &str, f: &dyn Fn(&table1::Table1Column) -> String| {
         let cells: Vec<String> = cols.iter().map(f).collect();
         format!("| {name} | {} |\n", cells.join(" | "))
@@ -371,6 +510,9 @@ fn table1_markdown(
         format!("{} / {}", c.ara_failures, c.footstepnet_failures)
     }));
     s.push_str(&row("ARA* mean time [s]", &|c| fmt(c.ara_mean_time_s, 2)));
+    s.push_str(&row("FootstepNet mean time [ms]", &|c| {
+        fmt(c.footstepnet_mean_time_ms, 2)
+    }));
     s
 }
 

@@ -17,6 +17,9 @@
 //! Starts that overlap the obstacle are redrawn. Episode `i` of a run with seed `s` draws
 //! from its own stream seeded by `(s, i)`, so results do not depend on thread scheduling.
 
+pub mod compare;
+pub mod reference;
+pub mod scenes;
 pub mod table1;
 pub mod table2;
 

@@ -6,12 +6,20 @@
 //! target foot is placed. Means and "fewer steps" are over episodes where both planners
 //! succeeded; "equal or better" counts every episode, a failure of ARA* alone counting for
 //! FootstepNet and a failure of FootstepNet alone against it.
+//!
+//! Issue 9 adds the generated situations WALL, CLUTTER, POLY and BORDER
+//! ([`super::scenes`], [`run_scenes`]): there the FootstepNet column is our planner
+//! ([`super::compare::ours`]) and ARA* plans on the whole scene (circles and polygons,
+//! [`crate::search::lattice::plan_ara_scene`]). The paper's NO, AO and FO columns are
+//! computed as before (single roll-out; 16 roll-outs + guard beside it).
 
-use super::{episode_rng, mean_sd, sample_episode, Episode, ProgressFn, Situation};
-use crate::geom::{foot_collides, Circle, CollisionModel, Pose2, Real};
+use super::scenes::{generate, SceneKind};
+use super::{mean_sd, ProgressFn};
+use crate::geom::{Circle, Pose2, Real};
 use crate::planner::{PlanRequest, Planner};
 use crate::robot::RobotConfig;
-use crate::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
+use crate::scene::Scene;
+use crate::search::lattice::{plan_ara_scene, AraPlannerConfig, FootstepSet};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Duration;
@@ -33,11 +41,14 @@ pub struct AraOutcome {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table1Episode {
     /// The situation.
-    pub situation: Situation,
+    pub situation: SceneKind,
     /// The problem.
-    pub episode: Episode,
-    /// FootstepNet's steps (None: not reached or invalid).
+    pub episode: Scene,
+    /// FootstepNet's steps (None: not reached or invalid): the paper's single roll-out in
+    /// NO, AO, FO; our planner ([`super::compare::ours`]) in the generated situations.
     pub footstepnet: Option<usize>,
+    /// FootstepNet's wall time, s.
+    pub footstepnet_time_s: Real,
     /// FootstepNet's footsteps.
     pub footstepnet_plan: Vec<(crate::geom::Foot, crate::geom::Pose2)>,
     /// Our planner: 16 roll-outs (the shortest valid kept) and the collision guard.
@@ -51,8 +62,8 @@ pub struct Table1Episode {
 /// One column of Table I.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Table1Column {
-    /// NO, AO or FO.
-    pub situation: Situation,
+    /// NO, AO, FO (the paper's), WALL, CLUTTER, POLY or BORDER.
+    pub situation: SceneKind,
     /// Obstacle radius, m.
     pub obstacle_radius: Real,
     /// "A" or "B".
@@ -77,6 +88,8 @@ pub struct Table1Column {
     pub footstepnet_failures: usize,
     /// Mean ARA* wall time per episode, s.
     pub ara_mean_time_s: Real,
+    /// Mean FootstepNet wall time per episode, ms.
+    pub footstepnet_mean_time_ms: Real,
     /// FootstepNet with 16 roll-outs: mean steps over the episodes where it and ARA*
     /// succeeded.
     pub best_of_16_mean_steps: Real,
@@ -87,10 +100,18 @@ pub struct Table1Column {
 }
 
 /// The paper's situations and radii for Table I.
-pub const COLUMNS: [(Situation, Real); 3] = [
-    (Situation::No, 0.0),
-    (Situation::Ao, 0.15),
-    (Situation::Fo, 0.25),
+pub const COLUMNS: [(SceneKind, Real); 3] = [
+    (SceneKind::No, 0.0),
+    (SceneKind::Ao, 0.15),
+    (SceneKind::Fo, 0.25),
+];
+
+/// The generated situations of issue 9 (their obstacles are their own: radius column 0).
+pub const GENERATED: [SceneKind; 4] = [
+    SceneKind::Wall,
+    SceneKind::Clutter,
+    SceneKind::Poly,
+    SceneKind::Border,
 ];
 
 /// The paper's Table I: per (situation, set): ARA* mean, SD, FootstepNet mean, SD,
@@ -109,24 +130,12 @@ pub const PAPER: [[Real; 6]; 6] = [
 /// staying within the distance tolerance (as FootstepNet must stop short too).
 #[must_use]
 pub fn ara_goal(target: Pose2, obstacles: &[Circle], robot: &RobotConfig) -> Option<Pose2> {
-    let clear = |p: Pose2| {
-        obstacles.iter().all(|o| {
-            !foot_collides(
-                p,
-                robot.foot_length,
-                robot.foot_width,
-                o,
-                CollisionModel::Exact,
-            )
-        })
-    };
-    let max_mm = (robot.distance_tolerance * 1000.0) as i32 - 1;
-    (0..=max_mm)
-        .map(|mm| target.compose(Pose2::new(-f64::from(mm) / 1000.0, 0.0, 0.0)))
-        .find(|p| clear(*p))
+    let mut s = Scene::new((crate::geom::Foot::Left, target), (crate::geom::Foot::Right, target));
+    s.circles = obstacles.to_vec();
+    super::reference::goal_pose(robot, &s)
 }
 
-fn ara(ep: &Episode, planner: &Planner, set: FootstepSet, limit: Duration) -> AraOutcome {
+fn ara(ep: &Scene, planner: &Planner, set: FootstepSet, limit: Duration) -> AraOutcome {
     let mut cfg = AraPlannerConfig {
         set,
         ..AraPlannerConfig::default()
@@ -138,16 +147,12 @@ fn ara(ep: &Episode, planner: &Planner, set: FootstepSet, limit: Duration) -> Ar
         eps_bound: None,
         footsteps: Vec::new(),
     };
-    let Some(goal) = ara_goal(ep.target.1, &ep.obstacles, planner.robot()) else {
+    let Some(goal) = super::reference::goal_pose(planner.robot(), ep) else {
         return failed;
     };
-    match plan_ara(
-        ep.start,
-        (ep.target.0, goal),
-        &ep.obstacles,
-        planner.robot(),
-        &cfg,
-    ) {
+    let mut scene = ep.clone();
+    scene.target.1 = goal;
+    match plan_ara_scene(&scene, planner.robot(), &cfg) {
         Ok(Some(p)) => AraOutcome {
             steps: Some(p.steps()),
             time_s: p.elapsed.as_secs_f64(),
@@ -158,10 +163,11 @@ fn ara(ep: &Episode, planner: &Planner, set: FootstepSet, limit: Duration) -> Ar
     }
 }
 
-/// Runs `episodes` episodes of `situation`.
+/// Runs `episodes` episodes of one of the paper's situations (NO, AO, FO: the radius of
+/// [`COLUMNS`]; a generated kind runs [`run_scenes`]).
 pub fn run_situation(
     planner: &Planner,
-    situation: Situation,
+    situation: SceneKind,
     radius: Real,
     episodes: usize,
     seed: u64,
@@ -169,16 +175,23 @@ pub fn run_situation(
     progress: ProgressFn<'_>,
 ) -> Vec<Table1Episode> {
     let robot = planner.robot().clone();
+    let Some(paper) = situation.paper().map(|p| p.0) else {
+        return run_scenes(planner, situation, episodes, seed, ara_limit, progress);
+    };
     (0..episodes as u64)
         .into_par_iter()
         .map_init(
             || planner.clone(),
             |pl, i| {
-                let ep = sample_episode(situation, radius, &robot, &mut episode_rng(seed, i));
+                let e = super::sample_episode(paper, radius, &robot, &mut super::episode_rng(seed, i));
+                let mut ep = Scene::new(e.start, e.target);
+                ep.circles = e.obstacles;
                 let mut req = PlanRequest::new(ep.start, ep.target);
-                req.obstacles.clone_from(&ep.obstacles);
+                req.obstacles.clone_from(&ep.circles);
                 req.guard = false; // the paper's plain roll-out
+                let t = std::time::Instant::now();
                 let plan = pl.plan(&req).ok();
+                let footstepnet_time_s = t.elapsed().as_secs_f64();
                 let footstepnet = plan.as_ref().filter(|p| p.valid).map(|p| p.steps);
                 let footstepnet_plan = plan
                     .map(|p| p.footsteps.iter().map(|f| (f.foot, f.pose)).collect())
@@ -194,6 +207,7 @@ pub fn run_situation(
                     situation,
                     episode: ep,
                     footstepnet,
+                    footstepnet_time_s,
                     footstepnet_plan,
                     footstepnet16,
                     ara_a,
@@ -204,9 +218,47 @@ pub fn run_situation(
         .collect()
 }
 
+/// Runs `episodes` scenes of a generated situation ([`generate`] with `seed`, scene `i`):
+/// our planner ([`super::compare::ours`], every plan checked against every circle and
+/// polygon) and ARA* with sets A′ and B′ on the whole scene. `footstepnet16` repeats our
+/// planner's result (the column of the paper's situations only).
+pub fn run_scenes(
+    planner: &Planner,
+    kind: SceneKind,
+    episodes: usize,
+    seed: u64,
+    ara_limit: Duration,
+    progress: ProgressFn<'_>,
+) -> Vec<Table1Episode> {
+    let robot = planner.robot().clone();
+    (0..episodes as u64)
+        .into_par_iter()
+        .map_init(
+            || planner.clone(),
+            |pl, i| {
+                let ep = generate(kind, &robot, seed, i);
+                let o = super::compare::ours(pl, &ep, i);
+                let ara_a = ara(&ep, pl, FootstepSet::A, ara_limit);
+                let ara_b = ara(&ep, pl, FootstepSet::B, ara_limit);
+                progress();
+                Table1Episode {
+                    situation: kind,
+                    footstepnet: o.steps(),
+                    footstepnet_time_s: o.time_s,
+                    footstepnet16: o.steps(),
+                    footstepnet_plan: o.footsteps,
+                    episode: ep,
+                    ara_a,
+                    ara_b,
+                }
+            },
+        )
+        .collect()
+}
+
 /// The two columns (sets A and B) of one situation.
 #[must_use]
-pub fn summarize(situation: Situation, radius: Real, eps: &[Table1Episode]) -> [Table1Column; 2] {
+pub fn summarize(situation: SceneKind, radius: Real, eps: &[Table1Episode]) -> [Table1Column; 2] {
     // (ARA* steps, FootstepNet steps) where both succeeded, equal-or-better count, and the
     // failure counts, for one FootstepNet variant against one ARA* set.
     let compare = |fsn: &dyn Fn(&Table1Episode) -> Option<usize>,
@@ -256,6 +308,7 @@ pub fn summarize(situation: Situation, radius: Real, eps: &[Table1Episode]) -> [
             ara_failures: ara_fail,
             footstepnet_failures: fsn_fail,
             ara_mean_time_s: time / n,
+            footstepnet_mean_time_ms: 1000.0 * eps.iter().map(|e| e.footstepnet_time_s).sum::<Real>() / n,
             best_of_16_mean_steps: fm16,
             best_of_16_equal_or_better_pct: 100.0 * better16 as Real / n,
             best_of_16_fewer_steps_pct: 100.0 * (am16 - fm16) / am16,

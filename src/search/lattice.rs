@@ -45,7 +45,9 @@
 
 use crate::env::sim::{displacement_between, mirror, place_foot};
 use crate::error::{Error, Result};
-use crate::geom::{foot_collides_trig, wrap_angle, Circle, CollisionModel, Foot, Pose2, Real};
+use crate::geom::{
+    foot_collides_trig, wrap_angle, Circle, CollisionModel, ConvexPolygon, Foot, Pose2, Real,
+};
 use crate::robot::{RobotConfig, StepGeometry};
 use crate::search::ara::{ara_star_indexed, AraConfig, StateIndex};
 use serde::{Deserialize, Serialize};
@@ -935,6 +937,7 @@ impl HeuristicGrid {
         start: Pose2,
         target: (Foot, Pose2),
         obstacles: &[Circle],
+        polygons: &[ConvexPolygon],
         robot: &RobotConfig,
         config: &AraPlannerConfig,
         w_max: Real,
@@ -955,6 +958,10 @@ impl HeuristicGrid {
                 hi[0].max(o.center.x + o.radius),
                 hi[1].max(o.center.y + o.radius),
             ];
+        }
+        for v in polygons.iter().flat_map(ConvexPolygon::vertices) {
+            lo = [lo[0].min(v.x), lo[1].min(v.y)];
+            hi = [hi[0].max(v.x), hi[1].max(v.y)];
         }
         let to_cell = |v: Real| (v / cell).floor() as i64;
         let (x0, y0) = (to_cell(lo[0] - m), to_cell(lo[1] - m));
@@ -1005,6 +1012,30 @@ impl HeuristicGrid {
                             let cx = (x as Real + 0.5) * cell - o.center.x;
                             let cy = (y as Real + 0.5) * cell - o.center.y;
                             if cx * cx + cy * cy < r * r {
+                                blocked[((y - y0) * w + (x - x0)) as usize] = true;
+                                any = true;
+                            }
+                        }
+                    }
+                }
+                for o in polygons {
+                    let bc = o.bounding_circle();
+                    let r = bc.radius + inflate;
+                    let (ax, bx) = (
+                        to_cell(bc.center.x - r).max(x0),
+                        to_cell(bc.center.x + r).min(x0 + w - 1),
+                    );
+                    let (ay, by) = (
+                        to_cell(bc.center.y - r).max(y0),
+                        to_cell(bc.center.y + r).min(y0 + h - 1),
+                    );
+                    for y in ay..=by {
+                        for x in ax..=bx {
+                            let c = crate::geom::Vec2::new(
+                                (x as Real + 0.5) * cell,
+                                (y as Real + 0.5) * cell,
+                            );
+                            if o.signed_distance(c) < inflate {
                                 blocked[((y - y0) * w + (x - x0)) as usize] = true;
                                 any = true;
                             }
@@ -1130,18 +1161,21 @@ fn check_pose(what: &str, p: Pose2) -> Result<()> {
     }
 }
 
-fn collides(pose: Pose2, sin: Real, cos: Real, obstacles: &[Circle], robot: &RobotConfig) -> bool {
-    obstacles.iter().any(|o| {
-        foot_collides_trig(
-            pose,
-            sin,
-            cos,
-            robot.foot_length,
-            robot.foot_width,
-            o,
-            CollisionModel::Exact,
-        )
-    })
+fn collides(
+    pose: Pose2,
+    sin: Real,
+    cos: Real,
+    obstacles: &[Circle],
+    polygons: &[ConvexPolygon],
+    robot: &RobotConfig,
+) -> bool {
+    let (l, w) = (robot.foot_length, robot.foot_width);
+    obstacles
+        .iter()
+        .any(|o| foot_collides_trig(pose, sin, cos, l, w, o, CollisionModel::Exact))
+        || polygons
+            .iter()
+            .any(|p| p.foot_collides_trig(pose, sin, cos, l, w))
 }
 
 /// [`collides`] for the lattice successors, with a bounding-circle pre-test: a foot
@@ -1150,6 +1184,9 @@ fn collides(pose: Pose2, sin: Real, cos: Real, obstacles: &[Circle], robot: &Rob
 /// say so too, so the answers are the same.
 struct LatticeCollider<'a> {
     obstacles: &'a [Circle],
+    polygons: &'a [ConvexPolygon],
+    /// Per polygon, its bounding circle's centre and squared clearance distance.
+    poly_clear: Vec<(Real, Real, Real)>,
     /// Per obstacle, the squared distance beyond which the foot is clear.
     clear2: Vec<Real>,
     length: Real,
@@ -1157,8 +1194,16 @@ struct LatticeCollider<'a> {
 }
 
 impl<'a> LatticeCollider<'a> {
-    fn new(obstacles: &'a [Circle], robot: &RobotConfig) -> Self {
+    fn new(obstacles: &'a [Circle], polygons: &'a [ConvexPolygon], robot: &RobotConfig) -> Self {
         let half_diag = 0.5 * robot.foot_length.hypot(robot.foot_width);
+        let poly_clear = polygons
+            .iter()
+            .map(|p| {
+                let b = p.bounding_circle();
+                let r = b.radius + half_diag + 1e-6;
+                (b.center.x, b.center.y, r * r)
+            })
+            .collect();
         let clear2 = obstacles
             .iter()
             .map(|o| {
@@ -1168,6 +1213,8 @@ impl<'a> LatticeCollider<'a> {
             .collect();
         Self {
             obstacles,
+            polygons,
+            poly_clear,
             clear2,
             length: robot.foot_length,
             width: robot.foot_width,
@@ -1191,6 +1238,9 @@ impl<'a> LatticeCollider<'a> {
                     o,
                     CollisionModel::Exact,
                 )
+        }) || self.polygons.iter().zip(&self.poly_clear).any(|(p, &(cx, cy, c2))| {
+            let (dx, dy) = (cx - x, cy - y);
+            dx * dx + dy * dy <= c2 && p.foot_collides_trig(pose, sin, cos, self.length, self.width)
         })
     }
 }
@@ -1232,6 +1282,39 @@ pub fn plan_ara(
     robot: &RobotConfig,
     config: &AraPlannerConfig,
 ) -> Result<Option<AraPlan>> {
+    plan_ara_polygons(start, target, obstacles, &[], robot, config)
+}
+
+/// [`plan_ara`] on a [`crate::scene::Scene`]: its start and target, every circle and
+/// every convex polygon (exact footstep tests; the heuristic's 2-D grid blocks the cells
+/// within half the foot's smaller side of a polygon as of a circle). The target foot
+/// must be clear (ARA* lands exactly on it).
+///
+/// # Errors
+/// As [`plan_ara`].
+pub fn plan_ara_scene(
+    scene: &crate::scene::Scene,
+    robot: &RobotConfig,
+    config: &AraPlannerConfig,
+) -> Result<Option<AraPlan>> {
+    plan_ara_polygons(
+        scene.start,
+        scene.target,
+        &scene.circles,
+        &scene.polygons,
+        robot,
+        config,
+    )
+}
+
+fn plan_ara_polygons(
+    start: (Foot, Pose2),
+    target: (Foot, Pose2),
+    obstacles: &[Circle],
+    polygons: &[ConvexPolygon],
+    robot: &RobotConfig,
+    config: &AraPlannerConfig,
+) -> Result<Option<AraPlan>> {
     let began = Instant::now();
     robot.validate()?;
     config.validate()?;
@@ -1244,7 +1327,7 @@ pub fn plan_ara(
     let (target_side, target_pose) = target;
     for (what, p) in [("start", start_pose), ("target", target_pose)] {
         let (s, c) = p.theta.sin_cos();
-        if collides(p, s, c, obstacles, robot) {
+        if collides(p, s, c, obstacles, polygons, robot) {
             return Err(Error::InvalidInput(format!(
                 "{what} foot {p:?} collides with an obstacle"
             )));
@@ -1279,7 +1362,7 @@ pub fn plan_ara(
         .iter()
         .map(|d| d[0].hypot(robot.feet_spacing + d[1]))
         .fold(0.0, Real::max);
-    let hgrid = HeuristicGrid::new(start_pose, target, obstacles, robot, config, w_max)?;
+    let hgrid = HeuristicGrid::new(start_pose, target, obstacles, polygons, robot, config, w_max)?;
     // Quick reject radius of the goal connection.
     let (lo, hi) = lattice.geometry.bounds();
     let reach = robot.feet_spacing + hi[0].max(-lo[0]).max(robot.max_backward) + hi[1];
@@ -1315,7 +1398,7 @@ pub fn plan_ara(
                 }
                 let p = lattice.node_pose(node);
                 let (s, c) = lattice.trig[usize::from(node.k)];
-                if collides(p, s, c, obstacles, robot) {
+                if collides(p, s, c, obstacles, polygons, robot) {
                     continue;
                 }
                 let dist = (p.position() - start_pose.position()).norm();
@@ -1331,7 +1414,7 @@ pub fn plan_ara(
     let target_code = side_code(target_side);
     let bins = lattice.bins;
 
-    let collider = LatticeCollider::new(obstacles, robot);
+    let collider = LatticeCollider::new(obstacles, polygons, robot);
     let successors = |n: &Node, out: &mut Vec<(Node, u64)>| match n.kind {
         GOAL => {}
         START => out.extend_from_slice(&start_succ),
@@ -1356,7 +1439,7 @@ pub fn plan_ara(
                     k,
                     kind: new_kind,
                 };
-                if !obstacles.is_empty() {
+                if !obstacles.is_empty() || !polygons.is_empty() {
                     // The position of `lattice.node_pose(m)`.
                     let x = (f64::from(m.i) + 0.5) * cell;
                     let y = (f64::from(m.j) + 0.5) * cell;
@@ -1429,6 +1512,12 @@ pub fn plan_ara(
         })
         .collect();
     debug_assert_eq!(check_plan(&footsteps, obstacles, robot), Ok(()));
+    debug_assert!(footsteps.iter().skip(1).all(|f| !crate::scene::foot_collides_any(
+        robot,
+        f.1,
+        &[],
+        polygons
+    )));
     Ok(Some(AraPlan {
         footsteps,
         cost: solution.cost,

@@ -1,0 +1,317 @@
+//! A planner against the long-search reference ([`super::reference`]) on generated
+//! scenes ([`super::scenes`]): reached %, valid %, mean steps, + % over the best known
+//! plans, latency percentiles. `footstepnet experiment compare` runs it.
+//!
+//! "Ours" is [`ours`]: the one place that says which planner the experiments call.
+
+use super::reference::{check_scene_plan, reference_plan, ReferenceConfig, ReferencePlan};
+use super::scenes::{generate, SceneKind};
+use super::ProgressFn;
+use crate::error::{Error, Result};
+use crate::geom::{Foot, Pose2, Real};
+use crate::planner::{PlanRequest, Planner};
+use crate::robot::RobotConfig;
+use crate::scene::Scene;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::time::Instant;
+
+/// What our planner did on one scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OursOutcome {
+    /// The footsteps (the start first; empty if the planner refused the scene).
+    pub footsteps: Vec<(Foot, Pose2)>,
+    /// The last footstep is the target foot on the target.
+    pub reached: bool,
+    /// Reached, and [`check_scene_plan`] finds nothing wrong (every circle and polygon).
+    pub valid: bool,
+    /// Wall time of the call, s.
+    pub time_s: Real,
+}
+
+impl OursOutcome {
+    /// Steps of a valid plan.
+    #[must_use]
+    pub fn steps(&self) -> Option<usize> {
+        self.valid.then(|| self.footsteps.len() - 1)
+    }
+}
+
+/// Which planner "ours" is, by name (for the reports).
+pub const OURS: &str = "plan: 16 roll-outs + collision guard (circles only)";
+
+/// Our planner on a scene — **the one-line switch**: today `Planner::plan` with 16
+/// roll-outs and the collision guard, seeded by `seed` (it sees circles only: polygons
+/// are checked, not avoided); the lead's `plan_anytime` replaces it when it lands. Every
+/// plan is re-checked here against every circle and polygon.
+pub fn ours(planner: &mut Planner, scene: &Scene, seed: u64) -> OursOutcome {
+    let t = Instant::now();
+    let mut req = PlanRequest::new(scene.start, scene.target);
+    req.obstacles.clone_from(&scene.circles);
+    req.rollouts = 16;
+    req.seed = seed;
+    let plan = planner.plan(&req);
+    let time_s = t.elapsed().as_secs_f64();
+    let footsteps: Vec<(Foot, Pose2)> = plan
+        .map(|p| p.footsteps.iter().map(|f| (f.foot, f.pose)).collect())
+        .unwrap_or_default();
+    judge(planner.robot(), scene, footsteps, time_s)
+}
+
+/// Checks footsteps of any planner on a scene.
+#[must_use]
+pub fn judge(
+    robot: &RobotConfig,
+    scene: &Scene,
+    footsteps: Vec<(Foot, Pose2)>,
+    time_s: Real,
+) -> OursOutcome {
+    if footsteps.is_empty() {
+        return OursOutcome {
+            footsteps,
+            reached: false,
+            valid: false,
+            time_s,
+        };
+    }
+    let problems = check_scene_plan(robot, &footsteps, scene);
+    let reached = !problems.iter().any(|p| p.contains("not the target"));
+    OursOutcome {
+        valid: problems.is_empty(),
+        reached,
+        footsteps,
+        time_s,
+    }
+}
+
+/// The reference of one scene as cached: its steps and bound (`None`: none found).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CachedReference {
+    /// The scene file's JSON (to detect a stale cache).
+    pub scene: String,
+    /// Best known steps.
+    pub steps: Option<usize>,
+    /// Proven lower bound.
+    pub lower_bound: usize,
+    /// Search time, s.
+    pub time_s: Real,
+}
+
+/// The reference cache file of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReferenceCache {
+    /// Situation.
+    pub situation: SceneKind,
+    /// Seed of the scenes.
+    pub seed: u64,
+    /// Beam width used.
+    pub beam_width: usize,
+    /// One per scene index.
+    pub scenes: Vec<CachedReference>,
+}
+
+/// The references of scenes `0..n` of a kind: read from `cache` (a JSON file) where it
+/// holds them for the same scenes and beam width, else computed in parallel and written
+/// there (atomically).
+///
+/// # Errors
+/// [`Error::Io`] writing the cache; a reference search error.
+pub fn references(
+    kind: SceneKind,
+    robot: &RobotConfig,
+    seed: u64,
+    scenes: &[Scene],
+    cfg: &ReferenceConfig,
+    cache: Option<&Path>,
+    progress: ProgressFn<'_>,
+) -> Result<Vec<CachedReference>> {
+    let mut have: Vec<CachedReference> = Vec::new();
+    if let Some(path) = cache {
+        if let Ok(text) = std::fs::read_to_string(path) {
+            if let Ok(c) = serde_json::from_str::<ReferenceCache>(&text) {
+                if c.situation == kind && c.seed == seed && c.beam_width == cfg.beam_width {
+                    have = c.scenes;
+                }
+            }
+        }
+    }
+    let fresh: Vec<Result<CachedReference>> = scenes
+        .par_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let json = s.to_json();
+            if let Some(c) = have.get(i).filter(|c| c.scene == json) {
+                progress();
+                return Ok(c.clone());
+            }
+            let r: Option<ReferencePlan> = reference_plan(s, robot, cfg)?;
+            progress();
+            Ok(CachedReference {
+                scene: json,
+                steps: r.as_ref().map(|p| p.steps),
+                lower_bound: super::reference::lower_bound(robot, s),
+                time_s: r.map_or(0.0, |p| p.time_s),
+            })
+        })
+        .collect();
+    let out: Vec<CachedReference> = fresh.into_iter().collect::<Result<_>>()?;
+    if let Some(path) = cache {
+        // Keep more scenes than asked for if the cache had them.
+        let mut all = out.clone();
+        if have.len() > all.len() && have[..all.len()] == all[..] {
+            all.extend_from_slice(&have[out.len()..]);
+        }
+        let c = ReferenceCache {
+            situation: kind,
+            seed,
+            beam_width: cfg.beam_width,
+            scenes: all,
+        };
+        let text = serde_json::to_string(&c)
+            .map_err(|e| Error::InvalidInput(format!("reference cache: {e}")))?;
+        crate::error::write_atomic(path, text.as_bytes())?;
+    }
+    Ok(out)
+}
+
+/// One situation of the comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CompareSummary {
+    /// Situation.
+    pub situation: SceneKind,
+    /// Scenes.
+    pub scenes: usize,
+    /// Our plans reaching the target, %.
+    pub reached_pct: Real,
+    /// Our plans reaching it validly (no collision, feasible steps), %.
+    pub valid_pct: Real,
+    /// Our plans that reach but are invalid (collide or infeasible): never reported valid.
+    pub reached_invalid: usize,
+    /// Scenes the reference solved.
+    pub reference_solved: usize,
+    /// Our mean steps over the scenes where both we (validly) and the reference planned.
+    pub mean_steps: Real,
+    /// The reference's mean steps over the same scenes (best known).
+    pub best_mean_steps: Real,
+    /// `100 · (mean_steps / best_mean_steps − 1)`.
+    pub over_best_pct: Real,
+    /// Scenes where we took fewer steps than the reference.
+    pub better_than_reference: usize,
+    /// Mean proven lower bound over the same scenes.
+    pub lower_bound_mean: Real,
+    /// Our latency percentiles, ms.
+    pub p50_ms: Real,
+    /// 95th percentile.
+    pub p95_ms: Real,
+    /// Worst.
+    pub max_ms: Real,
+    /// Mean reference search time per scene, s.
+    pub reference_mean_s: Real,
+}
+
+/// Percentile (nearest rank) of unsorted values.
+#[must_use]
+pub fn percentile(v: &[Real], q: Real) -> Real {
+    if v.is_empty() {
+        return Real::NAN;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(Real::total_cmp);
+    let k = ((q / 100.0 * s.len() as Real).ceil() as usize).clamp(1, s.len());
+    s[k - 1]
+}
+
+/// Summarises one situation.
+#[must_use]
+pub fn summarize(kind: SceneKind, ours: &[OursOutcome], refs: &[CachedReference]) -> CompareSummary {
+    let n = ours.len();
+    let pct = |k: usize| 100.0 * k as Real / n.max(1) as Real;
+    let (mut a, mut b, mut lb, mut better) = (0usize, 0usize, 0usize, 0usize);
+    let mut paired = 0usize;
+    for (o, r) in ours.iter().zip(refs) {
+        if let (Some(x), Some(y)) = (o.steps(), r.steps) {
+            a += x;
+            b += y;
+            lb += r.lower_bound;
+            paired += 1;
+            better += usize::from(x < y);
+        }
+    }
+    let times: Vec<Real> = ours.iter().map(|o| 1000.0 * o.time_s).collect();
+    let m = |s: usize| s as Real / paired as Real;
+    CompareSummary {
+        situation: kind,
+        scenes: n,
+        reached_pct: pct(ours.iter().filter(|o| o.reached).count()),
+        valid_pct: pct(ours.iter().filter(|o| o.valid).count()),
+        reached_invalid: ours.iter().filter(|o| o.reached && !o.valid).count(),
+        reference_solved: refs.iter().filter(|r| r.steps.is_some()).count(),
+        mean_steps: m(a),
+        best_mean_steps: m(b),
+        over_best_pct: 100.0 * (a as Real / b as Real - 1.0),
+        better_than_reference: better,
+        lower_bound_mean: m(lb),
+        p50_ms: percentile(&times, 50.0),
+        p95_ms: percentile(&times, 95.0),
+        max_ms: times.iter().copied().fold(Real::NAN, Real::max),
+        reference_mean_s: refs.iter().map(|r| r.time_s).sum::<Real>() / refs.len().max(1) as Real,
+    }
+}
+
+/// Runs our planner on scenes `0..n` of a kind, one after another on this thread (so
+/// that latencies are one core's), seeded by the scene index.
+pub fn run_ours(planner: &mut Planner, scenes: &[Scene], progress: ProgressFn<'_>) -> Vec<OursOutcome> {
+    scenes
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let o = ours(planner, s, i as u64);
+            progress();
+            o
+        })
+        .collect()
+}
+
+/// The scenes of a comparison.
+#[must_use]
+pub fn scenes(kind: SceneKind, robot: &RobotConfig, seed: u64, n: usize) -> Vec<Scene> {
+    (0..n as u64).map(|i| generate(kind, robot, seed, i)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Model;
+
+    #[test]
+    fn compare_counts_what_it_says() {
+        let robot = RobotConfig::default();
+        let mut planner = Planner::new(&Model::embedded().unwrap());
+        let sc = scenes(SceneKind::No, &robot, 4, 3);
+        let cfg = ReferenceConfig {
+            beam_width: 100,
+            ..ReferenceConfig::default()
+        };
+        let dir = crate::testutil::temp_dir("compare");
+        std::fs::create_dir_all(&dir).unwrap();
+        let cache = dir.join("ref.json");
+        let refs = references(SceneKind::No, &robot, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
+        assert!(refs.iter().all(|r| r.steps.is_some()));
+        // The cache gives the same answers (time included: nothing recomputed).
+        let again = references(SceneKind::No, &robot, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
+        assert_eq!(refs, again);
+        let ours = run_ours(&mut planner, &sc, &|| {});
+        let s = summarize(SceneKind::No, &ours, &refs);
+        assert_eq!(s.scenes, 3);
+        let valid = ours.iter().filter(|o| o.valid).count();
+        assert!((s.valid_pct - 100.0 * valid as Real / 3.0).abs() < 1e-9);
+        // A plan that stops short is neither reached nor valid.
+        let mut short = ours[0].clone();
+        short.footsteps.truncate(2);
+        let j = judge(&robot, &sc[0], short.footsteps, 0.0);
+        assert!(!j.reached && !j.valid && j.steps().is_none());
+        assert_eq!(percentile(&[3.0, 1.0, 2.0, 4.0], 50.0), 2.0);
+        assert_eq!(percentile(&[3.0, 1.0, 2.0, 4.0], 95.0), 4.0);
+    }
+}
