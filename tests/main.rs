@@ -1,4 +1,5 @@
 //! Integration tests: one binary.
+mod ara_scene;
 mod cli;
 mod forecast;
 mod geometry;
