@@ -26,7 +26,9 @@ fn ara_walks_round_a_box_it_would_otherwise_cross() {
     s.polygons
         .push(ConvexPolygon::from_box(0.45, -0.35, 0.55, 0.35).unwrap());
     s.validate(&robot, false).unwrap();
-    let p = plan_ara_scene(&s, &robot, &config()).unwrap().expect("a plan");
+    let p = plan_ara_scene(&s, &robot, &config())
+        .unwrap()
+        .expect("a plan");
     let problems = check_scene_plan(&robot, &p.footsteps, &s);
     assert!(problems.is_empty(), "{problems:?}");
     // Blind to the box, ARA* walks through it.

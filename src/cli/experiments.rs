@@ -348,12 +348,15 @@ fn run_compare(
         "Ours ({}) against the long-search reference (beam {beam}) — {n} scenes per situation, seed {seed}, wall time {wall:.0} s\n",
         compare::OURS
     );
-    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | mean steps | best known | + % over best | ours < best | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | mean steps | reference | + % over reference | + % over best known | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
+    let _ = writeln!(
+        md,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for r in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.situation.name(),
             fmt(r.reached_pct, 1),
             fmt(r.valid_pct, 1),
@@ -361,6 +364,7 @@ fn run_compare(
             fmt(r.mean_steps, 2),
             fmt(r.best_mean_steps, 2),
             fmt(r.over_best_pct, 1),
+            fmt(r.over_best_known_pct, 1),
             r.better_than_reference,
             fmt(r.lower_bound_mean, 1),
             fmt(r.p50_ms, 2),

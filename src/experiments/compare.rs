@@ -98,9 +98,14 @@ pub struct CachedReference {
     pub time_s: Real,
 }
 
+/// Version of the reference search; a cache written by another is recomputed.
+pub const REFERENCE_VERSION: u32 = 1;
+
 /// The reference cache file of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReferenceCache {
+    /// [`REFERENCE_VERSION`] that wrote it.
+    pub version: u32,
     /// Situation.
     pub situation: SceneKind,
     /// Seed of the scenes.
@@ -113,7 +118,8 @@ pub struct ReferenceCache {
 
 /// The references of scenes `0..n` of a kind: read from `cache` (a JSON file) where it
 /// holds them for the same scenes and beam width, else computed in parallel and written
-/// there (atomically).
+/// there (atomically). The scenes' JSON is compared, so a changed generator recomputes;
+/// a changed search must bump [`REFERENCE_VERSION`].
 ///
 /// # Errors
 /// [`Error::Io`] writing the cache; a reference search error.
@@ -130,7 +136,11 @@ pub fn references(
     if let Some(path) = cache {
         if let Ok(text) = std::fs::read_to_string(path) {
             if let Ok(c) = serde_json::from_str::<ReferenceCache>(&text) {
-                if c.situation == kind && c.seed == seed && c.beam_width == cfg.beam_width {
+                if c.version == REFERENCE_VERSION
+                    && c.situation == kind
+                    && c.seed == seed
+                    && c.beam_width == cfg.beam_width
+                {
                     have = c.scenes;
                 }
             }
@@ -163,6 +173,7 @@ pub fn references(
             all.extend_from_slice(&have[out.len()..]);
         }
         let c = ReferenceCache {
+            version: REFERENCE_VERSION,
             situation: kind,
             seed,
             beam_width: cfg.beam_width,
@@ -192,10 +203,13 @@ pub struct CompareSummary {
     pub reference_solved: usize,
     /// Our mean steps over the scenes where both we (validly) and the reference planned.
     pub mean_steps: Real,
-    /// The reference's mean steps over the same scenes (best known).
+    /// The reference's mean steps over the same scenes.
     pub best_mean_steps: Real,
-    /// `100 · (mean_steps / best_mean_steps − 1)`.
+    /// `100 · (mean_steps / best_mean_steps − 1)`: over the reference.
     pub over_best_pct: Real,
+    /// The same over the best known plan of each scene: the shorter of ours and the
+    /// reference's (never negative).
+    pub over_best_known_pct: Real,
     /// Scenes where we took fewer steps than the reference.
     pub better_than_reference: usize,
     /// Mean proven lower bound over the same scenes.
@@ -224,10 +238,14 @@ pub fn percentile(v: &[Real], q: Real) -> Real {
 
 /// Summarises one situation.
 #[must_use]
-pub fn summarize(kind: SceneKind, ours: &[OursOutcome], refs: &[CachedReference]) -> CompareSummary {
+pub fn summarize(
+    kind: SceneKind,
+    ours: &[OursOutcome],
+    refs: &[CachedReference],
+) -> CompareSummary {
     let n = ours.len();
     let pct = |k: usize| 100.0 * k as Real / n.max(1) as Real;
-    let (mut a, mut b, mut lb, mut better) = (0usize, 0usize, 0usize, 0usize);
+    let (mut a, mut b, mut lb, mut better, mut known) = (0usize, 0usize, 0usize, 0usize, 0usize);
     let mut paired = 0usize;
     for (o, r) in ours.iter().zip(refs) {
         if let (Some(x), Some(y)) = (o.steps(), r.steps) {
@@ -236,6 +254,7 @@ pub fn summarize(kind: SceneKind, ours: &[OursOutcome], refs: &[CachedReference]
             lb += r.lower_bound;
             paired += 1;
             better += usize::from(x < y);
+            known += x.min(y);
         }
     }
     let times: Vec<Real> = ours.iter().map(|o| 1000.0 * o.time_s).collect();
@@ -250,6 +269,7 @@ pub fn summarize(kind: SceneKind, ours: &[OursOutcome], refs: &[CachedReference]
         mean_steps: m(a),
         best_mean_steps: m(b),
         over_best_pct: 100.0 * (a as Real / b as Real - 1.0),
+        over_best_known_pct: 100.0 * (a as Real / known as Real - 1.0),
         better_than_reference: better,
         lower_bound_mean: m(lb),
         p50_ms: percentile(&times, 50.0),
@@ -261,7 +281,11 @@ pub fn summarize(kind: SceneKind, ours: &[OursOutcome], refs: &[CachedReference]
 
 /// Runs our planner on scenes `0..n` of a kind, one after another on this thread (so
 /// that latencies are one core's), seeded by the scene index.
-pub fn run_ours(planner: &mut Planner, scenes: &[Scene], progress: ProgressFn<'_>) -> Vec<OursOutcome> {
+pub fn run_ours(
+    planner: &mut Planner,
+    scenes: &[Scene],
+    progress: ProgressFn<'_>,
+) -> Vec<OursOutcome> {
     scenes
         .iter()
         .enumerate()
@@ -276,7 +300,9 @@ pub fn run_ours(planner: &mut Planner, scenes: &[Scene], progress: ProgressFn<'_
 /// The scenes of a comparison.
 #[must_use]
 pub fn scenes(kind: SceneKind, robot: &RobotConfig, seed: u64, n: usize) -> Vec<Scene> {
-    (0..n as u64).map(|i| generate(kind, robot, seed, i)).collect()
+    (0..n as u64)
+        .map(|i| generate(kind, robot, seed, i))
+        .collect()
 }
 
 #[cfg(test)]
@@ -304,6 +330,7 @@ mod tests {
         let ours = run_ours(&mut planner, &sc, &|| {});
         let s = summarize(SceneKind::No, &ours, &refs);
         assert_eq!(s.scenes, 3);
+        assert!(s.over_best_known_pct >= 0.0 && s.over_best_known_pct >= s.over_best_pct);
         let valid = ours.iter().filter(|o| o.valid).count();
         assert!((s.valid_pct - 100.0 * valid as Real / 3.0).abs() < 1e-9);
         // A plan that stops short is neither reached nor valid.

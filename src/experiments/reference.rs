@@ -17,10 +17,13 @@
 //! * **Beam** — breadth-first by steps (every step costs 1), keeping the
 //!   [`ReferenceConfig::beam_width`] best states of each depth, ranked by a cost-to-go
 //!   estimate in steps: the 2-D shortest-path distance to the target among the obstacles
-//!   inflated by the foot's half-width (16-connected grid Dijkstra), divided by the
-//!   fastest step in the direction of that path (the feasible set's reach at the angle
-//!   between the foot and the path) or, if shorter, turning to the path first and walking
-//!   forward; at least the turn to the target heading. Near-identical states (same foot,
+//!   inflated by the foot's half-width (16-connected grid Dijkstra, from the robot's
+//!   "body" — midway between the support foot and its neutral partner — at the end),
+//!   walked after turning in place by a fraction β ∈ {0, ¼, ½, ¾, 1} of the angle between
+//!   the foot and the path: `|β|/Δθ_max + √((D / v)² + (R / Δθ_max)²)`, with `v` the
+//!   feasible set's reach in the remaining direction and `R` the turn still owed to the
+//!   target heading (a step does `u` of its translation and `w` of its rotation with
+//!   `u² + w² ≤ 1`), the best β kept. Near-identical states (same foot,
 //!   1 cm, 2°) are merged, and a state seen at an earlier depth is not kept again. The
 //!   first depth at which a final step succeeds gives the plan.
 //!
@@ -118,7 +121,11 @@ pub fn step_lattice(robot: &RobotConfig) -> Vec<[Real; 3]> {
 /// a circle or a polygon, and the last footstep is the target foot within the goal
 /// tolerances. Returns the problems (empty: sound).
 #[must_use]
-pub fn check_scene_plan(robot: &RobotConfig, footsteps: &[(Foot, Pose2)], scene: &Scene) -> Vec<String> {
+pub fn check_scene_plan(
+    robot: &RobotConfig,
+    footsteps: &[(Foot, Pose2)],
+    scene: &Scene,
+) -> Vec<String> {
     let mut problems = Vec::new();
     let Some(&first) = footsteps.first() else {
         return vec!["empty plan".into()];
@@ -167,7 +174,10 @@ pub fn lower_bound(robot: &RobotConfig, scene: &Scene) -> usize {
         .max(0.0) as usize;
     // Two steps move a foot at most this far; one step puts the swing foot at most
     // `one` from the support foot.
-    let trans = robot.max_forward.max(robot.max_backward).max(robot.max_lateral);
+    let trans = robot
+        .max_forward
+        .max(robot.max_backward)
+        .max(robot.max_lateral);
     let two = 2.0 * trans + 2.0 * robot.feet_spacing * (0.5 * rot).sin();
     let one = robot.feet_spacing + trans;
     let d = (sp.position() - tp.position()).norm() - robot.distance_tolerance;
@@ -191,7 +201,12 @@ pub fn lower_bound(robot: &RobotConfig, scene: &Scene) -> usize {
 pub fn goal_pose(robot: &RobotConfig, scene: &Scene) -> Option<Pose2> {
     let max_mm = (robot.distance_tolerance * 1000.0) as i32 - 1;
     (0..=max_mm)
-        .map(|mm| scene.target.1.compose(Pose2::new(-f64::from(mm) / 1000.0, 0.0, 0.0)))
+        .map(|mm| {
+            scene
+                .target
+                .1
+                .compose(Pose2::new(-f64::from(mm) / 1000.0, 0.0, 0.0))
+        })
         .find(|p| !scene.foot_collides(robot, *p))
 }
 
@@ -253,27 +268,32 @@ impl Field {
         };
         let t = body(robot, scene.target).position();
         let Some(ti) = f.index(t) else {
-            return Err(Error::InvalidInput("target outside the reference grid".into()));
+            return Err(Error::InvalidInput(
+                "target outside the reference grid".into(),
+            ));
         };
         // 16-connected Dijkstra from the target, in µm.
-        let moves: Vec<(i64, i64, u64)> = [
-            (1, 0),
-            (0, 1),
-            (1, 1),
-            (1, 2),
-            (2, 1),
-        ]
-        .iter()
-        .flat_map(|&(a, b): &(i64, i64)| {
-            let mut v = vec![(a, b), (-a, b), (a, -b), (-a, -b), (b, a), (-b, a), (b, -a), (-b, -a)];
-            v.sort_unstable();
-            v.dedup();
-            v
-        })
-        .collect::<HashSet<_>>()
-        .into_iter()
-        .map(|(a, b)| (a, b, ((a as Real).hypot(b as Real) * cell * 1e6) as u64))
-        .collect();
+        let moves: Vec<(i64, i64, u64)> = [(1, 0), (0, 1), (1, 1), (1, 2), (2, 1)]
+            .iter()
+            .flat_map(|&(a, b): &(i64, i64)| {
+                let mut v = vec![
+                    (a, b),
+                    (-a, b),
+                    (a, -b),
+                    (-a, -b),
+                    (b, a),
+                    (-b, a),
+                    (b, -a),
+                    (-b, -a),
+                ];
+                v.sort_unstable();
+                v.dedup();
+                v
+            })
+            .collect::<HashSet<_>>()
+            .into_iter()
+            .map(|(a, b)| (a, b, ((a as Real).hypot(b as Real) * cell * 1e6) as u64))
+            .collect();
         let mut d = vec![u64::MAX; n];
         let mut parent = vec![usize::MAX; n];
         let mut heap = BinaryHeap::new();
@@ -311,11 +331,11 @@ impl Field {
                 }
             }
         }
-        for i in 0..n {
-            if d[i] == u64::MAX {
+        for (i, &di) in d.iter().enumerate() {
+            if di == u64::MAX {
                 continue;
             }
-            f.dist[i] = (d[i] as f64 * 1e-6) as f32;
+            f.dist[i] = (di as f64 * 1e-6) as f32;
             // The direction toward the ancestor ~10 cells up the tree.
             let mut a = i;
             for _ in 0..10 {
@@ -385,13 +405,18 @@ impl Ranker<'_> {
             Real::from(self.field.dir[i])
         };
         let a = wrap_angle(dir - p.theta);
-        let (s, c) = a.sin_cos();
-        let fx = if c >= 0.0 { self.fwd } else { self.bwd };
-        let v = 1.0 / ((c / fx).powi(2) + (s / self.lat).powi(2)).sqrt();
-        let keep = (d / v).hypot(wrap_angle(self.target.theta - p.theta).abs() / self.rot);
-        let face = a.abs() / self.rot
-            + (d / self.fwd).hypot(wrap_angle(self.target.theta - dir).abs() / self.rot);
-        Some(keep.min(face) as f32)
+        let mut best = Real::INFINITY;
+        for k in [0.0, 0.25, 0.5, 0.75, 1.0] {
+            // Turn by β toward the path in place, then walk at heading offset α − β.
+            let beta = k * a;
+            let off = a - beta;
+            let (s, c) = off.sin_cos();
+            let fx = if c >= 0.0 { self.fwd } else { self.bwd };
+            let v = 1.0 / ((c / fx).powi(2) + (s / self.lat).powi(2)).sqrt();
+            let end = wrap_angle(self.target.theta - p.theta - beta).abs() / self.rot;
+            best = best.min(beta.abs() / self.rot + (d / v).hypot(end));
+        }
+        Some(best as f32)
     }
 }
 
@@ -406,7 +431,13 @@ pub fn reference_plan(
 ) -> Result<Option<ReferencePlan>> {
     let began = Instant::now();
     scene.validate(robot, false)?;
-    if cfg.beam_width == 0 || cfg.max_steps == 0 || !(cfg.grid_cell > 0.0) || !(cfg.margin >= 0.0) {
+    if cfg.beam_width == 0
+        || cfg.max_steps == 0
+        || cfg.grid_cell.is_nan()
+        || cfg.grid_cell <= 0.0
+        || cfg.margin.is_nan()
+        || cfg.margin < 0.0
+    {
         return Err(Error::InvalidInput(
             "reference: beam width, max steps and grid cell must be positive".into(),
         ));
@@ -601,13 +632,23 @@ mod tests {
             beam_width: 200,
             ..ReferenceConfig::default()
         };
-        for kind in [SceneKind::No, SceneKind::Fo, SceneKind::Wall, SceneKind::Border] {
+        for kind in [
+            SceneKind::No,
+            SceneKind::Fo,
+            SceneKind::Wall,
+            SceneKind::Border,
+        ] {
             for i in 0..2 {
                 let s = generate(kind, &r, 1, i);
                 let p = reference_plan(&s, &r, &cfg).unwrap().expect("a plan");
                 assert!(check_scene_plan(&r, &p.footsteps, &s).is_empty());
                 assert!(p.steps >= p.lower_bound, "{} < {}", p.steps, p.lower_bound);
-                assert!(p.steps <= 3 * p.lower_bound.max(10), "{}: {} steps", kind.name(), p.steps);
+                assert!(
+                    p.steps <= 3 * p.lower_bound.max(10),
+                    "{}: {} steps",
+                    kind.name(),
+                    p.steps
+                );
             }
         }
     }
@@ -635,7 +676,8 @@ mod tests {
         );
         for k in 0..24 {
             let a = f64::from(k) * std::f64::consts::PI / 12.0;
-            ring.circles.push(Circle::new(0.45 * a.cos(), 0.45 * a.sin(), 0.07));
+            ring.circles
+                .push(Circle::new(0.45 * a.cos(), 0.45 * a.sin(), 0.07));
         }
         let cfg = ReferenceConfig {
             beam_width: 50,
@@ -657,6 +699,8 @@ mod tests {
         let v = s.polygons[0].vertices();
         let on = Vec2::new(0.5 * (v[0].x + v[2].x), 0.5 * (v[0].y + v[2].y));
         let hit = vec![s.start, (s.start.0.other(), Pose2::new(on.x, on.y, 0.0))];
-        assert!(check_scene_plan(&r, &hit, &s).iter().any(|m| m.contains("polygon 0")));
+        assert!(check_scene_plan(&r, &hit, &s)
+            .iter()
+            .any(|m| m.contains("polygon 0")));
     }
 }

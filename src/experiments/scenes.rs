@@ -288,7 +288,10 @@ fn draw_wall(rng: &mut impl Rng) -> Option<Scene> {
 /// straight way, else in the box around it.
 fn place(rng: &mut impl Rng, d: Real) -> Vec2 {
     if rng.random_bool(0.6) {
-        Vec2::new(rng.random_range(0.15..0.85) * d, rng.random_range(-0.3..0.3))
+        Vec2::new(
+            rng.random_range(0.15..0.85) * d,
+            rng.random_range(-0.3..0.3),
+        )
     } else {
         Vec2::new(rng.random_range(-0.8..d + 0.8), rng.random_range(-0.8..0.8))
     }
@@ -332,12 +335,8 @@ fn draw_clutter(rng: &mut impl Rng) -> Option<Scene> {
 fn shape(rng: &mut impl Rng) -> Option<(Vec<Vec2>, Real)> {
     if rng.random_bool(0.5) {
         let (l, w) = (rng.random_range(0.1..0.6), rng.random_range(0.05..0.3));
-        let p = ConvexPolygon::from_pose_box(
-            Pose2::new(0.0, 0.0, rng.random_range(-PI..PI)),
-            l,
-            w,
-        )
-        .ok()?;
+        let p = ConvexPolygon::from_pose_box(Pose2::new(0.0, 0.0, rng.random_range(-PI..PI)), l, w)
+            .ok()?;
         Some((p.vertices().to_vec(), 0.5 * l.hypot(w)))
     } else {
         // Three vertices at angles at least 60° apart.
@@ -427,7 +426,9 @@ mod tests {
                 assert_eq!(s, generate(kind, &robot, 3, i));
                 let d = (s.start.1.position() - s.target.1.position()).norm();
                 match kind {
-                    SceneKind::No | SceneKind::Fo => assert!(s.target.1 == Pose2::new(0.0, 0.0, 0.0)),
+                    SceneKind::No | SceneKind::Fo => {
+                        assert!(s.target.1 == Pose2::new(0.0, 0.0, 0.0));
+                    }
                     SceneKind::Ao => assert!(d > 1.5),
                     SceneKind::Wall => {
                         assert!((1.2..2.0).contains(&d), "{d}");
@@ -465,10 +466,16 @@ mod tests {
             }
         }
         // Another seed, other scenes; the paper's kinds are the episodes of the tables.
-        assert_ne!(generate(SceneKind::Wall, &robot, 3, 0), generate(SceneKind::Wall, &robot, 4, 0));
+        assert_ne!(
+            generate(SceneKind::Wall, &robot, 3, 0),
+            generate(SceneKind::Wall, &robot, 4, 0)
+        );
         let e = sample_episode(Situation::Fo, 0.25, &robot, &mut episode_rng(9, 5));
         let s = generate(SceneKind::Fo, &robot, 9, 5);
-        assert_eq!((s.start, s.target, &s.circles), (e.start, e.target, &e.obstacles));
+        assert_eq!(
+            (s.start, s.target, &s.circles),
+            (e.start, e.target, &e.obstacles)
+        );
     }
 
     /// A straight walk from start to target (footsteps every ≤ 8 cm along the line, the
@@ -502,6 +509,9 @@ mod tests {
         for k in ALL_KINDS {
             assert_eq!(SceneKind::parse(&k.name().to_lowercase()).unwrap(), k);
         }
-        assert!(SceneKind::parse("wal").unwrap_err().to_string().contains("WALL"));
+        assert!(SceneKind::parse("wal")
+            .unwrap_err()
+            .to_string()
+            .contains("WALL"));
     }
 }

@@ -130,7 +130,10 @@ pub const PAPER: [[Real; 6]; 6] = [
 /// staying within the distance tolerance (as FootstepNet must stop short too).
 #[must_use]
 pub fn ara_goal(target: Pose2, obstacles: &[Circle], robot: &RobotConfig) -> Option<Pose2> {
-    let mut s = Scene::new((crate::geom::Foot::Left, target), (crate::geom::Foot::Right, target));
+    let mut s = Scene::new(
+        (crate::geom::Foot::Left, target),
+        (crate::geom::Foot::Right, target),
+    );
     s.circles = obstacles.to_vec();
     super::reference::goal_pose(robot, &s)
 }
@@ -183,7 +186,8 @@ pub fn run_situation(
         .map_init(
             || planner.clone(),
             |pl, i| {
-                let e = super::sample_episode(paper, radius, &robot, &mut super::episode_rng(seed, i));
+                let e =
+                    super::sample_episode(paper, radius, &robot, &mut super::episode_rng(seed, i));
                 let mut ep = Scene::new(e.start, e.target);
                 ep.circles = e.obstacles;
                 let mut req = PlanRequest::new(ep.start, ep.target);
@@ -308,7 +312,9 @@ pub fn summarize(situation: SceneKind, radius: Real, eps: &[Table1Episode]) -> [
             ara_failures: ara_fail,
             footstepnet_failures: fsn_fail,
             ara_mean_time_s: time / n,
-            footstepnet_mean_time_ms: 1000.0 * eps.iter().map(|e| e.footstepnet_time_s).sum::<Real>() / n,
+            footstepnet_mean_time_ms: 1000.0
+                * eps.iter().map(|e| e.footstepnet_time_s).sum::<Real>()
+                / n,
             best_of_16_mean_steps: fm16,
             best_of_16_equal_or_better_pct: 100.0 * better16 as Real / n,
             best_of_16_fewer_steps_pct: 100.0 * (am16 - fm16) / am16,

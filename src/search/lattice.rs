@@ -1238,10 +1238,15 @@ impl<'a> LatticeCollider<'a> {
                     o,
                     CollisionModel::Exact,
                 )
-        }) || self.polygons.iter().zip(&self.poly_clear).any(|(p, &(cx, cy, c2))| {
-            let (dx, dy) = (cx - x, cy - y);
-            dx * dx + dy * dy <= c2 && p.foot_collides_trig(pose, sin, cos, self.length, self.width)
-        })
+        }) || self
+            .polygons
+            .iter()
+            .zip(&self.poly_clear)
+            .any(|(p, &(cx, cy, c2))| {
+                let (dx, dy) = (cx - x, cy - y);
+                dx * dx + dy * dy <= c2
+                    && p.foot_collides_trig(pose, sin, cos, self.length, self.width)
+            })
     }
 }
 
@@ -1362,7 +1367,9 @@ fn plan_ara_polygons(
         .iter()
         .map(|d| d[0].hypot(robot.feet_spacing + d[1]))
         .fold(0.0, Real::max);
-    let hgrid = HeuristicGrid::new(start_pose, target, obstacles, polygons, robot, config, w_max)?;
+    let hgrid = HeuristicGrid::new(
+        start_pose, target, obstacles, polygons, robot, config, w_max,
+    )?;
     // Quick reject radius of the goal connection.
     let (lo, hi) = lattice.geometry.bounds();
     let reach = robot.feet_spacing + hi[0].max(-lo[0]).max(robot.max_backward) + hi[1];
@@ -1512,12 +1519,10 @@ fn plan_ara_polygons(
         })
         .collect();
     debug_assert_eq!(check_plan(&footsteps, obstacles, robot), Ok(()));
-    debug_assert!(footsteps.iter().skip(1).all(|f| !crate::scene::foot_collides_any(
-        robot,
-        f.1,
-        &[],
-        polygons
-    )));
+    debug_assert!(footsteps
+        .iter()
+        .skip(1)
+        .all(|f| !crate::scene::foot_collides_any(robot, f.1, &[], polygons)));
     Ok(Some(AraPlan {
         footsteps,
         cost: solution.cost,
