@@ -3,7 +3,7 @@
 use super::{parse_scene, pose_json, print_footsteps, SceneArgs};
 use anyhow::Result;
 use footstepnet::render::PlanSvg;
-use footstepnet::search::lattice::{plan_ara, AraPlannerConfig, FootstepSet};
+use footstepnet::search::lattice::{plan_ara_scene, AraPlannerConfig, FootstepSet};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -45,11 +45,6 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
         anyhow::bail!("--time-limit must be in (0, 3600] s, got {time_limit}");
     }
     let sc = parse_scene(&scene, false)?;
-    if !sc.polygons.is_empty() {
-        anyhow::bail!(
-            "ara: polygon obstacles are not supported by the ARA* baseline yet (circles only)"
-        );
-    }
     if sc.targets.len() != 1 {
         anyhow::bail!("ara takes one --target");
     }
@@ -60,7 +55,8 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
         ..AraPlannerConfig::default()
     };
     cfg.ara.time_limit = Some(Duration::from_secs_f64(time_limit));
-    let plan = plan_ara(sc.start, target, &sc.obstacles, &robot, &cfg)?;
+    let scene = sc.scene(0);
+    let plan = plan_ara_scene(&scene, &robot, &cfg)?;
     let footsteps: Vec<footstepnet::planner::Footstep> = plan.as_ref().map_or_else(
         || {
             vec![footstepnet::planner::Footstep {
@@ -75,7 +71,7 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
                 .collect()
         },
     );
-    let mut problems = footstepnet::planner::check_plan(&robot, &footsteps, &sc.obstacles);
+    let mut problems = footstepnet::planner::check_scene_plan(&robot, &footsteps, &scene);
     if plan.is_none() {
         problems.push(format!("no plan found within {time_limit} s"));
     }
@@ -97,6 +93,7 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
                 footsteps: &footsteps,
                 target: Some(target),
                 obstacles: &sc.obstacles,
+                polygons: &sc.polygons,
                 label: &label,
                 title: Some("ARA* plan"),
                 ..PlanSvg::default()

@@ -2,6 +2,7 @@
 
 use super::load_model;
 use anyhow::{Context, Result};
+use footstepnet::experiments::compare;
 use footstepnet::experiments::scenes::SceneKind;
 use footstepnet::experiments::{table1, table2, Situation};
 use footstepnet::planner::Planner;
@@ -66,6 +67,13 @@ pub enum ExperimentCmd {
         /// Beam width of the reference search.
         #[arg(long, default_value_t = 2000)]
         beam: usize,
+        /// The planner compared: `anytime` (Planner::plan_anytime) or `rollouts16`
+        /// (plan with 16 roll-outs + guard).
+        #[arg(long, default_value = "anytime")]
+        planner: String,
+        /// Time budget of the anytime planner, ms (default: its default).
+        #[arg(long)]
+        budget_ms: Option<f64>,
         /// Folder of the reference cache (one JSON file per situation, seed and beam;
         /// reused while the scenes are the same) and of the outputs.
         #[arg(long, default_value = "results/compare")]
@@ -248,10 +256,36 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             scenes,
             seed,
             beam,
+            planner,
+            budget_ms,
             out,
             model,
             json,
-        } => run_compare(&situations, scenes, seed, beam, &out, model.as_ref(), json),
+        } => {
+            let who = match (planner.as_str(), budget_ms) {
+                (_, Some(b)) if !(b.is_finite() && b > 0.0 && b <= 60_000.0) => {
+                    anyhow::bail!("--budget-ms must be in (0, 60000], got {b}")
+                }
+                ("anytime", b) => compare::Contender::Anytime(b),
+                ("rollouts16", None) => compare::Contender::Rollouts16,
+                ("rollouts16", Some(_)) => {
+                    anyhow::bail!("--budget-ms applies to --planner anytime only")
+                }
+                (other, _) => {
+                    anyhow::bail!("--planner {other:?}: expected anytime or rollouts16")
+                }
+            };
+            run_compare(
+                &situations,
+                scenes,
+                seed,
+                beam,
+                who,
+                &out,
+                model.as_ref(),
+                json,
+            )
+        }
         ExperimentCmd::Table2 {
             episodes,
             seed,
@@ -297,16 +331,18 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
     }
 }
 
+#[allow(clippy::too_many_arguments)] // one command's options
 fn run_compare(
     situations: &str,
     n: usize,
     seed: u64,
     beam: usize,
+    who: compare::Contender,
     out: &Path,
     model: Option<&PathBuf>,
     json: bool,
 ) -> Result<ExitCode> {
-    use footstepnet::experiments::{compare, reference::ReferenceConfig, scenes::SceneKind};
+    use footstepnet::experiments::reference::ReferenceConfig;
     if n == 0 || n > 100_000 {
         anyhow::bail!("--scenes must be in 1..=100000");
     }
@@ -337,7 +373,7 @@ fn run_compare(
         b.finish_and_clear();
         let b = bar(n as u64, &format!("ours {}", kind.name()));
         let inc = || b.inc(1);
-        let ours = compare::run_ours(&mut planner, &sc, &inc);
+        let ours = compare::run_ours(&mut planner, &sc, who, &inc);
         b.finish_and_clear();
         rows.push(compare::summarize(kind, &ours, &refs));
     }
@@ -346,7 +382,7 @@ fn run_compare(
     let _ = writeln!(
         md,
         "Ours ({}) against the long-search reference (beam {beam}) — {n} scenes per situation, seed {seed}, wall time {wall:.0} s\n",
-        compare::OURS
+        who.describe()
     );
     let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | mean steps | reference | + % over reference | + % over best known | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
     let _ = writeln!(
@@ -377,7 +413,7 @@ fn run_compare(
         out,
         "compare",
         &md,
-        &serde_json::json!({ "planner": compare::OURS, "situations": rows }),
+        &serde_json::json!({ "planner": who.describe(), "situations": rows }),
         json,
     )
 }

@@ -38,17 +38,42 @@ impl OursOutcome {
     }
 }
 
-/// Which planner "ours" is, by name (for the reports).
-pub const OURS: &str = "plan: 16 roll-outs + collision guard (circles only)";
-
-/// Our planner on a scene — **the one-line switch**: today `Planner::plan` with 16
-/// roll-outs and the collision guard, seeded by `seed` (it sees circles only: polygons
-/// are checked, not avoided); the lead's `plan_anytime` replaces it when it lands. Every
-/// plan is re-checked here against every circle and polygon.
+/// Our planner on a scene — **the one place that says which**: `Planner::plan_anytime`
+/// with its default options (the CLI's default budget), seeded by `seed`
+/// ([`ours_rollouts16`] is the earlier `plan` with 16 roll-outs + guard, circles only).
+/// Every plan is re-checked here against every circle and polygon.
 pub fn ours(planner: &mut Planner, scene: &Scene, seed: u64) -> OursOutcome {
+    anytime(planner, scene, seed, None)
+}
+
+/// `Planner::plan_anytime` with a time budget (`None`: the default one).
+pub fn anytime(
+    planner: &mut Planner,
+    scene: &Scene,
+    seed: u64,
+    budget_ms: Option<Real>,
+) -> OursOutcome {
     let t = Instant::now();
-    let mut req = PlanRequest::new(scene.start, scene.target);
-    req.obstacles.clone_from(&scene.circles);
+    let mut opts = crate::planner::AnytimeOptions {
+        seed,
+        ..crate::planner::AnytimeOptions::default()
+    };
+    if let Some(ms) = budget_ms {
+        opts.budget = crate::planner::Budget::Time(std::time::Duration::from_secs_f64(ms / 1000.0));
+    }
+    let plan = planner.plan_anytime(scene, &opts).map(|p| p.plan);
+    let time_s = t.elapsed().as_secs_f64();
+    let footsteps: Vec<(Foot, Pose2)> = plan
+        .map(|p| p.footsteps.iter().map(|f| (f.foot, f.pose)).collect())
+        .unwrap_or_default();
+    judge(planner.robot(), scene, footsteps, time_s)
+}
+
+/// `Planner::plan` with 16 roll-outs and the collision guard, as before the anytime
+/// planner.
+pub fn ours_rollouts16(planner: &mut Planner, scene: &Scene, seed: u64) -> OursOutcome {
+    let t = Instant::now();
+    let mut req = PlanRequest::from_scene(scene);
     req.rollouts = 16;
     req.seed = seed;
     let plan = planner.plan(&req);
@@ -279,18 +304,46 @@ pub fn summarize(
     }
 }
 
-/// Runs our planner on scenes `0..n` of a kind, one after another on this thread (so
-/// that latencies are one core's), seeded by the scene index.
+/// Which planner a comparison runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Contender {
+    /// [`anytime`] with this budget, ms (`None`: the default).
+    Anytime(Option<Real>),
+    /// [`ours_rollouts16`].
+    Rollouts16,
+}
+
+impl Contender {
+    /// A name for the reports.
+    #[must_use]
+    pub fn describe(self) -> String {
+        match self {
+            Contender::Anytime(None) => format!(
+                "plan_anytime, default budget ({} ms)",
+                crate::planner::DEFAULT_BUDGET_MS
+            ),
+            Contender::Anytime(Some(ms)) => format!("plan_anytime, budget {ms} ms"),
+            Contender::Rollouts16 => "plan, 16 roll-outs + guard".into(),
+        }
+    }
+}
+
+/// Runs a planner on scenes, one after another on this thread (so that latencies are one
+/// core's), seeded by the scene index.
 pub fn run_ours(
     planner: &mut Planner,
     scenes: &[Scene],
+    who: Contender,
     progress: ProgressFn<'_>,
 ) -> Vec<OursOutcome> {
     scenes
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            let o = ours(planner, s, i as u64);
+            let o = match who {
+                Contender::Anytime(b) => anytime(planner, s, i as u64, b),
+                Contender::Rollouts16 => ours_rollouts16(planner, s, i as u64),
+            };
             progress();
             o
         })
@@ -327,7 +380,7 @@ mod tests {
         // The cache gives the same answers (time included: nothing recomputed).
         let again = references(SceneKind::No, &robot, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
         assert_eq!(refs, again);
-        let ours = run_ours(&mut planner, &sc, &|| {});
+        let ours = run_ours(&mut planner, &sc, Contender::Rollouts16, &|| {});
         let s = summarize(SceneKind::No, &ours, &refs);
         assert_eq!(s.scenes, 3);
         assert!(s.over_best_known_pct >= 0.0 && s.over_best_known_pct >= s.over_best_pct);
