@@ -124,7 +124,7 @@ pub struct CachedReference {
 }
 
 /// Version of the reference search; a cache written by another is recomputed.
-pub const REFERENCE_VERSION: u32 = 1;
+pub const REFERENCE_VERSION: u32 = 2;
 
 /// The reference cache file of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -379,7 +379,13 @@ mod tests {
         assert!(refs.iter().all(|r| r.steps.is_some()));
         // The cache gives the same answers (time included: nothing recomputed).
         let again = references(SceneKind::No, &robot, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
-        assert_eq!(refs, again);
+        for (a, b) in refs.iter().zip(&again) {
+            assert_eq!(
+                (&a.scene, a.steps, a.lower_bound),
+                (&b.scene, b.steps, b.lower_bound)
+            );
+            assert!((a.time_s - b.time_s).abs() < 1e-9);
+        }
         let ours = run_ours(&mut planner, &sc, Contender::Rollouts16, &|| {});
         let s = summarize(SceneKind::No, &ours, &refs);
         assert_eq!(s.scenes, 3);

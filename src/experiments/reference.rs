@@ -502,14 +502,15 @@ pub fn reference_plan(
         ok.then_some(p)
     };
     // Arena of kept states: (foot, pose, parent).
+    let (dedup_xy, dedup_th): (Real, Real) = (0.01, 2.0);
     let mut arena: Vec<(Foot, Pose2, u32)> = vec![(scene.start.0, scene.start.1, u32::MAX)];
     let mut frontier: Vec<u32> = vec![0];
     let key = |f: Foot, p: Pose2| -> (bool, i32, i32, i32) {
         (
             f == Foot::Left,
-            (p.x / 0.01).round() as i32,
-            (p.y / 0.01).round() as i32,
-            (wrap_angle(p.theta) / 2f64.to_radians()).round() as i32,
+            (p.x / dedup_xy).round() as i32,
+            (p.y / dedup_xy).round() as i32,
+            (wrap_angle(p.theta) / dedup_th.to_radians()).round() as i32,
         )
     };
     let mut kept: HashSet<(bool, i32, i32, i32)> = HashSet::new();
@@ -525,6 +526,8 @@ pub fn reference_plan(
         v
     };
     let mut cand: Vec<(f32, u32, Pose2)> = Vec::new();
+    // Candidates sorted per depth: 8 × the beam (merging drops many).
+    let pool_k = 8;
     for _depth in 1..=cfg.max_steps {
         // A final step from this depth's states?
         let mut best: Option<(u32, Pose2, Real)> = None;
@@ -562,7 +565,7 @@ pub fn reference_plan(
         if cand.is_empty() {
             return Ok(None);
         }
-        let pool = (4 * cfg.beam_width).min(cand.len());
+        let pool = (pool_k * cfg.beam_width).min(cand.len());
         if pool < cand.len() {
             cand.select_nth_unstable_by(pool, |a, b| a.0.total_cmp(&b.0));
             cand.truncate(pool);

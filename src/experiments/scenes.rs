@@ -8,7 +8,8 @@
 //! scene is turned by a uniform angle about the origin. Both feet are random; the start
 //! heading is the direction to the target ± 90°, the target heading that direction ± 45°
 //! (uniform). The target foot is always fully clear of every obstacle (never "cut" as in
-//! FO), and the start foot too.
+//! FO), and the start foot too; two clear steps lead away from the start
+//! ([`open_ends`]).
 //! * **WALL** ("free-kick wall", `d ∈ [1.2, 2.0]` m) — 3–5 circles of radius 0.12–0.18 m
 //!   in a row, consecutive centres `0.9–1.6 × ` their mean radius apart (so they overlap
 //!   and no foot passes between them), 0.6–1.2 m wide in all, centred at 40–60 % of the
@@ -180,9 +181,36 @@ pub fn generate_many(kind: SceneKind, robot: &RobotConfig, seed: u64, n: usize) 
         .collect()
 }
 
-/// Valid, and both feet fully clear (the target not even cut).
+/// Valid, both feet fully clear (the target not even cut), the start not trapped
+/// ([`open_ends`]).
 fn acceptable(s: &Scene, robot: &RobotConfig) -> bool {
-    s.validate(robot, false).is_ok() && !s.foot_collides(robot, s.target.1)
+    s.validate(robot, false).is_ok() && !s.foot_collides(robot, s.target.1) && open_ends(s, robot)
+}
+
+/// Two clear steps lead away from the start: some step of
+/// [`super::reference::step_lattice`] is clear and so is some step after it. (The
+/// target side is not tested the same way: a clear support foot one *lattice* step from
+/// the target can be missing where an exact final step exists.)
+#[must_use]
+pub fn open_ends(s: &Scene, robot: &RobotConfig) -> bool {
+    use crate::env::sim::place_foot;
+    let steps = super::reference::step_lattice(robot);
+    let place = |(f, p): (Foot, Pose2), d: &[Real; 3]| {
+        let (sn, cs) = p.theta.sin_cos();
+        let g = f.sigma();
+        (
+            f.other(),
+            place_foot(robot, p, sn, cs, f, [d[0], g * d[1], g * d[2]]),
+        )
+    };
+    let escape = steps.iter().any(|d1| {
+        let a = place(s.start, d1);
+        !s.foot_collides(robot, a.1)
+            && steps
+                .iter()
+                .any(|d2| !s.foot_collides(robot, place(a, d2).1))
+    });
+    escape
 }
 
 fn foot(rng: &mut impl Rng) -> Foot {
@@ -423,6 +451,9 @@ mod tests {
                 let s = generate(kind, &robot, 3, i);
                 s.validate(&robot, false)
                     .unwrap_or_else(|e| panic!("{} {i}: {e}", kind.name()));
+                if kind.paper().is_none() {
+                    assert!(open_ends(&s, &robot), "{} {i}", kind.name());
+                }
                 assert_eq!(s, generate(kind, &robot, 3, i));
                 let d = (s.start.1.position() - s.target.1.position()).norm();
                 match kind {
