@@ -55,7 +55,7 @@ pub const DEFAULT_BUDGET_MS: u64 = 6;
 
 /// Until it has a first valid plan, the planner may run this many time budgets (the
 /// roll-outs, then the lattice search): a valid plan matters more than latency.
-pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 4;
+pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 10;
 
 /// Share of the time budget the final polish (the slower shortening of the best plan)
 /// may take.

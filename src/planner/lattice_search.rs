@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 const CELL_XY: Real = 0.025;
 const CELL_TH: Real = 7.5 * std::f64::consts::PI / 180.0;
 /// Weight of the cost-to-go (weighted A*).
-const WEIGHT: Real = 1.5;
+const WEIGHT: Real = 3.0;
 /// Most nodes expanded.
 const MAX_EXPANSIONS: usize = 400_000;
 
@@ -60,6 +60,26 @@ impl Planner {
             {
                 steps.push(d);
             }
+        }
+        // The target, then poses within 80 % of the tolerances around it.
+        let (dt, at) = (
+            0.8 * robot.distance_tolerance,
+            0.8 * robot.angle_tolerance(),
+        );
+        let mut goals = vec![scene.target.1];
+        for (u, v, w) in [
+            (dt, 0.0, 0.0),
+            (-dt, 0.0, 0.0),
+            (0.0, dt, 0.0),
+            (0.0, -dt, 0.0),
+            (0.0, 0.0, at),
+            (0.0, 0.0, -at),
+            (0.7 * dt, 0.7 * dt, 0.0),
+            (0.7 * dt, -0.7 * dt, 0.0),
+            (-0.7 * dt, 0.7 * dt, 0.0),
+            (-0.7 * dt, -0.7 * dt, 0.0),
+        ] {
+            goals.push(scene.target.1.compose(Pose2::new(u, v, w)));
         }
         let stride = robot.max_forward.max(1e-3);
         let rot = robot.max_rotation().max(1e-3);
@@ -126,17 +146,22 @@ impl Planner {
             if g as usize >= max_steps {
                 continue;
             }
-            // The exact final step.
+            // A final step onto the target, or onto a pose within 80 % of the
+            // tolerances (a target between obstacles may be reachable only off-centre).
             if foot.other() == target.0 {
-                let d = sim::displacement_between(robot, pose, foot, target.1);
-                if robot.is_feasible(d, 0.0)
-                    && !foot_collides_any(robot, target.1, &scene.circles, &scene.polygons)
-                {
-                    let last = Footstep {
-                        foot: target.0,
-                        pose: target.1,
-                    };
-                    return (Some(rebuild(&nodes, k, Some(last))), false);
+                let geo = self.clip.geometry();
+                let sg = foot.sigma();
+                for g in &goals {
+                    let d = sim::displacement_between(robot, pose, foot, *g);
+                    if geo.feasible([d[0], sg * d[1], sg * d[2]], 0.0)
+                        && !foot_collides_any(robot, *g, &scene.circles, &scene.polygons)
+                    {
+                        let last = Footstep {
+                            foot: target.0,
+                            pose: *g,
+                        };
+                        return (Some(rebuild(&nodes, k, Some(last))), false);
+                    }
                 }
             }
             let (s, c) = pose.theta.sin_cos();
