@@ -139,15 +139,17 @@ impl Planner {
         };
         let out_of_time = || deadline.is_some_and(|d| Instant::now() >= d);
         let robot = self.robot.clone();
-        let sh = Shortener {
+        let clip = self.clip.clone();
+        let shortener = |deadline| Shortener {
             robot: &robot,
-            clip: self.clip.clone(),
+            clip: clip.clone(),
             circles: &scene.circles,
             polygons: &scene.polygons,
             target: scene.target,
             iterations: 30,
             deadline,
         };
+        let sh = shortener(deadline);
         let mut best: Option<(Vec<Footstep>, String)> = None;
         let mut first_valid = None;
         let mut fallback: Option<Vec<Footstep>> = None;
@@ -286,18 +288,10 @@ impl Planner {
         // Polish the best plan with the slower, stronger shortening, for at most
         // POLISH_SHARE of the budget (and within it).
         if let Some((b, tag)) = best.as_mut() {
-            let polish = Shortener {
-                robot: &robot,
-                clip: self.clip.clone(),
-                circles: &scene.circles,
-                polygons: &scene.polygons,
-                target: scene.target,
-                iterations: 30,
-                deadline: match opts.budget {
-                    Budget::Time(d) => Some((Instant::now() + d.mul_f64(POLISH_SHARE)).min(t0 + d)),
-                    Budget::Rounds(_) => None,
-                },
-            };
+            let polish = shortener(match opts.budget {
+                Budget::Time(d) => Some((Instant::now() + d.mul_f64(POLISH_SHARE)).min(t0 + d)),
+                Budget::Rounds(_) => None,
+            });
             while polish.deadline.is_none_or(|d| Instant::now() < d) {
                 match polish.shorten(b, true) {
                     Some(s) => {

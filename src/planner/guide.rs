@@ -145,19 +145,9 @@ impl Guide {
     /// reachable cell among `p`'s cell and its neighbours.
     pub fn distance(&self, p: Vec2) -> Real {
         let (i, j) = self.cell_of(p);
-        let mut best = Real::INFINITY;
-        for dj in -1isize..=1 {
-            for di in -1isize..=1 {
-                let (a, b) = (i as isize + di, j as isize + dj);
-                if a < 0 || b < 0 || a >= self.nx as isize || b >= self.ny as isize {
-                    continue;
-                }
-                let k = b as usize * self.nx + a as usize;
-                let c = self.center(a as usize, b as usize);
-                best = best.min(self.dist[k] + (c - p).norm());
-            }
-        }
-        best
+        self.around(i, j, 1)
+            .map(|k| self.dist[k] + (self.center(k % self.nx, k / self.nx) - p).norm())
+            .fold(Real::INFINITY, Real::min)
     }
 
     /// Is the straight segment `a`–`b` clear of every obstacle inflated by `inflate`?
@@ -171,6 +161,28 @@ impl Guide {
                 .all(|p| segment_polygon_distance(p, a, b) >= self.inflate)
     }
 
+    /// The cells within `r` cells of `(i, j)` (inside the grid), as indices.
+    fn around(&self, i: usize, j: usize, r: isize) -> impl Iterator<Item = usize> + '_ {
+        (-r..=r).flat_map(move |dj| {
+            (-r..=r).filter_map(move |di| {
+                let (a, b) = (i as isize + di, j as isize + dj);
+                (a >= 0 && b >= 0 && a < self.nx as isize && b < self.ny as isize)
+                    .then(|| b as usize * self.nx + a as usize)
+            })
+        })
+    }
+
+    /// The cell of least distance within `r` cells of `(i, j)`, if less than `start`'s.
+    fn nearest_cell(&self, i: usize, j: usize, r: isize, start: (Real, usize)) -> (Real, usize) {
+        self.around(i, j, r).fold(start, |best, kk| {
+            if self.dist[kk] < best.0 {
+                (self.dist[kk], kk)
+            } else {
+                best
+            }
+        })
+    }
+
     /// The taut path from `from` to `target` (first point `from`, last `target`), or
     /// `None` when the field does not reach `from`.
     pub fn path(&self, from: Vec2, target: Vec2) -> Option<Vec<Vec2>> {
@@ -181,19 +193,7 @@ impl Guide {
         // Start from the best reachable neighbour cell.
         let mut k = j * self.nx + i;
         if !self.dist[k].is_finite() {
-            let mut best = (Real::INFINITY, k);
-            for dj in -2isize..=2 {
-                for di in -2isize..=2 {
-                    let (a, b) = (i as isize + di, j as isize + dj);
-                    if a < 0 || b < 0 || a >= self.nx as isize || b >= self.ny as isize {
-                        continue;
-                    }
-                    let kk = b as usize * self.nx + a as usize;
-                    if self.dist[kk] < best.0 {
-                        best = (self.dist[kk], kk);
-                    }
-                }
-            }
+            let best = self.nearest_cell(i, j, 2, (Real::INFINITY, k));
             if !best.0.is_finite() {
                 return None;
             }
@@ -204,19 +204,7 @@ impl Guide {
         let mut guard = 0;
         while self.dist[k] > self.h * 1.5 && guard < self.nx * self.ny {
             guard += 1;
-            let mut best = (self.dist[k], k);
-            for dj in -1isize..=1 {
-                for di in -1isize..=1 {
-                    let (a, b) = (i as isize + di, j as isize + dj);
-                    if a < 0 || b < 0 || a >= self.nx as isize || b >= self.ny as isize {
-                        continue;
-                    }
-                    let kk = b as usize * self.nx + a as usize;
-                    if self.dist[kk] < best.0 {
-                        best = (self.dist[kk], kk);
-                    }
-                }
-            }
+            let best = self.nearest_cell(i, j, 1, (self.dist[k], k));
             if best.1 == k {
                 break;
             }
