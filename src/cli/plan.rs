@@ -115,7 +115,11 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         }
         p
     };
-    let fc = planner.forecast_scene(&scene_def)?;
+    let mut fc = planner.forecast_scene(&scene_def)?;
+    // Where the forecast is a plan, the full plan just made is the better one.
+    if fc.method == "planner" && plan.valid && plan.reached && horizon.is_none() {
+        fc.steps = plan.steps as f64;
+    }
     if let Some(path) = &svg {
         let text = footstepnet::render::plan_svg(
             planner.robot(),
@@ -149,7 +153,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
     } else {
         print_footsteps(&plan.footsteps);
         println!(
-            "{} steps, target {}, plan {}; forecast {:.1} steps ({})",
+            "{} steps, target {}, plan {}; forecast {} ({})",
             plan.steps,
             if plan.reached {
                 "reached"
@@ -157,7 +161,11 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
                 "not reached"
             },
             if plan.valid { "valid" } else { "INVALID" },
-            fc.steps,
+            if fc.steps.is_finite() {
+                format!("{:.1} steps", fc.steps)
+            } else {
+                "none: no plan found within the forecast's budget".to_string()
+            },
             fc.method
         );
         for p in &plan.problems {
