@@ -121,6 +121,19 @@ impl Planner {
         self.trained_distance
     }
 
+    /// Is the scene's target within the distance the model was trained on?
+    #[must_use]
+    pub fn in_training_range(&self, scene: &crate::scene::Scene) -> bool {
+        (scene.target.1.position() - scene.start.1.position()).norm() <= self.trained_distance
+    }
+
+    /// Can the critic read this scene: at most one circle, no polygon, the target within
+    /// the training distance? (Where it cannot, [`Planner::forecast_scene`] plans.)
+    #[must_use]
+    pub fn critic_sees(&self, scene: &crate::scene::Scene) -> bool {
+        scene.polygons.is_empty() && scene.circles.len() <= 1 && self.in_training_range(scene)
+    }
+
     /// Forecasts the steps of a scene with whatever can see what matters (see
     /// [`SceneForecast::method`]).
     ///
@@ -128,9 +141,8 @@ impl Planner {
     /// [`crate::Error::InvalidInput`] for a bad scene (as [`Planner::plan_anytime`]).
     pub fn forecast_scene(&mut self, scene: &crate::scene::Scene) -> crate::Result<SceneForecast> {
         scene.validate(&self.robot, false)?;
-        let dist = (scene.target.1.position() - scene.start.1.position()).norm();
-        let in_range = dist <= self.trained_distance;
-        if in_range && scene.polygons.is_empty() && scene.circles.len() <= 1 {
+        let in_range = self.in_training_range(scene);
+        if self.critic_sees(scene) {
             let f = self.forecast(scene.start, scene.target, &scene.circles);
             return Ok(SceneForecast {
                 steps: f.steps,

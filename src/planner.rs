@@ -139,66 +139,20 @@ impl PlanRequest {
     /// obstacle (exact test) and the target not blocked: the target foot may cut an
     /// obstacle a little, as any pose within the distance tolerance counts (a 0.25 m ball
     /// 0.3 m ahead of the target cuts its toe by 2 cm), but not so much that the foot
-    /// shrunk by half the tolerance on every side meets it.
+    /// shrunk by half the tolerance on every side meets it
+    /// ([`crate::scene::validate_parts`], the scene's own check); then that the target is
+    /// within `max_steps` steps and the counts are in range.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] naming the problem.
     pub fn validate(&self, robot: &RobotConfig) -> Result<()> {
-        if !self.start.1.is_finite() {
-            return Err(Error::InvalidInput(format!(
-                "start pose must be finite, got {:?}",
-                self.start.1
-            )));
-        }
-        if !self.target.1.is_finite() {
-            return Err(Error::InvalidInput(format!(
-                "target pose must be finite, got {:?}",
-                self.target.1
-            )));
-        }
-        for (i, o) in self.obstacles.iter().enumerate() {
-            o.validate()
-                .map_err(|e| Error::InvalidInput(format!("obstacle {i}: {e}")))?;
-            let p = self.start.1;
-            if !self.allow_start_in_obstacle
-                && foot_collides(
-                    p,
-                    robot.foot_length,
-                    robot.foot_width,
-                    o,
-                    CollisionModel::Exact,
-                )
-            {
-                return Err(Error::InvalidInput(format!(
-                    "the start foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
-                    p.x, p.y, o.center.x, o.center.y, o.radius
-                )));
-            }
-            let t = self.target.1;
-            if crate::env::target_blocked(t, robot, o) {
-                return Err(Error::InvalidInput(format!(
-                    "the target foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3}) so much that no pose within the distance tolerance is clear",
-                    t.x, t.y, o.center.x, o.center.y, o.radius
-                )));
-            }
-        }
-        for (i, o) in self.polygons.iter().enumerate() {
-            let (l, w) = (robot.foot_length, robot.foot_width);
-            if !self.allow_start_in_obstacle && o.foot_collides(self.start.1, l, w) {
-                return Err(Error::InvalidInput(format!(
-                    "the start foot at ({:.3}, {:.3}) overlaps polygon {i}",
-                    self.start.1.x, self.start.1.y
-                )));
-            }
-            let m = robot.distance_tolerance;
-            if o.foot_collides(self.target.1, (l - m).max(0.0), (w - m).max(0.0)) {
-                return Err(Error::InvalidInput(format!(
-                    "the target foot at ({:.3}, {:.3}) overlaps polygon {i} so much that no pose within the distance tolerance is clear",
-                    self.target.1.x, self.target.1.y
-                )));
-            }
-        }
-        self.scene().check_numbers()?;
+        crate::scene::validate_parts(
+            robot,
+            (self.start, self.target),
+            &self.obstacles,
+            &self.polygons,
+            self.allow_start_in_obstacle,
+        )?;
         let reach =
             self.max_steps as Real * (robot.max_forward + robot.feet_spacing + robot.max_lateral);
         let dist = (self.target.1.position() - self.start.1.position()).norm();

@@ -166,37 +166,7 @@ impl Scene {
     /// # Errors
     /// [`Error::InvalidInput`] naming the number.
     pub fn check_numbers(&self) -> Result<()> {
-        check_pose("start pose", self.start.1)?;
-        check_pose("target pose", self.target.1)?;
-        if self.obstacle_count() > MAX_OBSTACLES {
-            return Err(Error::InvalidInput(format!(
-                "a scene may hold at most {MAX_OBSTACLES} obstacles, got {}",
-                self.obstacle_count()
-            )));
-        }
-        for (i, c) in self.circles.iter().enumerate() {
-            c.validate()
-                .map_err(|e| Error::InvalidInput(format!("circle {i}: {}", strip(&e))))?;
-            if c.center.x.abs() > MAX_COORDINATE
-                || c.center.y.abs() > MAX_COORDINATE
-                || c.radius > MAX_COORDINATE
-            {
-                return Err(Error::InvalidInput(format!(
-                    "circle {i}: numbers must be within ±{MAX_COORDINATE} m"
-                )));
-            }
-        }
-        for (i, p) in self.polygons.iter().enumerate() {
-            if p.vertices()
-                .iter()
-                .any(|v| v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE)
-            {
-                return Err(Error::InvalidInput(format!(
-                    "polygon {i}: vertices must be within ±{MAX_COORDINATE} m"
-                )));
-            }
-        }
-        Ok(())
+        check_numbers(self.start, self.target, &self.circles, &self.polygons)
     }
 
     /// [`Scene::check_numbers`], then that the start foot is clear of every obstacle
@@ -208,41 +178,13 @@ impl Scene {
     /// # Errors
     /// [`Error::InvalidInput`] naming the obstacle.
     pub fn validate(&self, robot: &RobotConfig, allow_start_in_obstacle: bool) -> Result<()> {
-        self.check_numbers()?;
-        let (l, w) = (robot.foot_length, robot.foot_width);
-        let p = self.start.1;
-        let t = self.target.1;
-        let m = robot.distance_tolerance;
-        let (sl, sw) = ((l - m).max(0.0), (w - m).max(0.0));
-        for (i, o) in self.circles.iter().enumerate() {
-            if !allow_start_in_obstacle && foot_collides(p, l, w, o, CollisionModel::Exact) {
-                return Err(Error::InvalidInput(format!(
-                    "the start foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
-                    p.x, p.y, o.center.x, o.center.y, o.radius
-                )));
-            }
-            if crate::env::target_blocked(t, robot, o) {
-                return Err(Error::InvalidInput(format!(
-                    "the target foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3}) so much that no pose within the distance tolerance is clear",
-                    t.x, t.y, o.center.x, o.center.y, o.radius
-                )));
-            }
-        }
-        for (i, o) in self.polygons.iter().enumerate() {
-            if !allow_start_in_obstacle && o.foot_collides(p, l, w) {
-                return Err(Error::InvalidInput(format!(
-                    "the start foot at ({:.3}, {:.3}) overlaps polygon {i}",
-                    p.x, p.y
-                )));
-            }
-            if o.foot_collides(t, sl, sw) {
-                return Err(Error::InvalidInput(format!(
-                    "the target foot at ({:.3}, {:.3}) overlaps polygon {i} so much that no pose within the distance tolerance is clear",
-                    t.x, t.y
-                )));
-            }
-        }
-        Ok(())
+        validate_parts(
+            robot,
+            (self.start, self.target),
+            &self.circles,
+            &self.polygons,
+            allow_start_in_obstacle,
+        )
     }
 
     /// Does a foot at `pose` overlap any obstacle (exact tests)?
@@ -274,6 +216,95 @@ impl Scene {
         }
         (lo, hi)
     }
+}
+
+/// [`Scene::check_numbers`] on a scene's parts.
+fn check_numbers(
+    start: (Foot, Pose2),
+    target: (Foot, Pose2),
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+) -> Result<()> {
+    check_pose("start pose", start.1)?;
+    check_pose("target pose", target.1)?;
+    if circles.len() + polygons.len() > MAX_OBSTACLES {
+        return Err(Error::InvalidInput(format!(
+            "a scene may hold at most {MAX_OBSTACLES} obstacles, got {}",
+            circles.len() + polygons.len()
+        )));
+    }
+    for (i, c) in circles.iter().enumerate() {
+        c.validate()
+            .map_err(|e| Error::InvalidInput(format!("circle {i}: {}", strip(&e))))?;
+        if c.center.x.abs() > MAX_COORDINATE
+            || c.center.y.abs() > MAX_COORDINATE
+            || c.radius > MAX_COORDINATE
+        {
+            return Err(Error::InvalidInput(format!(
+                "circle {i}: numbers must be within ±{MAX_COORDINATE} m"
+            )));
+        }
+    }
+    for (i, p) in polygons.iter().enumerate() {
+        if p.vertices()
+            .iter()
+            .any(|v| v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE)
+        {
+            return Err(Error::InvalidInput(format!(
+                "polygon {i}: vertices must be within ±{MAX_COORDINATE} m"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// [`Scene::validate`] on a scene's parts (`(start, target)` and the obstacles), for
+/// callers that hold them apart, such as [`crate::planner::PlanRequest::validate`].
+///
+/// # Errors
+/// [`Error::InvalidInput`] naming the number or the obstacle.
+pub fn validate_parts(
+    robot: &RobotConfig,
+    (start, target): ((Foot, Pose2), (Foot, Pose2)),
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+    allow_start_in_obstacle: bool,
+) -> Result<()> {
+    check_numbers(start, target, circles, polygons)?;
+    let (l, w) = (robot.foot_length, robot.foot_width);
+    let p = start.1;
+    let t = target.1;
+    let m = robot.distance_tolerance;
+    let (sl, sw) = ((l - m).max(0.0), (w - m).max(0.0));
+    for (i, o) in circles.iter().enumerate() {
+        if !allow_start_in_obstacle && foot_collides(p, l, w, o, CollisionModel::Exact) {
+            return Err(Error::InvalidInput(format!(
+                "the start foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3})",
+                p.x, p.y, o.center.x, o.center.y, o.radius
+            )));
+        }
+        if crate::env::target_blocked(t, robot, o) {
+            return Err(Error::InvalidInput(format!(
+                "the target foot at ({:.3}, {:.3}) overlaps obstacle {i} (centre ({:.3}, {:.3}), radius {:.3}) so much that no pose within the distance tolerance is clear",
+                t.x, t.y, o.center.x, o.center.y, o.radius
+            )));
+        }
+    }
+    for (i, o) in polygons.iter().enumerate() {
+        if !allow_start_in_obstacle && o.foot_collides(p, l, w) {
+            return Err(Error::InvalidInput(format!(
+                "the start foot at ({:.3}, {:.3}) overlaps polygon {i}",
+                p.x, p.y
+            )));
+        }
+        if o.foot_collides(t, sl, sw) {
+            return Err(Error::InvalidInput(format!(
+                "the target foot at ({:.3}, {:.3}) overlaps polygon {i} so much that no pose within the distance tolerance is clear",
+                t.x, t.y
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Does a foot at `pose` overlap any of these obstacles (exact tests)?

@@ -20,38 +20,15 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
     let sc = parse_scene(&scene, false)?;
     let mut planner = footstepnet::planner::Planner::new(&sc.model);
     let robot = planner.robot().clone();
-    for (i, t) in sc.targets.iter().enumerate() {
-        for o in &sc.obstacles {
-            if footstepnet::env::target_blocked(t.1, &robot, o) {
-                anyhow::bail!("--target {i} overlaps an obstacle");
-            }
-        }
-    }
-    for o in &sc.obstacles {
-        if footstepnet::geom::foot_collides(
-            sc.start.1,
-            robot.foot_length,
-            robot.foot_width,
-            o,
-            footstepnet::CollisionModel::Exact,
-        ) {
-            anyhow::bail!("the start foot overlaps an obstacle");
-        }
-    }
     let scenes: Vec<_> = (0..sc.targets.len()).map(|k| sc.scene(k)).collect();
     for (i, s) in scenes.iter().enumerate() {
         s.validate(&robot, false)
             .map_err(|e| anyhow::anyhow!("--target {i}: {e}"))?;
     }
-    let critic_ok = |s: &footstepnet::scene::Scene, p: &footstepnet::planner::Planner| {
-        s.polygons.is_empty()
-            && s.circles.len() <= 1
-            && (s.target.1.position() - s.start.1.position()).norm() <= p.trained_distance()
-    };
     let mut fcs = Vec::new();
     let best;
     let mut methods = Vec::new();
-    if scenes.iter().all(|s| critic_ok(s, &planner)) {
+    if scenes.iter().all(|s| planner.critic_sees(s)) {
         let (f, b) = planner.forecast_candidates(sc.start, &sc.targets, &sc.obstacles);
         fcs = f;
         best = b;

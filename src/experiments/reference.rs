@@ -126,26 +126,14 @@ pub fn check_scene_plan(
     footsteps: &[(Foot, Pose2)],
     scene: &Scene,
 ) -> Vec<String> {
-    let mut problems = Vec::new();
-    let Some(&first) = footsteps.first() else {
+    if footsteps.is_empty() {
         return vec!["empty plan".into()];
-    };
-    if first != scene.start {
-        problems.push("the first footstep is not the start".into());
     }
     let fs: Vec<crate::planner::Footstep> = footsteps
         .iter()
         .map(|&(foot, pose)| crate::planner::Footstep { foot, pose })
         .collect();
-    problems.extend(crate::planner::check_plan(robot, &fs, &scene.circles));
-    let (l, w) = (robot.foot_length, robot.foot_width);
-    for (i, f) in footsteps.iter().enumerate().skip(1) {
-        for (k, p) in scene.polygons.iter().enumerate() {
-            if p.foot_collides(f.1, l, w) {
-                problems.push(format!("footstep {i} ({}) collides with polygon {k}", f.0));
-            }
-        }
-    }
+    let mut problems = crate::planner::check_scene_plan(robot, &fs, scene);
     let last = footsteps[footsteps.len() - 1];
     if !reached(robot, last, scene.target) {
         problems.push("the last footstep is not the target foot on the target".into());

@@ -330,13 +330,19 @@ fn dot(a: Vec2, b: Vec2) -> Real {
     a.x * b.x + a.y * b.y
 }
 
-fn segment_closest(p: Vec2, a: Vec2, b: Vec2) -> Vec2 {
+/// The point of the segment `a`–`b` nearest to `p` (`a` for a zero-length segment).
+pub(crate) fn segment_closest(p: Vec2, a: Vec2, b: Vec2) -> Vec2 {
     let ab = b - a;
-    let t = (dot(p - a, ab) / ab.norm_squared()).clamp(0.0, 1.0);
+    let l2 = ab.norm_squared();
+    if l2 < 1e-18 {
+        return a;
+    }
+    let t = (dot(p - a, ab) / l2).clamp(0.0, 1.0);
     a + ab.scale(t)
 }
 
-fn segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
+/// Distance from `p` to the segment `a`–`b`.
+pub(crate) fn segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
     (segment_closest(p, a, b) - p).norm()
 }
 

@@ -9,6 +9,7 @@
 //! The path guides roll-outs round what the policy, which sees one obstacle, cannot:
 //! walls, pairs of robots, U shapes.
 
+use crate::geom::polygon::segment_distance;
 use crate::geom::{Circle, ConvexPolygon, Real, Vec2};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -154,7 +155,7 @@ impl Guide {
     pub fn visible(&self, a: Vec2, b: Vec2) -> bool {
         self.circles
             .iter()
-            .all(|c| segment_point_distance(c.center, a, b) >= c.radius + self.inflate)
+            .all(|c| segment_distance(c.center, a, b) >= c.radius + self.inflate)
             && self
                 .polygons
                 .iter()
@@ -270,16 +271,6 @@ pub(crate) fn path_length(path: &[Vec2]) -> Real {
     path.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
-fn segment_point_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
-    let ab = b - a;
-    let l2 = ab.norm_squared();
-    if l2 < 1e-18 {
-        return (p - a).norm();
-    }
-    let t = (((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / l2).clamp(0.0, 1.0);
-    (a + ab.scale(t) - p).norm()
-}
-
 fn segment_polygon_distance(poly: &ConvexPolygon, a: Vec2, b: Vec2) -> Real {
     if poly.contains(a) || poly.contains(b) {
         return 0.0;
@@ -292,7 +283,7 @@ fn segment_polygon_distance(poly: &ConvexPolygon, a: Vec2, b: Vec2) -> Real {
         if segments_cross(a, b, p, q) {
             return 0.0;
         }
-        d = d.min(segment_point_distance(p, a, b));
+        d = d.min(segment_distance(p, a, b));
     }
     d
 }
