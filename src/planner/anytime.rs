@@ -13,8 +13,12 @@
 //!    until the target is reached again with every footstep clear and feasible.
 //! 3. **More candidates** while the budget lasts: perturbed roll-outs (direct and
 //!    guided, with several carrot distances), each shortened in turn. The loop stops early
-//!    after [`AnytimeOptions::patience`] rounds without a shorter plan.
-//! 4. **Last resort.** If no roll-out gave a valid plan, a best-first search over the
+//!    after [`AnytimeOptions::patience`] rounds without a shorter plan, and when the way is
+//!    blocked at [`BLOCKED_LOOP_SHARE`] of the budget.
+//! 4. **Polish.** The best plan is shortened further with feasibility as a penalty (slower,
+//!    finds more): until the budget's end when the way is blocked, for [`POLISH_SHARE`] of
+//!    it otherwise. A first valid plan found late still gets [`LATE_PLAN_GRACE`] budgets.
+//! 5. **Last resort.** If no roll-out gave a valid plan, a best-first search over the
 //!    footstep lattice ([`lattice_search`](super::lattice_search)) with the guide's distance
 //!    as cost-to-go.
 //!
@@ -57,9 +61,25 @@ pub const DEFAULT_BUDGET_MS: u64 = 6;
 /// roll-outs, then the lattice search): a valid plan matters more than latency.
 pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 10;
 
+/// A first valid plan found after the budget's end (a hard scene: the roll-outs or the
+/// lattice search needed longer) still gets this many budgets of shortening: such a
+/// first plan is often far from the shortest (a detour of twice the steps), and a few
+/// milliseconds of shortening recover most of it.
+pub const LATE_PLAN_GRACE: f64 = 0.5;
+
 /// Share of the time budget the final polish (the slower shortening of the best plan)
-/// may take.
+/// may take when the straight way is clear (NO, and obstacles beside the way): there
+/// the roll-outs are near their shortest already, and a longer polish only costs
+/// latency (measured: the same mean steps on 100 NO and FO scenes with the whole
+/// budget, 40 % more time).
 pub const POLISH_SHARE: f64 = 0.12;
+
+/// Share of the time budget the candidate loop (perturbed and guided roll-outs) may
+/// take when the way is blocked; the polish then runs until the budget's end. Measured
+/// on 60 generated scenes each (seed 0): mean steps over the planner's own 300 ms
+/// plans went from +3.5 / +1.8 / +2.4 % (WALL / POLY / CLUTTER, loop to the end and a
+/// 12 % polish) to +0.7–1.6 / 0.0–0.6 / +0.2 % (shares 0.3–0.5), at the same p95.
+pub const BLOCKED_LOOP_SHARE: f64 = 0.5;
 
 /// Options of [`Planner::plan_anytime`].
 #[derive(Debug, Clone, PartialEq)]
@@ -123,10 +143,12 @@ impl Planner {
         req.max_steps = opts.max_steps;
         req.allow_start_in_obstacle = opts.allow_start_in_obstacle;
         req.validate(&self.robot)?;
-        let deadline = match opts.budget {
+        // The deadline moves once: a first valid plan found after it gets
+        // LATE_PLAN_GRACE budgets of shortening (below, in `offer`).
+        let deadline = std::cell::Cell::new(match opts.budget {
             Budget::Time(d) => Some(t0 + d),
             Budget::Rounds(_) => None,
-        };
+        });
         let max_rounds = match opts.budget {
             Budget::Rounds(n) => n,
             Budget::Time(_) => u32::MAX,
@@ -137,7 +159,7 @@ impl Planner {
             Budget::Time(d) => Some(t0 + d * FIRST_PLAN_BUDGET_FACTOR),
             Budget::Rounds(_) => None,
         };
-        let out_of_time = || deadline.is_some_and(|d| Instant::now() >= d);
+        let out_of_time = || deadline.get().is_some_and(|d| Instant::now() >= d);
         let robot = self.robot.clone();
         let clip = self.clip.clone();
         let shortener = |deadline| Shortener {
@@ -149,7 +171,6 @@ impl Planner {
             iterations: 30,
             deadline,
         };
-        let sh = shortener(deadline);
         let mut best: Option<(Vec<Footstep>, String)> = None;
         let mut first_valid = None;
         let mut fallback: Option<Vec<Footstep>> = None;
@@ -171,12 +192,19 @@ impl Planner {
             }
             if first_valid.is_none() {
                 first_valid = Some(t0.elapsed());
+                if let (Budget::Time(d), Some(end)) = (opts.budget, deadline.get()) {
+                    let now = Instant::now();
+                    if now + d.mul_f64(LATE_PLAN_GRACE) > end {
+                        deadline.set(Some(now + d.mul_f64(LATE_PLAN_GRACE)));
+                    }
+                }
             }
             let bl = best.as_ref().map_or(usize::MAX, |b| b.0.len());
             // Only a candidate that can beat the best after shortening is worth it.
             if f.len() > bl {
                 return false;
             }
+            let sh = shortener(deadline.get());
             let mut cur = f;
             let mut tag = src.to_string();
             while !out_of_time() {
@@ -232,7 +260,7 @@ impl Planner {
             for &l in &carrots[..2] {
                 let c = cap(&best);
                 let dl = if best.is_some() {
-                    deadline
+                    deadline.get()
                 } else {
                     first_deadline
                 };
@@ -242,23 +270,28 @@ impl Planner {
         }
         let c = cap(&best);
         let dl = if best.is_some() {
-            deadline
+            deadline.get()
         } else {
             first_deadline
         };
         let (f, r) = self.guided_rollout(&req, None, 0.0, c, dl, None);
         offer(f, r, "rollout", &mut best, &mut fallback);
 
-        // 3. Perturbed roll-outs.
+        // 3. Perturbed roll-outs; round a blocked way only for BLOCKED_LOOP_SHARE of the
+        // budget, the rest goes to the polish.
+        let loop_over = || match opts.budget {
+            Budget::Time(d) => blocked && Instant::now() >= t0 + d.mul_f64(BLOCKED_LOOP_SHARE),
+            Budget::Rounds(_) => false,
+        };
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(opts.seed);
         let mut rounds = 0;
         let mut idle = 0;
         while rounds < max_rounds
-            && (best.is_some() && !out_of_time() && idle < opts.patience
+            && (best.is_some() && !out_of_time() && idle < opts.patience && !loop_over()
                 || best.is_none() && first_deadline.is_none_or(|d| Instant::now() < d))
         {
             let dl = if best.is_some() {
-                deadline
+                deadline.get()
             } else {
                 first_deadline
             };
@@ -289,7 +322,13 @@ impl Planner {
         // POLISH_SHARE of the budget (and within it).
         if let Some((b, tag)) = best.as_mut() {
             let polish = shortener(match opts.budget {
-                Budget::Time(d) => Some((Instant::now() + d.mul_f64(POLISH_SHARE)).min(t0 + d)),
+                Budget::Time(d) => deadline.get().map(|end| {
+                    if blocked {
+                        end
+                    } else {
+                        (Instant::now() + d.mul_f64(POLISH_SHARE)).min(end)
+                    }
+                }),
                 Budget::Rounds(_) => None,
             });
             while polish.deadline.is_none_or(|d| Instant::now() < d) {
@@ -310,8 +349,11 @@ impl Planner {
         if best.is_none() {
             // The completeness guarantee gets at least one whole budget of its own.
             let remaining = first_deadline.map(|d| {
-                d.saturating_duration_since(Instant::now())
-                    .max(deadline.map_or(Duration::ZERO, |e| e.saturating_duration_since(t0)))
+                d.saturating_duration_since(Instant::now()).max(
+                    deadline
+                        .get()
+                        .map_or(Duration::ZERO, |e| e.saturating_duration_since(t0)),
+                )
             });
             let (found, ex) = self.lattice_search(scene, opts.max_steps, remaining);
             exhausted = ex;
