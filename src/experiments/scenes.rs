@@ -182,9 +182,15 @@ pub fn generate_many(kind: SceneKind, robot: &RobotConfig, seed: u64, n: usize) 
 }
 
 /// Valid, both feet fully clear (the target not even cut), the start not trapped
-/// ([`open_ends`]).
+/// ([`open_ends`]), and some clear footstep from which the target can be stepped onto
+/// ([`crate::planner::has_clear_stance`]: without one no plan exists, e.g. a target
+/// foot flanked by a circle where the other foot must stand — about 1 % of CLUTTER
+/// draws and 0.5 % of POLY draws before this test).
 fn acceptable(s: &Scene, robot: &RobotConfig) -> bool {
-    s.validate(robot, false).is_ok() && !s.foot_collides(robot, s.target.1) && open_ends(s, robot)
+    s.validate(robot, false).is_ok()
+        && !s.foot_collides(robot, s.target.1)
+        && open_ends(s, robot)
+        && crate::planner::has_clear_stance(robot, s)
 }
 
 /// Two clear steps lead away from the start: some step of

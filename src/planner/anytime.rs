@@ -38,6 +38,7 @@
 //! ends first, the result says so (`exhausted: false`).
 
 use super::guide::{carrot, path_length, Guide};
+use super::lattice_search::has_clear_stance;
 use super::optimize::Shortener;
 use super::{check_footsteps, Footstep, Plan, PlanRequest, Planner};
 use crate::error::Result;
@@ -59,7 +60,7 @@ pub const DEFAULT_BUDGET_MS: u64 = 6;
 
 /// Until it has a first valid plan, the planner may run this many time budgets (the
 /// roll-outs, then the lattice search): a valid plan matters more than latency.
-pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 10;
+pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 30;
 
 /// A first valid plan found after the budget's end (a hard scene: the roll-outs or the
 /// lattice search needed longer) still gets this many budgets of shortening: such a
@@ -344,7 +345,7 @@ impl Planner {
             }
         }
 
-        // 4. The lattice search when nothing valid was found.
+        // 5. The lattice search when nothing valid was found.
         let mut exhausted = false;
         if best.is_none() {
             // The completeness guarantee gets at least one whole budget of its own.
@@ -381,7 +382,14 @@ impl Planner {
             }
         };
         let mut problems = check_footsteps(&robot, &footsteps, &scene.circles, &scene.polygons);
-        if !reached {
+        if !reached && !has_clear_stance(&robot, scene) {
+            problems.push(format!(
+                "the target cannot be stepped onto: every {} footstep from which one feasible \
+                 step lands the {} foot on the target (sampled densely) meets an obstacle",
+                scene.target.0.other(),
+                scene.target.0
+            ));
+        } else if !reached {
             problems.push(if exhausted {
                 "no plan exists in the planner's search space (the lattice search explored all of it)".to_string()
             } else {
@@ -548,6 +556,31 @@ mod tests {
         assert!(!a.plan.valid && !a.plan.reached);
         assert!(!a.plan.problems.is_empty());
         assert_eq!(a.source, "none");
+    }
+
+    #[test]
+    fn an_unreachable_target_names_its_cause() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-1.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        s.circles.push(Circle::new(-0.034, 0.25, 0.194));
+        let a = p
+            .plan_anytime(
+                &s,
+                &AnytimeOptions {
+                    budget: Budget::Time(Duration::from_millis(10)),
+                    ..AnytimeOptions::default()
+                },
+            )
+            .unwrap();
+        assert!(!a.plan.valid);
+        assert!(
+            a.plan.problems.iter().any(|m| m.contains("cannot be stepped onto")),
+            "{:?}",
+            a.plan.problems
+        );
     }
 
     #[test]

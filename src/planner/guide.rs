@@ -34,6 +34,20 @@ impl Guide {
         target: Vec2,
         circles: &[Circle],
         polygons: &[ConvexPolygon],
+        bounds: (Vec2, Vec2),
+        margin: Real,
+        h: Real,
+        inflate: Real,
+    ) -> Self {
+        Self::new_multi(&[target], circles, polygons, bounds, margin, h, inflate)
+    }
+
+    /// [`Guide::new`] with several targets: the field holds the distance to the nearest
+    /// (their cells count as free). `targets` must not be empty.
+    pub fn new_multi(
+        targets: &[Vec2],
+        circles: &[Circle],
+        polygons: &[ConvexPolygon],
         (lo, hi): (Vec2, Vec2),
         margin: Real,
         h: Real,
@@ -79,13 +93,18 @@ impl Guide {
             });
         }
         let _ = r_cell;
-        let (ti, tj) = g.cell_of(target);
-        free[tj * nx + ti] = true;
-        // Dijkstra from the target cell.
+        // Dijkstra from the target cells.
         let mut heap = BinaryHeap::new();
-        let t = tj * nx + ti;
-        g.dist[t] = (g.center(ti, tj) - target).norm();
-        heap.push(Reverse((Ord64(g.dist[t]), t)));
+        for &target in targets {
+            let (ti, tj) = g.cell_of(target);
+            let t = tj * nx + ti;
+            free[t] = true;
+            let d0 = (g.center(ti, tj) - target).norm();
+            if d0 < g.dist[t] {
+                g.dist[t] = d0;
+                heap.push(Reverse((Ord64(d0), t)));
+            }
+        }
         let diag = h * std::f64::consts::SQRT_2;
         while let Some(Reverse((Ord64(d), k))) = heap.pop() {
             if d > g.dist[k] {

@@ -84,10 +84,37 @@ impl Planner {
         let stride = robot.max_forward.max(1e-3);
         let rot = robot.max_rotation().max(1e-3);
         let target = scene.target;
+        // The stances: clear footsteps of the other foot from which one lattice step
+        // lands on a goal. The cost-to-go is the geodesic distance to the nearest stance
+        // (beside a target that an obstacle flanks, only one side can be stood on), or
+        // to the target itself when no stance is clear.
+        let stance_foot = target.0.other();
+        let mut stances = Vec::new();
+        for g in &goals {
+            for d in &steps {
+                let q = stance_for(robot, *g, stance_foot, *d);
+                if !foot_collides_any(robot, q, &scene.circles, &scene.polygons) {
+                    stances.push(q.position());
+                }
+            }
+        }
+        let guide = if stances.is_empty() {
+            guide
+        } else {
+            Guide::new_multi(
+                &stances,
+                &scene.circles,
+                &scene.polygons,
+                (lo, hi),
+                margin,
+                0.05,
+                0.5 * robot.foot_width,
+            )
+        };
         let h = |p: Pose2| {
             let d = guide.distance(p.position());
-            let a = wrap_angle(p.theta - target.1.theta).abs();
-            (d / stride).max(a / rot)
+            let a = (wrap_angle(p.theta - target.1.theta).abs() - rot).max(0.0);
+            (d / stride).max(a / rot) + 1.0
         };
         let key = |f: Foot, p: Pose2| {
             (
@@ -194,7 +221,121 @@ impl Planner {
     }
 }
 
+/// Is there a clear footstep of the other foot from which one feasible step lands the
+/// target foot on the target (or within 70 % of the tolerances around it)? A necessary
+/// condition for any plan that ends on the target (the start excepted): when it fails,
+/// no planner can reach the target. Tested on a dense sample: 15 × 15 × 15 actions over
+/// the action box (clipped to the feasible set) from 5 × 5 × 3 landing poses; stops at
+/// the first clear one (cheap whenever the target is open).
+#[must_use]
+pub fn has_clear_stance(robot: &crate::robot::RobotConfig, scene: &Scene) -> bool {
+    if scene.start.0 == scene.target.0.other() {
+        // Already standing on the other foot: the start itself may be the stance.
+        let d = sim::displacement_between(robot, scene.start.1, scene.start.0, scene.target.1);
+        let sg = scene.start.0.sigma();
+        if sim::StepClip::new(robot)
+            .geometry()
+            .feasible([d[0], sg * d[1], sg * d[2]], 1e-9)
+        {
+            return true;
+        }
+    }
+    let clip = sim::StepClip::new(robot);
+    let (_, hi) = robot.action_box();
+    let n = 15;
+    let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
+    let foot = scene.target.0.other();
+    let (dt, at) = (
+        0.7 * robot.distance_tolerance,
+        0.95 * robot.angle_tolerance(),
+    );
+    for gi in 0..5 {
+        for gj in 0..5 {
+            for gk in 0..3 {
+                let g = scene.target.1.compose(Pose2::new(
+                    dt * (Real::from(gi) - 2.0) / 2.0,
+                    dt * (Real::from(gj) - 2.0) / 2.0,
+                    at * (Real::from(gk) - 1.0),
+                ));
+                if foot_collides_any(robot, g, &scene.circles, &scene.polygons) {
+                    continue;
+                }
+                for c in 0..n * n * n {
+                    let a = [
+                        v(c / (n * n)) * hi[0],
+                        v(c / n % n) * hi[1],
+                        v(c % n) * hi[2],
+                    ];
+                    let q = stance_for(robot, g, foot, clip.clip(foot, a));
+                    if !foot_collides_any(robot, q, &scene.circles, &scene.polygons) {
+                        return true;
+                    }
+                }
+            }
+        }
+    }
+    false
+}
+
+/// The pose of a `foot` support from which displacement `d` lands the other foot on
+/// `landing` (the inverse of [`sim::place_foot`]).
+fn stance_for(
+    robot: &crate::robot::RobotConfig,
+    landing: Pose2,
+    foot: Foot,
+    d: [Real; 3],
+) -> Pose2 {
+    let theta = wrap_angle(landing.theta - d[2]);
+    let (s, c) = theta.sin_cos();
+    let (u, v) = (d[0], d[1] + foot.sigma() * robot.feet_spacing);
+    Pose2::new(
+        landing.x - (c * u - s * v),
+        landing.y - (s * u + c * v),
+        theta,
+    )
+}
+
 fn ord(v: Real) -> i64 {
     // Priorities to 1e-6 steps; ties broken by insertion order through the index.
     (v * 1e6) as i64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::RobotConfig;
+
+    #[test]
+    fn a_target_flanked_where_the_other_foot_stands_has_no_stance() {
+        use crate::geom::Circle;
+        let robot = RobotConfig::default();
+        // Right target foot facing +x; a ball 0.2 m to its left, where the left support
+        // foot must stand to step onto it (CLUTTER seed 2 scene 19, mirrored).
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-1.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        assert!(has_clear_stance(&robot, &s));
+        s.circles.push(Circle::new(-0.034, 0.25, 0.194));
+        assert!(!s.foot_collides(&robot, s.target.1), "the target itself is clear");
+        assert!(!has_clear_stance(&robot, &s));
+        // The same ball on the other side blocks nothing the left foot needs.
+        s.circles[0] = Circle::new(-0.034, -0.25, 0.194);
+        assert!(has_clear_stance(&robot, &s));
+    }
+
+    #[test]
+    fn stance_for_inverts_the_step() {
+        let robot = RobotConfig::default();
+        let landing = Pose2::new(0.7, -0.3, 2.5);
+        for foot in [Foot::Left, Foot::Right] {
+            for d in [[0.05, -0.02, 0.2], [-0.03, 0.01, -0.3], [0.0, 0.0, 0.0]] {
+                let q = stance_for(&robot, landing, foot, d);
+                let (s, c) = q.theta.sin_cos();
+                let p = sim::place_foot(&robot, q, s, c, foot, d);
+                assert!((p.x - landing.x).abs() < 1e-12 && (p.y - landing.y).abs() < 1e-12);
+                assert!(wrap_angle(p.theta - landing.theta).abs() < 1e-12);
+            }
+        }
+    }
 }
