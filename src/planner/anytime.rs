@@ -209,7 +209,7 @@ impl Planner {
             let mut cur = f;
             let mut tag = src.to_string();
             while !out_of_time() {
-                match sh.shorten(&cur, false) {
+                match sh.shorten(&cur, true, false) {
                     Some(s) => {
                         cur = s;
                         if !tag.ends_with("+shortened") {
@@ -332,9 +332,13 @@ impl Planner {
                 }),
                 Budget::Rounds(_) => None,
             });
+            // The best plan came out of `offer`, whose hard cuts all failed on it (or
+            // its time ran out): the first polish tries the soft cuts only.
+            let mut hard = false;
             while polish.deadline.is_none_or(|d| Instant::now() < d) {
-                match polish.shorten(b, true) {
+                match polish.shorten(b, hard, true) {
                     Some(s) => {
+                        hard = true;
                         *b = s;
                         if !tag.ends_with("+shortened") {
                             tag.push_str("+shortened");
@@ -577,7 +581,10 @@ mod tests {
             .unwrap();
         assert!(!a.plan.valid);
         assert!(
-            a.plan.problems.iter().any(|m| m.contains("cannot be stepped onto")),
+            a.plan
+                .problems
+                .iter()
+                .any(|m| m.contains("cannot be stepped onto")),
             "{:?}",
             a.plan.problems
         );

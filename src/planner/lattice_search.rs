@@ -317,7 +317,10 @@ mod tests {
         );
         assert!(has_clear_stance(&robot, &s));
         s.circles.push(Circle::new(-0.034, 0.25, 0.194));
-        assert!(!s.foot_collides(&robot, s.target.1), "the target itself is clear");
+        assert!(
+            !s.foot_collides(&robot, s.target.1),
+            "the target itself is clear"
+        );
         assert!(!has_clear_stance(&robot, &s));
         // The same ball on the other side blocks nothing the left foot needs.
         s.circles[0] = Circle::new(-0.034, -0.25, 0.194);

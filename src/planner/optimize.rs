@@ -358,10 +358,11 @@ impl Shortener<'_> {
     }
 
     /// Tries to shorten a valid plan by two steps (several ways of removing two
-    /// consecutive steps); `None` when none converges. With `soft`, when no cut converges
-    /// with projection after every iteration, the two likeliest cuts are retried with
+    /// consecutive steps); `None` when none converges. With `hard`, each cut is tried
+    /// with projection after every iteration; with `soft`, then (or only, without `hard`:
+    /// for a plan the hard pass is known to fail on) the two likeliest cuts with
     /// feasibility as a penalty (projecting only to accept): slower, and it finds more.
-    pub fn shorten(&self, footsteps: &[Footstep], soft: bool) -> Option<Vec<Footstep>> {
+    pub fn shorten(&self, footsteps: &[Footstep], hard: bool, soft: bool) -> Option<Vec<Footstep>> {
         let ch = Chain::of(self.robot, footsteps);
         let n = ch.d.len();
         if n < 3 {
@@ -388,6 +389,9 @@ impl Shortener<'_> {
                 continue;
             }
             seen.push(k);
+            if !hard {
+                continue;
+            }
             let mut c = ch.clone();
             c.d.drain(k..k + 2);
             if let Some(f) = self.solve(c, false) {
