@@ -37,6 +37,11 @@ pub enum ExperimentCmd {
         /// ARA* time limit per plan, s.
         #[arg(long, default_value_t = 10.0)]
         ara_time_limit: f64,
+        /// What the ARA* time limit counts: `wall` (the paper's protocol) or `cpu` (the
+        /// search thread's CPU time: the same ARA* whatever else the machine runs, for a
+        /// fair comparison on a shared or loaded machine).
+        #[arg(long, default_value = "wall")]
+        ara_clock: String,
         /// Output folder (per-episode CSV, tables, figures).
         #[arg(long, default_value = "results/table1")]
         out: PathBuf,
@@ -132,6 +137,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             situations,
             seed,
             ara_time_limit,
+            ara_clock,
             out,
             model,
             robot,
@@ -140,6 +146,11 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             if episodes == 0 {
                 anyhow::bail!("--episodes must be >= 1");
             }
+            let clock = match ara_clock.as_str() {
+                "wall" => footstepnet::search::ara::Clock::Wall,
+                "cpu" => footstepnet::search::ara::Clock::ThreadCpu,
+                other => anyhow::bail!("--ara-clock must be wall or cpu, got {other:?}"),
+            };
             if !(ara_time_limit.is_finite() && ara_time_limit > 0.0 && ara_time_limit <= 3600.0) {
                 anyhow::bail!("--ara-time-limit must be in (0, 3600] s");
             }
@@ -183,7 +194,10 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                     r,
                     episodes,
                     seed,
-                    Duration::from_secs_f64(ara_time_limit),
+                    table1::AraBudget {
+                        time: Duration::from_secs_f64(ara_time_limit),
+                        clock,
+                    },
                     &inc,
                 );
                 b.finish_and_clear();
@@ -242,7 +256,13 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                 .as_bytes(),
             )?;
             let wall = started.elapsed().as_secs_f64();
-            let md = table1_markdown(&columns, episodes, seed, ara_time_limit, wall);
+            let md = table1_markdown(
+                &columns,
+                episodes,
+                seed,
+                &format!("{ara_time_limit} s ({ara_clock} clock)"),
+                wall,
+            );
             write_outputs(
                 &out,
                 "table1",
@@ -503,11 +523,11 @@ fn table1_markdown(
     cols: &[table1::Table1Column],
     episodes: usize,
     seed: u64,
-    limit: f64,
+    limit: &str,
     wall: f64,
 ) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "Table I — {episodes} episodes per situation, seed {seed}, ARA* time limit {limit} s, wall time {wall:.0} s\n");
+    let _ = writeln!(s, "Table I — {episodes} episodes per situation, seed {seed}, ARA* time limit {limit}, wall time {wall:.0} s\n");
     let heads: Vec<String> = cols
         .iter()
         .map(|c| format!("{} {}", c.situation.name(), c.set))

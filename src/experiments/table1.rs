@@ -19,6 +19,7 @@ use crate::geom::{Circle, Pose2, Real};
 use crate::planner::{PlanRequest, Planner};
 use crate::robot::RobotConfig;
 use crate::scene::Scene;
+use crate::search::ara::Clock;
 use crate::search::lattice::{plan_ara_scene, AraPlannerConfig, FootstepSet};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -138,15 +139,35 @@ pub fn ara_goal(target: Pose2, obstacles: &[Circle], robot: &RobotConfig) -> Opt
     super::reference::goal_pose(robot, &s)
 }
 
-fn ara(ep: &Scene, planner: &Planner, set: FootstepSet, limit: Duration) -> AraOutcome {
+/// ARA*'s time limit per plan and the clock it counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AraBudget {
+    /// The limit (the paper: 10 s).
+    pub time: Duration,
+    /// Wall clock (the paper's protocol), or the thread's CPU time: the same search
+    /// whatever else the machine runs, for a fair comparison on a shared machine.
+    pub clock: Clock,
+}
+
+impl From<Duration> for AraBudget {
+    fn from(time: Duration) -> Self {
+        Self {
+            time,
+            clock: Clock::Wall,
+        }
+    }
+}
+
+fn ara(ep: &Scene, planner: &Planner, set: FootstepSet, limit: AraBudget) -> AraOutcome {
     let mut cfg = AraPlannerConfig {
         set,
         ..AraPlannerConfig::default()
     };
-    cfg.ara.time_limit = Some(limit);
+    cfg.ara.time_limit = Some(limit.time);
+    cfg.ara.clock = limit.clock;
     let failed = AraOutcome {
         steps: None,
-        time_s: limit.as_secs_f64(),
+        time_s: limit.time.as_secs_f64(),
         eps_bound: None,
         footsteps: Vec::new(),
     };
@@ -174,7 +195,7 @@ pub fn run_situation(
     radius: Real,
     episodes: usize,
     seed: u64,
-    ara_limit: Duration,
+    ara_limit: AraBudget,
     progress: ProgressFn<'_>,
 ) -> Vec<Table1Episode> {
     let robot = planner.robot().clone();
@@ -231,7 +252,7 @@ pub fn run_scenes(
     kind: SceneKind,
     episodes: usize,
     seed: u64,
-    ara_limit: Duration,
+    ara_limit: AraBudget,
     progress: ProgressFn<'_>,
 ) -> Vec<Table1Episode> {
     let robot = planner.robot().clone();

@@ -124,8 +124,8 @@ pub struct AraConfig {
     /// Inflation at which the search stops improving (default `1.0`, i.e.
     /// optimal). Must be finite and `>= 1`.
     pub final_eps: f64,
-    /// Wall-clock budget for the whole search (default 10 s). `None` means
-    /// unlimited. Ignored when `search_until_first_solution` is set.
+    /// Time budget for the whole search (default 10 s), on [`AraConfig::clock`]. `None`
+    /// means unlimited. Ignored when `search_until_first_solution` is set.
     pub time_limit: Option<Duration>,
     /// Deterministic budget: maximum number of state expansions over all
     /// rounds (default `None`, unlimited). Also applies when
@@ -134,6 +134,76 @@ pub struct AraConfig {
     /// Run a single round at `initial_eps`, without time limit, and return
     /// its solution (default `false`).
     pub search_until_first_solution: bool,
+    /// Which clock `time_limit` counts (default [`Clock::Wall`]).
+    pub clock: Clock,
+}
+
+/// The clock of a time limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Clock {
+    /// Wall-clock time (what a robot waits).
+    #[default]
+    Wall,
+    /// CPU time of the calling thread: the same search whatever else runs on the
+    /// machine (benchmarks on a shared machine). Where the platform has no per-thread CPU
+    /// clock (not Unix), wall-clock time.
+    ThreadCpu,
+}
+
+/// Time since a start, on a [`Clock`].
+#[derive(Debug, Clone, Copy)]
+pub struct Stopwatch {
+    clock: Clock,
+    wall: Instant,
+    cpu: Option<Duration>,
+}
+
+impl Stopwatch {
+    /// Starts now.
+    #[must_use]
+    pub fn start(clock: Clock) -> Self {
+        Self {
+            clock,
+            wall: Instant::now(),
+            cpu: match clock {
+                Clock::Wall => None,
+                Clock::ThreadCpu => thread_cpu_time(),
+            },
+        }
+    }
+
+    /// Time elapsed on its clock.
+    #[must_use]
+    pub fn elapsed(&self) -> Duration {
+        match (self.cpu, thread_cpu_time()) {
+            (Some(c0), Some(c)) if self.clock == Clock::ThreadCpu => c.saturating_sub(c0),
+            _ => self.wall.elapsed(),
+        }
+    }
+}
+
+/// CPU time used by the calling thread so far (`None` off Unix or on failure).
+#[must_use]
+pub fn thread_cpu_time() -> Option<Duration> {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: `ts` is a valid, writable timespec; the call only writes to it.
+        let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &raw mut ts) };
+        (rc == 0).then(|| {
+            Duration::new(
+                u64::try_from(ts.tv_sec).unwrap_or(0),
+                u32::try_from(ts.tv_nsec).unwrap_or(0),
+            )
+        })
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
 }
 
 impl Default for AraConfig {
@@ -145,6 +215,7 @@ impl Default for AraConfig {
             time_limit: Some(Duration::from_secs(10)),
             max_expansions: None,
             search_until_first_solution: false,
+            clock: Clock::Wall,
         }
     }
 }
@@ -640,6 +711,7 @@ struct Search<'c, N, I, FN, FH, FS> {
     best_goal: u32,
     started: Instant,
     deadline: Option<Instant>,
+    cpu: Stopwatch,
     stats: AraStats,
 }
 
@@ -684,6 +756,7 @@ where
             best_goal: NO_ID,
             started,
             deadline,
+            cpu: Stopwatch::start(config.clock),
             stats: AraStats::default(),
         };
         let s = search.slot(start);
@@ -752,6 +825,11 @@ where
     }
 
     fn out_of_time(&self) -> bool {
+        if self.config.clock == Clock::ThreadCpu {
+            return self.config.time_limit.is_some_and(|t| {
+                !self.config.search_until_first_solution && self.cpu.elapsed() >= t
+            });
+        }
         self.deadline.is_some_and(|d| Instant::now() >= d)
     }
 
@@ -996,6 +1074,30 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_thread_cpu_clock_counts_this_threads_work() {
+        let w = Stopwatch::start(Clock::ThreadCpu);
+        let wall = Instant::now();
+        let mut x = 0u64;
+        // Spin until the clock has seen 5 ms of this thread's CPU time (on a loaded
+        // machine that takes longer in wall time; 30 s is a safety stop, not a timing).
+        while w.elapsed() < Duration::from_millis(5) && wall.elapsed() < Duration::from_secs(30) {
+            x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        }
+        std::hint::black_box(x);
+        if cfg!(unix) {
+            assert!(thread_cpu_time().is_some());
+        }
+        assert!(w.elapsed() >= Duration::from_millis(5));
+        // A sleeping thread uses no CPU: its CPU clock stands still while the wall clock
+        // runs.
+        let c = Stopwatch::start(Clock::ThreadCpu);
+        std::thread::sleep(Duration::from_millis(30));
+        if cfg!(unix) {
+            assert!(c.elapsed() < Duration::from_millis(25), "{:?}", c.elapsed());
+        }
+    }
     use pathfinding::directed::dijkstra::dijkstra;
     use rand::{Rng, SeedableRng};
     use rand_xoshiro::Xoshiro256PlusPlus;

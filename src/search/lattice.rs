@@ -347,6 +347,7 @@ impl Default for AraPlannerConfig {
                 time_limit: Some(Duration::from_secs(10)),
                 max_expansions: None,
                 search_until_first_solution: false,
+                clock: super::ara::Clock::Wall,
             },
         }
     }
@@ -1321,6 +1322,7 @@ fn plan_ara_polygons(
     config: &AraPlannerConfig,
 ) -> Result<Option<AraPlan>> {
     let began = Instant::now();
+    let clock = super::ara::Stopwatch::start(config.ara.clock);
     robot.validate()?;
     config.validate()?;
     check_pose("start", start.1)?;
@@ -1415,7 +1417,7 @@ fn plan_ara_polygons(
         }
     };
 
-    let setup = began.elapsed();
+    let setup = clock.elapsed();
     let mut ara = config.ara.clone();
     ara.time_limit = ara.time_limit.map(|t| t.saturating_sub(setup));
     let target_code = side_code(target_side);
