@@ -38,15 +38,6 @@ impl Planner {
         let robot = &self.robot;
         let margin = 1.5;
         let (lo, hi) = scene.bounds();
-        let guide = Guide::new(
-            scene.target.1.position(),
-            &scene.circles,
-            &scene.polygons,
-            (lo, hi),
-            margin,
-            0.05,
-            0.5 * robot.foot_width,
-        );
         let scale = self.scale;
         let mut steps: Vec<[Real; 3]> = Vec::new();
         for u in action_lattice(5) {
@@ -98,19 +89,18 @@ impl Planner {
                 }
             }
         }
-        let guide = if stances.is_empty() {
-            guide
-        } else {
-            Guide::new_multi(
-                &stances,
-                &scene.circles,
-                &scene.polygons,
-                (lo, hi),
-                margin,
-                0.05,
-                0.5 * robot.foot_width,
-            )
-        };
+        if stances.is_empty() {
+            stances.push(target.1.position());
+        }
+        let guide = Guide::new_multi(
+            &stances,
+            &scene.circles,
+            &scene.polygons,
+            (lo, hi),
+            margin,
+            0.05,
+            0.5 * robot.foot_width,
+        );
         let h = |p: Pose2| {
             let d = guide.distance(p.position());
             let a = (wrap_angle(p.theta - target.1.theta).abs() - rot).max(0.0);
