@@ -36,9 +36,24 @@ pub fn run_episode(
     env: &mut TimeLimit<FootstepEnv>,
     policy: &mut impl FnMut(&Obs) -> [Real; 3],
 ) -> EpisodeOutcome {
+    run_episode_view(env, 1, &mut |o: &[f32]| {
+        let o: &Obs = o
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("a view of 1 is the 8-float observation"));
+        policy(o)
+    })
+}
+
+/// [`run_episode`] for a policy that sees `view` obstacles
+/// ([`FootstepEnv::wide_observation`]).
+pub fn run_episode_view(
+    env: &mut TimeLimit<FootstepEnv>,
+    view: usize,
+    policy: &mut impl FnMut(&[f32]) -> [Real; 3],
+) -> EpisodeOutcome {
     let start_overlap = start_overlaps(&env.env);
     let trapped = start_overlap && start_trapped(&env.env);
-    let mut obs = env.env.observation();
+    let mut obs = env.env.wide_observation(view);
     let mut collided = false;
     let mut self_collided = false;
     loop {
@@ -46,7 +61,11 @@ pub fn run_episode(
         let s = env.step(a);
         collided |= s.info.collision;
         self_collided |= s.info.self_collision;
-        obs = s.obs;
+        obs = if view == 1 {
+            crate::env::obs::WideObs::new(&s.obs, 1)
+        } else {
+            env.env.wide_observation(view)
+        };
         if s.terminated || s.truncated {
             return EpisodeOutcome {
                 steps: env.elapsed(),
@@ -85,13 +104,32 @@ pub fn evaluate(
     Ok((summarize(&outcomes), outcomes))
 }
 
+/// [`evaluate`] for a policy that sees `view` obstacles (same episodes).
+///
+/// # Errors
+/// As [`evaluate`].
+pub fn evaluate_view(
+    config: &EnvConfig,
+    options: &ResetOptions,
+    episodes: usize,
+    seed: u64,
+    view: usize,
+    mut policy: impl FnMut(&[f32]) -> [Real; 3],
+) -> Result<(EvalReport, Vec<EpisodeOutcome>)> {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let mut env = TimeLimit::from_config(FootstepEnv::new(config.clone(), &mut rng)?);
+    let mut outcomes = Vec::with_capacity(episodes);
+    for i in 0..episodes {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed.wrapping_add(i as u64));
+        env.reset_with(&mut rng, options)?;
+        outcomes.push(run_episode_view(&mut env, view, &mut policy));
+    }
+    Ok((summarize(&outcomes), outcomes))
+}
+
 /// Whether the current support foot of `env` overlaps its obstacle (exact test).
 fn start_overlaps(env: &FootstepEnv) -> bool {
-    crate::planner::collides_any(
-        &env.config().robot,
-        env.support_pose(),
-        env.obstacle().as_slice(),
-    )
+    crate::planner::collides_any(&env.config().robot, env.support_pose(), &env.obstacles())
 }
 
 /// Steps per axis of the action lattice [`start_trapped`] tries (21³ = 9 261 steps:
@@ -209,7 +247,7 @@ pub fn evaluate_planner(
             (env.support_foot(), env.support_pose()),
             (env.target_foot(), env.target_pose()),
         );
-        req.obstacles = env.obstacle().into_iter().collect();
+        req.obstacles = env.obstacles();
         req.max_steps = limit;
         req.rollouts = rollouts;
         req.seed = i as u64;

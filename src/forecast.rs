@@ -131,7 +131,9 @@ impl Planner {
     /// the training distance? (Where it cannot, [`Planner::forecast_scene`] plans.)
     #[must_use]
     pub fn critic_sees(&self, scene: &crate::scene::Scene) -> bool {
-        scene.polygons.is_empty() && scene.circles.len() <= 1 && self.in_training_range(scene)
+        scene.polygons.is_empty()
+            && scene.circles.len() <= self.view
+            && self.in_training_range(scene)
     }
 
     /// Forecasts the steps of a scene with whatever can see what matters (see
@@ -169,7 +171,7 @@ impl Planner {
     }
 
     /// Shaping weight sum `S0` of an observation.
-    fn initial_shaping(&self, obs: &crate::env::Obs) -> Real {
+    fn initial_shaping(&self, obs: &[f32]) -> Real {
         if !self.reward.shaping {
             return 0.0;
         }
@@ -185,6 +187,9 @@ impl Planner {
         obstacles: &[Circle],
     ) -> Vec<Forecast> {
         use crate::env::{ACTION_DIM, OBS_DIM};
+        if self.view > 1 {
+            return self.forecast_view_batch(support, targets, obstacles);
+        }
         let n = targets.len();
         let (s, c) = support.1.theta.sin_cos();
         let near = crate::planner::nearest(support.1, obstacles);
@@ -235,17 +240,64 @@ impl Planner {
             .collect()
     }
 
-    fn q_of(&mut self, obs: &crate::env::Obs) -> Real {
+    /// [`Planner::forecast_batch`] for a model that sees several obstacles: one
+    /// observation per candidate, batched through the networks.
+    fn forecast_view_batch(
+        &mut self,
+        support: (Foot, Pose2),
+        targets: &[(Foot, Pose2)],
+        obstacles: &[Circle],
+    ) -> Vec<Forecast> {
+        use crate::env::ACTION_DIM;
+        let n = targets.len();
+        let d = crate::env::obs::obs_dim(self.view);
+        let mut obs = Vec::with_capacity(n * d);
+        let mut info = Vec::with_capacity(n);
+        for &t in targets {
+            let o = self.observe(support, t, obstacles);
+            info.push((self.is_reached(&o), self.initial_shaping(&o)));
+            obs.extend_from_slice(&o);
+        }
+        let mut act = vec![0.0f32; n * ACTION_DIM];
+        self.actor
+            .forward_batch(&obs, n, &mut act, &mut self.scratch);
+        if let Some(f) = &self.feasible {
+            act.chunks_exact_mut(ACTION_DIM).for_each(|u| f.project(u));
+        }
+        let mut x = Vec::with_capacity(n * (d + ACTION_DIM));
+        for i in 0..n {
+            x.extend_from_slice(&obs[i * d..(i + 1) * d]);
+            x.extend_from_slice(&act[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
+        }
+        let mut q = vec![0.0f32; n];
+        self.critic.forward_batch(&x, n, &mut q, &mut self.scratch);
+        info.iter()
+            .zip(&q)
+            .map(|(&(reached, s0), &q)| {
+                if reached {
+                    return Forecast { steps: 0.0, q: 0.0 };
+                }
+                let q = Real::from(q);
+                Forecast {
+                    steps: self.calibrated(q, s0),
+                    q,
+                }
+            })
+            .collect()
+    }
+
+    fn q_of(&mut self, obs: &[f32]) -> Real {
         let mut a = [0.0f32; 3];
         self.actor.forward(obs, &mut a, &mut self.scratch);
         if let Some(f) = &self.feasible {
             f.project(&mut a);
         }
-        let mut x = [0.0f32; 11];
-        x[..8].copy_from_slice(obs);
-        x[8..].copy_from_slice(&a);
+        let m = obs.len();
+        let mut x = [0.0f32; crate::env::obs::MAX_OBS_DIM + 3];
+        x[..m].copy_from_slice(obs);
+        x[m..m + 3].copy_from_slice(&a);
         let mut q = [0.0f32; 1];
-        self.critic.forward(&x, &mut q, &mut self.scratch);
+        self.critic.forward(&x[..m + 3], &mut q, &mut self.scratch);
         Real::from(q[0])
     }
 
@@ -357,7 +409,7 @@ pub fn calibrate(
         let start = (env.support_foot(), env.support_pose());
         let target = (env.target_foot(), env.target_pose());
         let obstacles: Vec<Circle> = if i % 2 == 0 {
-            env.obstacle().into_iter().collect()
+            env.obstacles()
         } else {
             Vec::new()
         };

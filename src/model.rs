@@ -6,7 +6,7 @@
 //! `actor.{i}.weight` (PyTorch `[out][in]` order), `actor.{i}.bias`, and likewise
 //! `critic1.*`, `critic2.*`.
 
-use crate::env::{EnvConfig, RewardConfig, ACTION_DIM, OBS_DIM};
+use crate::env::{EnvConfig, RewardConfig, ACTION_DIM};
 use crate::error::{write_atomic, Error, Result};
 use crate::metrics::EvalReport;
 use crate::nn::mlp::{Activation, Mlp, MlpConfig};
@@ -33,7 +33,9 @@ pub struct ModelMeta {
     pub env_preset: String,
     /// The full training scene.
     pub env: EnvConfig,
-    /// Observation entries, in order (must equal [`crate::env::obs::OBS_LAYOUT`]).
+    /// Observation entries, in order: [`crate::env::obs::OBS_LAYOUT`] (the paper's 8
+    /// floats) or, for a model that sees `k` obstacles, [`crate::env::obs::obs_layout`]
+    /// of `k` — which is how loading a model knows its view.
     pub observation_layout: Vec<String>,
     /// Physical action = actor output (in `[-1, 1]`) × this (m, m, rad).
     pub action_scale: [f64; ACTION_DIM],
@@ -110,13 +112,15 @@ impl ModelMeta {
         if self.env.robot != self.robot {
             return Err(bad("metadata env.robot differs from robot"));
         }
-        let layout: Vec<&str> = self.observation_layout.iter().map(String::as_str).collect();
-        if layout != crate::env::obs::OBS_LAYOUT {
+        let Some(view) = crate::env::obs::view_of_layout(&self.observation_layout) else {
             return Err(bad(format!(
-                "observation layout {layout:?} differs from this build's {:?}",
-                crate::env::obs::OBS_LAYOUT
+                "observation layout {:?} is none of this build's ({:?}, optionally followed by obstacle2..obstacle{} x, y_mirrored, radius)",
+                self.observation_layout,
+                crate::env::obs::OBS_LAYOUT,
+                crate::env::obs::MAX_VIEW
             )));
-        }
+        };
+        let obs_dim = crate::env::obs::obs_dim(view);
         let (_, hi) = self.robot.action_box();
         for i in 0..ACTION_DIM {
             if (self.action_scale[i] - hi[i]).abs() > 1e-9 {
@@ -152,11 +156,11 @@ impl ModelMeta {
             }
             Ok(())
         };
-        check("actor", &self.actor, OBS_DIM, ACTION_DIM, Activation::Tanh)?;
+        check("actor", &self.actor, obs_dim, ACTION_DIM, Activation::Tanh)?;
         check(
             "critic",
             &self.critic,
-            OBS_DIM + ACTION_DIM,
+            obs_dim + ACTION_DIM,
             1,
             Activation::Identity,
         )?;
@@ -253,7 +257,8 @@ impl Model {
         Ok((bytes, json))
     }
 
-    /// Metadata for a model trained on `env` with `gamma`.
+    /// Metadata for a model trained on `env` with `gamma`; the observation layout follows
+    /// the actor's input width (8: the paper's; `8 + 3(k − 1)`: `k` obstacles seen).
     #[must_use]
     pub fn make_meta(
         env_preset: &str,
@@ -271,10 +276,10 @@ impl Model {
             robot: env.robot.clone(),
             env_preset: env_preset.into(),
             env: env.clone(),
-            observation_layout: crate::env::obs::OBS_LAYOUT
-                .iter()
-                .map(|s| (*s).to_string())
-                .collect(),
+            observation_layout: crate::env::obs::obs_layout(
+                (actor.input.saturating_sub(crate::env::OBS_DIM) / 3 + 1)
+                    .min(crate::env::obs::MAX_VIEW),
+            ),
             action_scale: hi,
             gamma,
             reward: env.reward.clone(),
@@ -297,20 +302,29 @@ impl Model {
         self.meta.env.obstacle.is_some()
     }
 
-    /// The actor's raw action for an environment observation, in physical units (applies
-    /// the stand-in obstacle when the model needs it).
+    /// How many obstacles the model sees (1: the paper's 8-float observation), from its
+    /// observation layout.
     #[must_use]
-    pub fn policy_action(
-        &self,
-        obs: &crate::env::Obs,
-        scratch: &mut Vec<f32>,
-    ) -> [f64; ACTION_DIM] {
-        let mut o = *obs;
+    pub fn view_obstacles(&self) -> usize {
+        crate::env::obs::view_of_layout(&self.meta.observation_layout).unwrap_or(1)
+    }
+
+    /// The actor's raw action for an environment observation, in physical units (applies
+    /// the stand-in obstacle when the model needs it). An observation narrower than the
+    /// model's ([`crate::env::obs::obs_dim`] of [`Model::view_obstacles`]; e.g. the
+    /// paper's 8 floats given to a model that sees three obstacles) is read with the
+    /// missing further obstacles absent (zeros); a wider one is cut to the model's width.
+    #[must_use]
+    pub fn policy_action(&self, obs: &[f32], scratch: &mut Vec<f32>) -> [f64; ACTION_DIM] {
+        let mut o = [0.0f32; crate::env::obs::MAX_OBS_DIM];
+        let o = &mut o[..self.actor.config().input];
+        let n = obs.len().min(o.len());
+        o[..n].copy_from_slice(&obs[..n]);
         if self.needs_obstacle_stand_in() {
-            crate::env::obs::fill_absent_obstacle(&mut o);
+            crate::env::obs::fill_absent_obstacle(o);
         }
         let mut out = [0.0f32; ACTION_DIM];
-        self.actor.forward_one(&o, &mut out, scratch);
+        self.actor.forward_one(o, &mut out, scratch);
         std::array::from_fn(|k| f64::from(out[k]) * self.meta.action_scale[k])
     }
 

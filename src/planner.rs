@@ -25,7 +25,7 @@ pub use anytime::{AnytimeOptions, AnytimePlan, Budget, DEFAULT_BUDGET_MS};
 pub use lattice_search::has_clear_stance;
 pub use optimize::CLEARANCE;
 
-use crate::env::obs::{encode_with_trig, target_angle_error, target_distance, Obs};
+use crate::env::obs::{encode_with_trig, target_angle_error, target_distance, WideObs};
 use crate::env::{sim, RewardConfig};
 use crate::error::{Error, Result};
 use crate::geom::{foot_collides, Circle, CollisionModel, ConvexPolygon, Foot, Pose2, Real};
@@ -215,6 +215,8 @@ pub struct Planner {
     pub(crate) feasible: Option<crate::robot::FeasibleSet>,
     /// Farthest start–target distance of the model's training scenes, m.
     pub(crate) trained_distance: Real,
+    /// Obstacles the model sees ([`Model::view_obstacles`]; 1: the paper's).
+    pub(crate) view: usize,
 }
 
 impl Planner {
@@ -237,7 +239,15 @@ impl Planner {
                 .feasible_actions
                 .then(|| crate::robot::FeasibleSet::of_robot(&model.meta.robot)),
             trained_distance: model.meta.env.area_half_size * std::f64::consts::SQRT_2,
+            view: model.view_obstacles(),
         }
+    }
+
+    /// How many obstacles the model sees (1: the paper's; more: the nearest ones, see
+    /// [`crate::env::obs::encode_view`]).
+    #[must_use]
+    pub fn view_obstacles(&self) -> usize {
+        self.view
     }
 
     /// The robot the model was trained for.
@@ -246,8 +256,9 @@ impl Planner {
         &self.robot
     }
 
-    /// The observation of a support foot for a target and the obstacle nearest to it, as
-    /// this model reads it (see [`Model::needs_obstacle_stand_in`]).
+    /// The observation of a support foot for a target and the obstacle nearest to it (the
+    /// nearest ones, for a model that sees several), as this model reads it (see
+    /// [`Model::needs_obstacle_stand_in`]).
     #[inline]
     #[must_use]
     pub fn observe(
@@ -255,13 +266,50 @@ impl Planner {
         support: (Foot, Pose2),
         target: (Foot, Pose2),
         obstacles: &[Circle],
-    ) -> Obs {
+    ) -> WideObs {
+        if self.view > 1 {
+            return self.observe_view(support, target, obstacles, &[]);
+        }
         let (s, c) = support.1.theta.sin_cos();
         let (ts, tc) = target.1.theta.sin_cos();
         let near = nearest(support.1, obstacles);
         let mut o = encode_with_trig(support.1, s, c, support.0, target.1, ts, tc, target.0, near);
         if self.stand_in {
             crate::env::obs::fill_absent_obstacle(&mut o);
+        }
+        WideObs::new(&o, 1)
+    }
+
+    /// The observation of a model that sees several obstacles: the nearest circles and
+    /// polygon stand-in discs ([`nearest_view`]), nearest first.
+    fn observe_view(
+        &self,
+        support: (Foot, Pose2),
+        target: (Foot, Pose2),
+        circles: &[Circle],
+        polygons: &[ConvexPolygon],
+    ) -> WideObs {
+        let p = support.1.position();
+        let mut near = [Circle::new(0.0, 0.0, 0.0); crate::env::obs::MAX_VIEW];
+        let n = crate::env::obs::nearest_k(
+            support.1,
+            circles
+                .iter()
+                .copied()
+                .chain(polygons.iter().map(|poly| polygon_view(p, poly).1)),
+            self.view,
+            &mut near,
+        );
+        let mut o = crate::env::obs::encode_view(
+            support.1,
+            support.0,
+            target.1,
+            target.0,
+            &near[..n],
+            self.view,
+        );
+        if self.stand_in {
+            crate::env::obs::fill_absent_obstacle(o.base_mut());
         }
         o
     }
@@ -276,9 +324,12 @@ impl Planner {
         target: (Foot, Pose2),
         circles: &[Circle],
         polygons: &[ConvexPolygon],
-    ) -> Obs {
+    ) -> WideObs {
         if polygons.is_empty() {
             return self.observe(support, target, circles);
+        }
+        if self.view > 1 {
+            return self.observe_view(support, target, circles, polygons);
         }
         let near = nearest_view(support.1, circles, polygons);
         let (s, c) = support.1.theta.sin_cos();
@@ -297,12 +348,13 @@ impl Planner {
         if self.stand_in {
             crate::env::obs::fill_absent_obstacle(&mut o);
         }
-        o
+        WideObs::new(&o, 1)
     }
 
-    /// The actor's raw action for an observation (physical units, mirrored frame).
+    /// The actor's raw action for an observation of the model's width (physical units,
+    /// mirrored frame).
     #[inline]
-    pub fn act(&mut self, obs: &Obs) -> [Real; 3] {
+    pub fn act(&mut self, obs: &[f32]) -> [Real; 3] {
         let mut a = [0.0f32; 3];
         self.actor.forward(obs, &mut a, &mut self.scratch);
         [
@@ -315,7 +367,7 @@ impl Planner {
     /// Is the target reached from this observation?
     #[inline]
     #[must_use]
-    pub fn is_reached(&self, obs: &Obs) -> bool {
+    pub fn is_reached(&self, obs: &[f32]) -> bool {
         obs[4] == 1.0
             && target_distance(obs) < self.robot.distance_tolerance
             && target_angle_error(obs) < self.robot.angle_tolerance()
@@ -453,7 +505,7 @@ impl Planner {
     fn guarded_step(
         &mut self,
         cur: (Foot, Pose2),
-        obs: &Obs,
+        obs: &[f32],
         a: [Real; 3],
         obstacles: &[Circle],
         polygons: &[ConvexPolygon],
@@ -465,7 +517,7 @@ impl Planner {
             .chain(shortened);
         // The clear candidates, then one batched critic pass over them.
         let mut feet = Vec::with_capacity(GUARD_LATTICE.pow(3) + 3);
-        let mut x = Vec::with_capacity(feet.capacity() * 11);
+        let mut x = Vec::with_capacity(feet.capacity() * (obs.len() + 3));
         for cand in physical {
             let f = self.place(cur, cand);
             if foot_collides_any(&self.robot, f.pose, obstacles, polygons) {
@@ -529,21 +581,29 @@ pub fn nearest_view(pose: Pose2, circles: &[Circle], polygons: &[ConvexPolygon])
         if best.is_some_and(|(d, _)| (b.center - p).norm() - b.radius >= d) {
             continue;
         }
-        let d = poly.signed_distance(p);
+        let (d, disc) = polygon_view(p, poly);
         if best.is_none_or(|(bd, _)| d < bd) {
-            let q = poly.nearest_point(p);
-            let dir = q - p;
-            let len = dir.norm();
-            let r = POLYGON_STAND_IN_RADIUS;
-            let center = if d > 1e-9 && len > 1e-9 {
-                q + dir.scale(r / len)
-            } else {
-                q
-            };
-            best = Some((d, Circle { center, radius: r }));
+            best = Some((d, disc));
         }
     }
     best.map(|(_, c)| c)
+}
+
+/// A polygon as the policy is shown it from `p`: its signed distance and the stand-in
+/// disc of radius [`POLYGON_STAND_IN_RADIUS`] touching its point nearest to `p` from
+/// inside.
+fn polygon_view(p: crate::geom::Vec2, poly: &ConvexPolygon) -> (Real, Circle) {
+    let d = poly.signed_distance(p);
+    let q = poly.nearest_point(p);
+    let dir = q - p;
+    let len = dir.norm();
+    let r = POLYGON_STAND_IN_RADIUS;
+    let center = if d > 1e-9 && len > 1e-9 {
+        q + dir.scale(r / len)
+    } else {
+        q
+    };
+    (d, Circle { center, radius: r })
 }
 
 /// The obstacle nearest to a foot (by distance to its edge).

@@ -129,6 +129,22 @@ pub struct ObstacleConfig {
     /// exact test). Off in the reference presets, on in the `general` training scene.
     #[serde(default)]
     pub keep_feet_clear: bool,
+    /// How many circles a scene holds, `[lo, hi]`, drawn uniformly at reset (default
+    /// `[1, 1]`: the paper's one obstacle). Each is drawn independently as above (radius,
+    /// placement, feet kept clear); the reset options' radius and position apply to the
+    /// first only. The observation's obstacle is then the nearest one (see
+    /// [`obs`]), and every circle counts for collisions and the reward.
+    #[serde(default = "one_obstacle", skip_serializing_if = "is_one_obstacle")]
+    pub count: [u32; 2],
+}
+
+fn one_obstacle() -> [u32; 2] {
+    [1, 1]
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if signature
+fn is_one_obstacle(c: &[u32; 2]) -> bool {
+    *c == [1, 1]
 }
 
 impl ObstacleConfig {
@@ -142,6 +158,7 @@ impl ObstacleConfig {
                 placement: ObstaclePlacement::World { x: 0.3, y: 0.0 },
             }],
             keep_feet_clear: false,
+            count: one_obstacle(),
         }
     }
 }
@@ -342,6 +359,7 @@ impl EnvConfig {
                     ),
                 ],
                 keep_feet_clear: true,
+                count: one_obstacle(),
             }),
             reward: RewardConfig::default(),
             collision: CollisionModel::Exact,
@@ -369,6 +387,12 @@ impl EnvConfig {
             }
             if o.placements.is_empty() {
                 return Err(Error::config("obstacle.placements", "must not be empty"));
+            }
+            if o.count[0] == 0 || o.count[0] > o.count[1] || o.count[1] > 64 {
+                return Err(Error::config(
+                    "obstacle.count",
+                    format!("needs 1 <= lo <= hi <= 64, got {:?}", o.count),
+                ));
             }
             for (i, wp) in o.placements.iter().enumerate() {
                 let f = |n: &str| format!("obstacle.placements[{i}].{n}");
@@ -533,6 +557,8 @@ pub struct FootstepEnv {
     target_cos: Real,
     target_foot: Foot,
     obstacle: Option<Circle>,
+    /// The scene's further circles ([`ObstacleConfig::count`] > 1; empty otherwise).
+    others: Vec<Circle>,
     angle_tol: Real,
     clip: sim::StepClip,
 }
@@ -558,6 +584,7 @@ impl FootstepEnv {
             target_cos: 1.0,
             target_foot: Foot::Right,
             obstacle: None,
+            others: Vec::new(),
             angle_tol,
         };
         env.reset(rng);
@@ -622,6 +649,21 @@ impl FootstepEnv {
                 &self.config.robot,
             )),
         };
+        self.others.clear();
+        if let Some(oc) = self.config.obstacle.as_ref().filter(|o| o.count[1] > 1) {
+            let n = rng.random_range(oc.count[0]..=oc.count[1]);
+            for _ in 1..n {
+                let c = draw_obstacle(
+                    rng,
+                    oc,
+                    &ResetOptions::default(),
+                    start,
+                    target,
+                    &self.config.robot,
+                );
+                self.others.push(c);
+            }
+        }
         self.set_state(start, start_foot, target, target_foot);
         Ok(self.observation())
     }
@@ -642,15 +684,56 @@ impl FootstepEnv {
         self.target_foot = target_foot;
     }
 
-    /// Replaces the obstacle (planner use); `None` removes it.
+    /// Replaces the obstacle (planner use); `None` removes it. Further circles are kept.
     pub fn set_obstacle(&mut self, obstacle: Option<Circle>) {
         self.obstacle = obstacle;
     }
 
-    /// The current observation.
+    /// Replaces every obstacle (the first, then further ones).
+    pub fn set_obstacles(&mut self, obstacles: &[Circle]) {
+        self.obstacle = obstacles.first().copied();
+        self.others = obstacles.iter().skip(1).copied().collect();
+    }
+
+    /// Every circle of the episode (the first obstacle, then the further ones).
+    #[must_use]
+    pub fn obstacles(&self) -> Vec<Circle> {
+        self.all_obstacles().copied().collect()
+    }
+
+    fn all_obstacles(&self) -> impl Iterator<Item = &Circle> {
+        self.obstacle.iter().chain(&self.others)
+    }
+
+    /// The observation of a model that sees `view` obstacles ([`obs::encode_view`]): the
+    /// nearest ones to the support foot. `view = 1` is [`FootstepEnv::observation`].
+    #[must_use]
+    pub fn wide_observation(&self, view: usize) -> obs::WideObs {
+        let mut near = [Circle::new(0.0, 0.0, 0.0); obs::MAX_VIEW];
+        let n = obs::nearest_k(self.support, self.all_obstacles().copied(), view, &mut near);
+        obs::encode_view_with_trig(
+            self.support,
+            self.sin,
+            self.cos,
+            self.support_foot,
+            (
+                self.target,
+                self.target_sin,
+                self.target_cos,
+                self.target_foot,
+            ),
+            &near[..n],
+            view,
+        )
+    }
+
+    /// The current observation (with several circles, of the nearest one).
     #[inline]
     #[must_use]
     pub fn observation(&self) -> Obs {
+        if !self.others.is_empty() {
+            return *self.wide_observation(1).base();
+        }
         obs::encode_with_trig(
             self.support,
             self.sin,
@@ -727,7 +810,7 @@ impl FootstepEnv {
         (self.sin, self.cos) = rotate_trig(s, c, d[2], theta);
         self.support_foot = self.support_foot.other();
         let o = self.observation();
-        let collision = self.obstacle.as_ref().is_some_and(|c| {
+        let collision = self.all_obstacles().any(|c| {
             crate::geom::foot_collides_trig(
                 self.support,
                 self.sin,
@@ -741,7 +824,7 @@ impl FootstepEnv {
         let margin = self.config.reward.collision_margin;
         let penalized = collision
             || (margin > 0.0
-                && self.obstacle.as_ref().is_some_and(|c| {
+                && self.all_obstacles().any(|c| {
                     crate::geom::foot_collides_trig(
                         self.support,
                         self.sin,
@@ -1198,6 +1281,70 @@ mod tests {
         }
         // Situation FO with a 0.25 m ball (which cuts the target foot's toe) is trained on.
         assert!(big_in_front > 30, "{big_in_front}");
+    }
+
+    #[test]
+    fn several_circles_keep_the_feet_clear_and_the_observation_shows_the_nearest() {
+        let mut cfg = EnvConfig::preset("general").unwrap();
+        cfg.obstacle.as_mut().unwrap().count = [2, 5];
+        let r = cfg.robot.clone();
+        let mut rng = Rng64::seed_from_u64(3);
+        let mut env = FootstepEnv::new(cfg, &mut rng).unwrap();
+        let mut counts = [0usize; 6];
+        for _ in 0..500 {
+            env.reset(&mut rng);
+            let all = env.obstacles();
+            counts[all.len()] += 1;
+            for c in &all {
+                assert!(!target_blocked(env.target_pose(), &r, c));
+                assert!(!foot_collides(
+                    env.support_pose(),
+                    r.foot_length,
+                    r.foot_width,
+                    c,
+                    CollisionModel::Exact
+                ));
+            }
+            let near = crate::planner::nearest(env.support_pose(), &all);
+            let o = env.observation();
+            let paper = obs::encode(
+                env.support_pose(),
+                env.support_foot(),
+                env.target_pose(),
+                env.target_foot(),
+                near,
+            );
+            assert_eq!(o, paper);
+            let w = env.wide_observation(3);
+            assert_eq!(w.base(), &o);
+            assert_eq!(w.len(), 14);
+            assert!(w[10] > 0.0 || all.len() < 2 || all.iter().any(|c| c.radius == 0.0));
+        }
+        assert!(counts[2..=5].iter().all(|&n| n > 50), "{counts:?}");
+        assert_eq!(counts[0] + counts[1], 0);
+    }
+
+    #[test]
+    fn every_circle_counts_for_collisions_and_the_reward() {
+        let cfg = EnvConfig::preset("general").unwrap();
+        let mut rng = Rng64::seed_from_u64(4);
+        let mut env = FootstepEnv::new(cfg, &mut rng).unwrap();
+        let far = Circle::new(5.0, 5.0, 0.1);
+        // From right support at the origin, a zero step puts the left foot at (0, 0.15).
+        let on_it = Circle::new(0.0, 0.15, 0.05);
+        for (obstacles, hit) in [(vec![far], false), (vec![far, on_it], true)] {
+            env.set_obstacles(&obstacles);
+            env.set_state(
+                Pose2::new(0.0, 0.0, 0.0),
+                Foot::Right,
+                Pose2::new(1.0, 0.0, 0.0),
+                Foot::Right,
+            );
+            let s = env.step([0.0, 0.0, 0.0]);
+            assert_eq!(s.info.collision, hit);
+            assert_eq!(s.reward < -9.0, hit, "{}", s.reward);
+            assert_eq!(env.obstacles(), obstacles);
+        }
     }
 
     #[test]

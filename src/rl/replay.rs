@@ -6,13 +6,13 @@ use rand::Rng;
 /// A sampled minibatch, row-major, reused between samples.
 #[derive(Debug, Clone, Default)]
 pub struct Batch {
-    /// Observations, `n × OBS_DIM`.
+    /// Observations, `n × obs_dim` (the buffer's observation width).
     pub obs: Vec<f32>,
     /// Actions (scaled to `[-1, 1]`), `n × ACTION_DIM`.
     pub actions: Vec<f32>,
     /// Rewards, `n`.
     pub rewards: Vec<f32>,
-    /// Next observations, `n × OBS_DIM`.
+    /// Next observations, `n × obs_dim`.
     pub next_obs: Vec<f32>,
     /// 1.0 where the transition terminated the MDP (not where it was truncated), `n`.
     pub terminated: Vec<f32>,
@@ -35,6 +35,7 @@ impl Batch {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReplayBuffer {
     capacity: usize,
+    obs_dim: usize,
     len: usize,
     pos: usize,
     obs: Vec<f32>,
@@ -51,15 +52,27 @@ impl ReplayBuffer {
     /// If `capacity == 0` (configs are validated before).
     #[must_use]
     pub fn new(capacity: usize) -> Self {
+        Self::with_obs_dim(capacity, OBS_DIM)
+    }
+
+    /// [`ReplayBuffer::new`] for observations of `obs_dim` floats (a model that sees
+    /// several obstacles, [`crate::env::obs::obs_dim`]).
+    ///
+    /// # Panics
+    /// If `capacity == 0` or `obs_dim == 0`.
+    #[must_use]
+    pub fn with_obs_dim(capacity: usize, obs_dim: usize) -> Self {
         assert!(capacity > 0, "replay capacity must be > 0");
+        assert!(obs_dim > 0, "observation width must be > 0");
         Self {
             capacity,
+            obs_dim,
             len: 0,
             pos: 0,
-            obs: vec![0.0; capacity * OBS_DIM],
+            obs: vec![0.0; capacity * obs_dim],
             actions: vec![0.0; capacity * ACTION_DIM],
             rewards: vec![0.0; capacity],
-            next_obs: vec![0.0; capacity * OBS_DIM],
+            next_obs: vec![0.0; capacity * obs_dim],
             terminated: vec![0.0; capacity],
         }
     }
@@ -79,21 +92,30 @@ impl ReplayBuffer {
     pub fn capacity(&self) -> usize {
         self.capacity
     }
+    /// Observation width.
+    #[must_use]
+    pub fn obs_dim(&self) -> usize {
+        self.obs_dim
+    }
 
     /// Appends one transition.
+    ///
+    /// # Panics
+    /// If an observation is not [`ReplayBuffer::obs_dim`] long (a caller bug).
     pub fn push(
         &mut self,
-        obs: &[f32; OBS_DIM],
+        obs: &[f32],
         action: &[f32; ACTION_DIM],
         reward: f32,
-        next_obs: &[f32; OBS_DIM],
+        next_obs: &[f32],
         terminated: bool,
     ) {
+        let d = self.obs_dim;
         let i = self.pos;
-        self.obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(obs);
+        self.obs[i * d..(i + 1) * d].copy_from_slice(obs);
         self.actions[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(action);
         self.rewards[i] = reward;
-        self.next_obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(next_obs);
+        self.next_obs[i * d..(i + 1) * d].copy_from_slice(next_obs);
         self.terminated[i] = if terminated { 1.0 } else { 0.0 };
         self.pos = (self.pos + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
@@ -105,20 +127,19 @@ impl ReplayBuffer {
     /// If the buffer is empty.
     pub fn sample(&self, n: usize, rng: &mut impl Rng, batch: &mut Batch) {
         assert!(self.len > 0, "sampling an empty replay buffer");
-        batch.obs.resize(n * OBS_DIM, 0.0);
+        let d = self.obs_dim;
+        batch.obs.resize(n * d, 0.0);
         batch.actions.resize(n * ACTION_DIM, 0.0);
         batch.rewards.resize(n, 0.0);
-        batch.next_obs.resize(n * OBS_DIM, 0.0);
+        batch.next_obs.resize(n * d, 0.0);
         batch.terminated.resize(n, 0.0);
         for r in 0..n {
             let i = rng.random_range(0..self.len);
-            batch.obs[r * OBS_DIM..(r + 1) * OBS_DIM]
-                .copy_from_slice(&self.obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+            batch.obs[r * d..(r + 1) * d].copy_from_slice(&self.obs[i * d..(i + 1) * d]);
             batch.actions[r * ACTION_DIM..(r + 1) * ACTION_DIM]
                 .copy_from_slice(&self.actions[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
             batch.rewards[r] = self.rewards[i];
-            batch.next_obs[r * OBS_DIM..(r + 1) * OBS_DIM]
-                .copy_from_slice(&self.next_obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+            batch.next_obs[r * d..(r + 1) * d].copy_from_slice(&self.next_obs[i * d..(i + 1) * d]);
             batch.terminated[r] = self.terminated[i];
         }
     }
@@ -140,32 +161,34 @@ impl ReplayBuffer {
         )
     }
 
-    /// Rebuilds a buffer from [`ReplayBuffer::raw`] parts.
+    /// Rebuilds a buffer of observations `obs_dim` wide from [`ReplayBuffer::raw`] parts.
     ///
     /// # Errors
     /// A message when lengths do not match the capacity or `len`/`pos` are out of range.
     pub fn from_raw(
         capacity: usize,
+        obs_dim: usize,
         len: usize,
         pos: usize,
         arrays: [Vec<f32>; 5],
     ) -> Result<Self, String> {
         let [obs, actions, rewards, next_obs, terminated] = arrays;
-        if capacity == 0 || len > capacity || pos >= capacity {
+        if capacity == 0 || obs_dim == 0 || len > capacity || pos >= capacity {
             return Err(format!(
                 "replay buffer: len {len} / pos {pos} out of range for capacity {capacity}"
             ));
         }
-        if obs.len() != capacity * OBS_DIM
+        if obs.len() != capacity * obs_dim
             || actions.len() != capacity * ACTION_DIM
             || rewards.len() != capacity
-            || next_obs.len() != capacity * OBS_DIM
+            || next_obs.len() != capacity * obs_dim
             || terminated.len() != capacity
         {
             return Err("replay buffer: array lengths do not match its capacity".into());
         }
         Ok(Self {
             capacity,
+            obs_dim,
             len,
             pos,
             obs,
@@ -205,8 +228,15 @@ mod tests {
         }
         let (len, pos, arrays) = b.raw();
         let arrays = arrays.map(<[f32]>::to_vec);
-        let c = ReplayBuffer::from_raw(3, len, pos, arrays).unwrap();
+        let c = ReplayBuffer::from_raw(3, 8, len, pos, arrays.clone()).unwrap();
         assert_eq!(b, c);
-        assert!(ReplayBuffer::from_raw(3, 4, 0, Default::default()).is_err());
+        assert!(ReplayBuffer::from_raw(3, 14, len, pos, arrays).is_err());
+        assert!(ReplayBuffer::from_raw(3, 8, 4, 0, Default::default()).is_err());
+        // A wider buffer stores and samples rows of its width.
+        let mut w = ReplayBuffer::with_obs_dim(2, 14);
+        w.push(&[1.0; 14], &[0.0; 3], 1.0, &[2.0; 14], false);
+        w.sample(4, &mut rng, &mut batch);
+        assert_eq!(batch.obs, vec![1.0; 4 * 14]);
+        assert_eq!(batch.next_obs, vec![2.0; 4 * 14]);
     }
 }

@@ -202,8 +202,14 @@ impl Td3Config {
     /// The actor's network shape: obs → `net_arch` → 3, tanh output.
     #[must_use]
     pub fn actor_config(&self) -> MlpConfig {
+        self.actor_config_for(OBS_DIM)
+    }
+
+    /// [`Td3Config::actor_config`] for observations of `obs_dim` floats.
+    #[must_use]
+    pub fn actor_config_for(&self, obs_dim: usize) -> MlpConfig {
         MlpConfig {
-            input: OBS_DIM,
+            input: obs_dim,
             hidden: self.net_arch.clone(),
             output: ACTION_DIM,
             leaky_slope: self.leaky_slope,
@@ -214,8 +220,14 @@ impl Td3Config {
     /// A critic's shape: (obs, action) → `qf_net_arch` → 1.
     #[must_use]
     pub fn critic_config(&self) -> MlpConfig {
+        self.critic_config_for(OBS_DIM)
+    }
+
+    /// [`Td3Config::critic_config`] for observations of `obs_dim` floats.
+    #[must_use]
+    pub fn critic_config_for(&self, obs_dim: usize) -> MlpConfig {
         MlpConfig {
-            input: OBS_DIM + ACTION_DIM,
+            input: obs_dim + ACTION_DIM,
             hidden: self
                 .qf_net_arch
                 .clone()
@@ -231,10 +243,19 @@ impl Td3Config {
     /// # Errors
     /// [`Error::InvalidConfig`].
     pub fn init(&self, rng: &mut impl Rng) -> Result<Td3> {
+        self.init_with_obs_dim(rng, OBS_DIM)
+    }
+
+    /// [`Td3Config::init`] for observations of `obs_dim` floats (a model that sees
+    /// several obstacles).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`].
+    pub fn init_with_obs_dim(&self, rng: &mut impl Rng, obs_dim: usize) -> Result<Td3> {
         self.validate()?;
-        let actor = self.actor_config().init(rng);
-        let critic1 = self.critic_config().init(rng);
-        let critic2 = self.critic_config().init(rng);
+        let actor = self.actor_config_for(obs_dim).init(rng);
+        let critic1 = self.critic_config_for(obs_dim).init(rng);
+        let critic2 = self.critic_config_for(obs_dim).init(rng);
         Ok(Td3::from_networks(self.clone(), actor, critic1, critic2))
     }
 }
@@ -350,9 +371,15 @@ impl Td3 {
         }
     }
 
+    /// Observation width of the actor's input.
+    #[must_use]
+    pub fn obs_dim(&self) -> usize {
+        self.actor.config().input
+    }
+
     /// Deterministic action of the actor, scaled to `[-1, 1]`.
     #[must_use]
-    pub fn act(&self, obs: &[f32; OBS_DIM]) -> [f32; ACTION_DIM] {
+    pub fn act(&self, obs: &[f32]) -> [f32; ACTION_DIM] {
         let mut out = [0.0f32; ACTION_DIM];
         let mut scratch = Vec::new();
         self.actor.forward_one(obs, &mut out, &mut scratch);
@@ -362,12 +389,13 @@ impl Td3 {
     /// One TD3 gradient step on `batch` with learning rate `lr`.
     pub fn train_step(&mut self, batch: &Batch, lr: f32, rng: &mut impl Rng) -> TrainLosses {
         let n = batch.len();
+        let d = self.obs_dim();
         let cfg = &self.config;
         // Target actions with clipped smoothing noise (the target actor runs on the two
         // halves of the batch in parallel).
         let h = split_point(n);
         {
-            let (xa, xb) = batch.next_obs.split_at(h * OBS_DIM);
+            let (xa, xb) = batch.next_obs.split_at(h * d);
             let [ha, hb] = &mut self.halves;
             let at = &self.actor_target;
             rayon::join(
@@ -390,7 +418,7 @@ impl Td3 {
         self.next_in.clear();
         for i in 0..n {
             self.next_in
-                .extend_from_slice(&batch.next_obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+                .extend_from_slice(&batch.next_obs[i * d..(i + 1) * d]);
             for k in 0..ACTION_DIM {
                 let z: f32 = StandardNormal.sample(rng);
                 let eps = (z * cfg.target_policy_noise)
@@ -411,7 +439,7 @@ impl Td3 {
             self.y
                 .push(batch.rewards[i] + (1.0 - batch.terminated[i]) * cfg.gamma * q);
         }
-        build_critic_input(&mut self.critic_in, &batch.obs, &batch.actions, n);
+        build_critic_input(&mut self.critic_in, &batch.obs, &batch.actions, n, d);
         let (c1, c2) = (&mut self.critic1, &mut self.critic2);
         let (input, y) = (&self.critic_in, &self.y);
         let (l1, l2) = rayon::join(|| c1.regress(input, y, lr), || c2.regress(input, y, lr));
@@ -437,7 +465,7 @@ impl Td3 {
     /// computed on the two halves of the batch in parallel and their gradients summed.
     fn actor_update(&mut self, obs: &[f32], n: usize, lr: f32) -> f32 {
         let h = split_point(n);
-        let (oa, ob) = obs.split_at(h * OBS_DIM);
+        let (oa, ob) = obs.split_at(h * self.obs_dim());
         let [ha, hb] = &mut self.halves;
         let (actor, critic) = (&self.actor, &self.critic1.net);
         let (feasible, penalty) = (self.feasible.as_ref(), self.config.action_penalty);
@@ -503,7 +531,8 @@ impl Half {
         total: usize,
     ) -> f64 {
         self.grads.iter_mut().for_each(|x| *x = 0.0);
-        let m = obs.len() / OBS_DIM;
+        let d = actor.config().input;
+        let m = obs.len() / d;
         if m == 0 {
             return 0.0;
         }
@@ -517,12 +546,12 @@ impl Half {
                 .chunks_exact_mut(ACTION_DIM)
                 .for_each(|u| f.project(u));
         }
-        build_critic_input(&mut self.critic_in, obs, &self.acts, m);
+        build_critic_input(&mut self.critic_in, obs, &self.acts, m, d);
         let q = critic.forward(&self.critic_in, m, &mut self.pi_cache);
         let mut loss = -q.iter().map(|&v| f64::from(v)).sum::<f64>() * f64::from(inv);
         self.q_grad.clear();
         self.q_grad.resize(m, -inv);
-        self.grad_in.resize(m * (OBS_DIM + ACTION_DIM), 0.0);
+        self.grad_in.resize(m * (d + ACTION_DIM), 0.0);
         critic.backward(
             &mut self.pi_cache,
             &self.q_grad,
@@ -530,8 +559,8 @@ impl Half {
             Some(&mut self.grad_in),
         );
         self.grad_a.clear();
-        for row in self.grad_in.chunks_exact(OBS_DIM + ACTION_DIM) {
-            self.grad_a.extend_from_slice(&row[OBS_DIM..]);
+        for row in self.grad_in.chunks_exact(d + ACTION_DIM) {
+            self.grad_a.extend_from_slice(&row[d..]);
         }
         if let Some(f) = feasible {
             let w = penalty * inv;
@@ -554,11 +583,11 @@ impl Half {
     }
 }
 
-/// Row-wise concatenation `[obs | actions]`.
-fn build_critic_input(out: &mut Vec<f32>, obs: &[f32], actions: &[f32], n: usize) {
+/// Row-wise concatenation `[obs | actions]` of `n` rows, observations `d` wide.
+fn build_critic_input(out: &mut Vec<f32>, obs: &[f32], actions: &[f32], n: usize, d: usize) {
     out.clear();
     for i in 0..n {
-        out.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
+        out.extend_from_slice(&obs[i * d..(i + 1) * d]);
         out.extend_from_slice(&actions[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
     }
 }

@@ -23,6 +23,7 @@ use crate::eval::{evaluate, EvalReport};
 use crate::geom::{CollisionModel, Real};
 use crate::model::{push_mlp, read_mlp, Model};
 use crate::nn::adam::Adam;
+use crate::nn::mlp::{Mlp, MlpConfig};
 use crate::robot::RobotConfig;
 use crate::tensors::{NamedTensor, TensorFile};
 use rand::{Rng, SeedableRng};
@@ -66,6 +67,16 @@ pub struct TrainConfig {
     pub eval_seed: u64,
     /// Checkpoint every this many steps.
     pub checkpoint_freq: u64,
+    /// Obstacles the policy sees (1: the paper's 8-float observation; up to
+    /// [`crate::env::obs::MAX_VIEW`]: the nearest ones, [`crate::env::obs::encode_view`]).
+    /// The model's observation layout records it.
+    pub view_obstacles: usize,
+    /// Start from this model's networks instead of random ones (`None`: random). It must
+    /// have the config's hidden sizes and robot and see at most `view_obstacles`
+    /// obstacles; its first layers are widened with zero weights for the further
+    /// obstacles, so training starts from exactly its policy and values (e.g. the paper's
+    /// 8-float model fine-tuned to see three obstacles). Optimiser states start fresh.
+    pub init_model: Option<std::path::PathBuf>,
     /// TD3 hyperparameters.
     pub td3: Td3Config,
 }
@@ -85,6 +96,8 @@ impl Default for TrainConfig {
             eval_episodes: 300,
             eval_seed: 1_000_000,
             checkpoint_freq: 100_000,
+            view_obstacles: 1,
+            init_model: None,
             td3: Td3Config::default(),
         }
     }
@@ -143,6 +156,16 @@ impl TrainConfig {
         }
         if self.eval_episodes == 0 {
             return Err(Error::config("eval_episodes", "must be >= 1"));
+        }
+        if !(1..=crate::env::obs::MAX_VIEW).contains(&self.view_obstacles) {
+            return Err(Error::config(
+                "view_obstacles",
+                format!(
+                    "must be in 1..={}, got {}",
+                    crate::env::obs::MAX_VIEW,
+                    self.view_obstacles
+                ),
+            ));
         }
         Ok(())
     }
@@ -281,12 +304,17 @@ pub fn train(
     let cfg_text = toml::to_string(config).map_err(|e| Error::Checkpoint(e.to_string()))?;
 
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(config.seed);
-    let mut td3 = config.td3.init(&mut rng)?;
+    let view = config.view_obstacles;
+    let od = crate::env::obs::obs_dim(view);
+    let mut td3 = config.td3.init_with_obs_dim(&mut rng, od)?;
+    if let Some(path) = &config.init_model {
+        td3 = widened_start(config, path, od)?;
+    }
     if config.td3.feasible_actions {
         td3.feasible = Some(super::td3::FeasibleSet::of_robot(&env_cfg.robot));
     }
-    let mut buffer = ReplayBuffer::new(config.td3.buffer_size);
-    let mut venv = VecEnv::new(&env_cfg, config.n_envs, config.seed.wrapping_add(1))?;
+    let mut buffer = ReplayBuffer::with_obs_dim(config.td3.buffer_size, od);
+    let mut venv = VecEnv::with_view(&env_cfg, config.n_envs, config.seed.wrapping_add(1), view)?;
     let mut c = Counters {
         steps: 0,
         episodes: 0,
@@ -314,10 +342,11 @@ pub fn train(
             // A checkpoint of an older version: fresh episodes, from a stream that depends
             // on where we resume.
             None => {
-                venv = VecEnv::new(
+                venv = VecEnv::with_view(
                     &env_cfg,
                     config.n_envs,
                     config.seed ^ c.steps.wrapping_mul(0x9E37_79B9),
+                    view,
                 )?;
             }
         }
@@ -371,7 +400,7 @@ pub fn train(
             let a: [f32; 3] = if c.steps < cfg.learning_starts {
                 std::array::from_fn(|_| rng.random_range(-1.0f32..1.0))
             } else {
-                let mut a = td3.act(&venv.observations()[i]);
+                let mut a = td3.act(&venv.wide_observations()[i * od..(i + 1) * od]);
                 for v in &mut a {
                     let z: f32 = StandardNormal.sample(&mut rng);
                     *v = (*v + sigma * z).clamp(-1.0, 1.0);
@@ -385,21 +414,27 @@ pub fn train(
             scaled[i] = a;
             actions[i] = std::array::from_fn(|k| Real::from(a[k] * scale[k]));
         }
-        let obs_before: Vec<_> = venv.observations().to_vec();
+        let obs_before: Vec<f32> = venv.wide_observations().to_vec();
         let mut episode_ended = false;
-        for (i, s) in venv.step(&actions).iter().enumerate() {
+        let outcomes: Vec<(f32, bool, bool)> = venv
+            .step(&actions)
+            .iter()
+            .map(|s| (s.step.reward as f32, s.step.terminated, s.step.truncated))
+            .collect();
+        for (i, &(reward, terminated, truncated)) in outcomes.iter().enumerate() {
+            let row = i * od..(i + 1) * od;
             buffer.push(
-                &obs_before[i],
+                &obs_before[row.clone()],
                 &scaled[i],
-                s.step.reward as f32,
-                &s.step.obs,
-                s.step.terminated,
+                reward,
+                &venv.stepped_observations()[row],
+                terminated,
             );
             ep_len[i] += 1;
-            if s.step.terminated || s.step.truncated {
+            if terminated || truncated {
                 episode_ended = true;
                 c.episodes += 1;
-                recent.push_back((s.step.terminated, ep_len[i]));
+                recent.push_back((terminated, ep_len[i]));
                 if recent.len() > 100 {
                     recent.pop_front();
                 }
@@ -501,6 +536,66 @@ pub fn train(
     }
 }
 
+/// The agent of [`TrainConfig::init_model`]: that model's networks, their inputs widened
+/// to `od` observation floats (the new columns zero, the critics' action columns moved
+/// after them).
+fn widened_start(config: &TrainConfig, path: &Path, od: usize) -> Result<Td3> {
+    let m = Model::load(path).map_err(|e| Error::config("init_model", e.to_string()))?;
+    if m.meta.robot != config.robot {
+        return Err(Error::config(
+            "init_model",
+            "the model was trained for another robot",
+        ));
+    }
+    let src_od = m.actor.config().input;
+    if src_od > od {
+        return Err(Error::config(
+            "init_model",
+            format!(
+                "the model reads {src_od} observation floats, more than the {od} of view_obstacles"
+            ),
+        ));
+    }
+    let widen = |src: &Mlp, cfg: MlpConfig, map: &dyn Fn(usize) -> usize| -> Result<Mlp> {
+        if src.config().hidden != cfg.hidden {
+            return Err(Error::config(
+                "init_model",
+                format!(
+                    "hidden layers {:?} differ from the config's {:?}",
+                    src.config().hidden,
+                    cfg.hidden
+                ),
+            ));
+        }
+        let mut net = Mlp::zeros(cfg).map_err(|e| Error::config("init_model", e))?;
+        for i in 0..src.num_layers() {
+            let l = src.layout()[i];
+            let w = src.layer_weights(i);
+            let b = src.layer_bias(i);
+            let w = if i == 0 {
+                let inp = net.layout()[0].input;
+                let mut wide = vec![0.0f32; l.output * inp];
+                for o in 0..l.output {
+                    for j in 0..l.input {
+                        wide[o * inp + map(j)] = w[o * l.input + j];
+                    }
+                }
+                wide
+            } else {
+                w
+            };
+            net.set_layer(i, &w, b)
+                .map_err(|e| Error::config("init_model", e))?;
+        }
+        Ok(net)
+    };
+    let actor = widen(&m.actor, config.td3.actor_config_for(od), &|j| j)?;
+    let shift = |j: usize| if j < src_od { j } else { j + od - src_od };
+    let c1 = widen(&m.critic1, config.td3.critic_config_for(od), &shift)?;
+    let c2 = widen(&m.critic2, config.td3.critic_config_for(od), &shift)?;
+    Ok(Td3::from_networks(config.td3.clone(), actor, c1, c2))
+}
+
 fn nan_to(v: Real, d: Real) -> Real {
     if v.is_nan() {
         d
@@ -557,6 +652,17 @@ pub fn evaluate_model(
     seed: u64,
 ) -> Result<(EvalReport, Vec<crate::eval::EpisodeOutcome>)> {
     let mut scratch = Vec::new();
+    let view = model.view_obstacles();
+    if view > 1 {
+        return crate::eval::evaluate_view(
+            env,
+            &ResetOptions::default(),
+            episodes,
+            seed,
+            view,
+            |o| model.policy_action(o, &mut scratch),
+        );
+    }
     evaluate(env, &ResetOptions::default(), episodes, seed, |o| {
         model.policy_action(o, &mut scratch)
     })
@@ -744,9 +850,10 @@ fn load_checkpoint(
         )));
     }
     let arr = |name: &str, n: usize| file.f32(&format!("replay.{name}"), &[n]).map_err(ck);
-    let od = crate::env::OBS_DIM;
+    let od = buffer.obs_dim();
     *buffer = ReplayBuffer::from_raw(
         cap,
+        od,
         state.replay_len,
         state.replay_pos,
         [
@@ -812,6 +919,200 @@ mod tests {
     /// A run killed after a checkpoint resumes from it and finishes with one CSV row per
     /// evaluation; a fresh run refuses a folder that holds one, and a resume refuses
     /// another config.
+    /// A run whose policy sees three obstacles among several circles writes a model whose
+    /// layout says so; it loads, plans and forecasts with 14-float observations, resumes
+    /// from its checkpoint, and its observation width is checked against its networks.
+    #[test]
+    fn a_wider_view_trains_a_model_that_loads_plans_and_resumes() {
+        let dir = temp_dir("train_view3");
+        let text = r#"
+view_obstacles = 3
+[obstacle]
+radius = [0.05, 0.2]
+count = [1, 4]
+keep_feet_clear = true
+[[obstacle.placements]]
+weight = 1.0
+placement = { kind = "between", t = [0.2, 0.8], lateral = 0.3 }
+"#;
+        let mut cfg: TrainConfig = toml::from_str(text).unwrap();
+        let t = tiny();
+        cfg.n_timesteps = t.n_timesteps;
+        cfg.seed = t.seed;
+        cfg.eval_freq = t.eval_freq;
+        cfg.eval_episodes = t.eval_episodes;
+        cfg.checkpoint_freq = t.checkpoint_freq;
+        cfg.td3 = t.td3.clone();
+        let killed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            train(&cfg, &dir, false, &mut DieAt(2_000))
+        }));
+        assert!(killed.is_err());
+        let model = train(&cfg, &dir, true, &mut NoObserver).unwrap();
+        assert_eq!(model.view_obstacles(), 3);
+        assert_eq!(model.actor.config().input, 14);
+        let loaded = Model::load(&dir.join("model")).unwrap();
+        assert_eq!(loaded.view_obstacles(), 3);
+        assert_eq!(loaded.meta.env.obstacle.as_ref().unwrap().count, [1, 4]);
+        let mut p = crate::planner::Planner::new(&loaded);
+        assert_eq!(p.view_obstacles(), 3);
+        let start = (
+            crate::geom::Foot::Left,
+            crate::geom::Pose2::new(-1.0, 0.3, 0.0),
+        );
+        let target = (
+            crate::geom::Foot::Right,
+            crate::geom::Pose2::new(0.0, 0.0, 0.0),
+        );
+        let circles = [
+            crate::geom::Circle::new(-0.5, 0.1, 0.1),
+            crate::geom::Circle::new(-0.3, -0.3, 0.1),
+        ];
+        let o = p.observe(start, target, &circles);
+        assert_eq!(o.len(), 14);
+        assert_eq!(o[10], 0.1f32); // the second nearest circle's radius
+        let mut req = crate::planner::PlanRequest::new(start, target);
+        req.obstacles = circles.to_vec();
+        let plan = p.plan(&req).unwrap();
+        assert!(plan.steps >= 1);
+        assert!(p.forecast(start, target, &circles).steps >= 1.0);
+        // The planner's plain roll-out is the actor in the environment, step for step,
+        // among several circles: the planner observes them as the environment does.
+        let env = loaded.meta.env.clone();
+        let opts = ResetOptions::default();
+        let mut scratch = Vec::new();
+        let (a, oa) = crate::eval::evaluate_view(&env, &opts, 20, 3, 3, |o| {
+            loaded.policy_action(o, &mut scratch)
+        })
+        .unwrap();
+        let (_, ob) = crate::eval::evaluate_planner(&env, &opts, 20, 3, &mut p, 1, false).unwrap();
+        assert_eq!(oa, ob);
+        assert!(a.collision_rate > 0.0);
+        // The paper's 8 floats read as "no further obstacle".
+        let mut o14 = [0.0f32; 14];
+        o14[..8].copy_from_slice(&o[..8]);
+        assert_eq!(
+            loaded.policy_action(&o[..8], &mut scratch),
+            loaded.policy_action(&o14, &mut scratch)
+        );
+        // A layout that does not match the networks' width is refused.
+        let (tensors, json) = loaded.to_bytes().unwrap();
+        let mut meta: serde_json::Value = serde_json::from_str(&json).unwrap();
+        meta["observation_layout"] = serde_json::json!(crate::env::obs::obs_layout(2));
+        let e = Model::from_bytes(&tensors, &meta.to_string())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("actor must map 11 inputs"), "{e}");
+        meta["observation_layout"] = serde_json::json!(["target_x"]);
+        let e = Model::from_bytes(&tensors, &meta.to_string())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("observation layout"), "{e}");
+        let bad = TrainConfig {
+            view_obstacles: 5,
+            ..cfg.clone()
+        };
+        assert!(bad
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("view_obstacles"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// Starting from the paper's model widened to three obstacles gives exactly its
+    /// actions and values whatever the further obstacles; other sizes are refused.
+    #[test]
+    fn a_widened_start_acts_and_values_as_the_model_it_starts_from() {
+        let dir = temp_dir("init_model");
+        let m = Model::embedded().unwrap();
+        m.save(&dir).unwrap();
+        let cfg = TrainConfig {
+            view_obstacles: 3,
+            init_model: Some(dir.clone()),
+            td3: Td3Config {
+                net_arch: vec![64, 64],
+                qf_net_arch: Some(vec![128, 128]),
+                ..Td3Config::default()
+            },
+            ..TrainConfig::default()
+        };
+        let td3 = widened_start(&cfg, &dir, 14).unwrap();
+        let o8 = [0.5f32, -0.2, 0.9, 0.1, 1.0, 0.3, 0.05, 0.12];
+        let mut scratch = Vec::new();
+        let mut a8 = [0.0f32; 3];
+        m.actor.forward_one(&o8, &mut a8, &mut scratch);
+        for extra in [0.0f32, 0.37, -1.5] {
+            let mut o14 = [extra; 14];
+            o14[..8].copy_from_slice(&o8);
+            let a14 = td3.act(&o14);
+            for k in 0..3 {
+                assert!((a14[k] - a8[k]).abs() < 1e-5, "{a14:?} {a8:?}");
+            }
+            let mut x8 = o8.to_vec();
+            x8.extend_from_slice(&a8);
+            let mut x14 = o14.to_vec();
+            x14.extend_from_slice(&a8);
+            let (mut q8, mut q14) = ([0.0f32], [0.0f32]);
+            m.critic1.forward_one(&x8, &mut q8, &mut scratch);
+            td3.critic1.net.forward_one(&x14, &mut q14, &mut scratch);
+            assert!((q8[0] - q14[0]).abs() < 1e-4, "{q8:?} {q14:?}");
+        }
+        // With weights on the further obstacles (so that they steer it) and a competent
+        // policy, the planner's plain roll-out is still the actor in the environment,
+        // episode for episode, among several circles.
+        let mut actor = td3.actor.clone();
+        let l = actor.layout()[0];
+        let mut w = actor.layer_weights(0);
+        for o in 0..l.output {
+            for j in 8..14 {
+                w[o * l.input + j] = 0.05 * (((o * 7 + j * 13) % 11) as f32 - 5.0) / 5.0;
+            }
+        }
+        let b = actor.layer_bias(0).to_vec();
+        actor.set_layer(0, &w, &b).unwrap();
+        let mut env = m.meta.env.clone();
+        env.obstacle.as_mut().unwrap().count = [2, 5];
+        let mut meta = Model::make_meta(
+            "general",
+            &env,
+            0.98,
+            actor.config(),
+            td3.critic1.net.config(),
+            0,
+            None,
+        );
+        meta.feasible_actions = m.meta.feasible_actions;
+        let wide = Model {
+            meta,
+            actor,
+            critic1: td3.critic1.net.clone(),
+            critic2: td3.critic2.net.clone(),
+        };
+        assert_eq!(wide.view_obstacles(), 3);
+        let opts = ResetOptions::default();
+        let (a, oa) = crate::eval::evaluate_view(&env, &opts, 40, 11, 3, |o| {
+            wide.policy_action(o, &mut scratch)
+        })
+        .unwrap();
+        let mut p = crate::planner::Planner::new(&wide);
+        let (b, ob) = crate::eval::evaluate_planner(&env, &opts, 40, 11, &mut p, 1, false).unwrap();
+        assert_eq!(oa, ob);
+        assert_eq!(a, b);
+        assert!(a.success_rate > 0.5, "{a:?}");
+        let other = TrainConfig {
+            td3: Td3Config {
+                net_arch: vec![32, 32],
+                ..cfg.td3.clone()
+            },
+            ..cfg.clone()
+        };
+        let e = widened_start(&other, &dir, 14).err().unwrap().to_string();
+        assert!(e.contains("hidden layers"), "{e}");
+        let e = widened_start(&cfg, &dir, 5).err().unwrap().to_string();
+        assert!(e.contains("more than"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn a_killed_run_resumes_from_its_checkpoint() {
         let dir = temp_dir("train_resume");
