@@ -131,9 +131,7 @@ impl Planner {
     /// the training distance? (Where it cannot, [`Planner::forecast_scene`] plans.)
     #[must_use]
     pub fn critic_sees(&self, scene: &crate::scene::Scene) -> bool {
-        scene.polygons.is_empty()
-            && scene.circles.len() <= self.view
-            && self.in_training_range(scene)
+        scene.polygons.is_empty() && scene.circles.len() <= 1 && self.in_training_range(scene)
     }
 
     /// Forecasts the steps of a scene with whatever can see what matters (see
