@@ -1325,6 +1325,19 @@ mod tests {
     }
 
     #[test]
+    fn a_bad_obstacle_count_is_named() {
+        for bad in [[0, 2], [3, 2], [1, 65]] {
+            let mut cfg = EnvConfig::preset("general").unwrap();
+            cfg.obstacle.as_mut().unwrap().count = bad;
+            let e = cfg.validate().unwrap_err().to_string();
+            assert!(e.contains("obstacle.count"), "{e}");
+        }
+        // The paper's one obstacle is not written out (model files stay as they were).
+        let json = serde_json::to_string(&EnvConfig::preset("general").unwrap()).unwrap();
+        assert!(!json.contains("count"), "{json}");
+    }
+
+    #[test]
     fn every_circle_counts_for_collisions_and_the_reward() {
         let cfg = EnvConfig::preset("general").unwrap();
         let mut rng = Rng64::seed_from_u64(4);
