@@ -256,27 +256,27 @@ impl Planner {
         };
         let carrots: [Real; 3] = [0.6, 0.35, 1.0];
 
-        // 1. The deterministic roll-outs: guided first when the way is blocked.
+        // 1. The deterministic roll-outs (guided ones too when the way is blocked), then
+        // offered valid and shortest first: the shortest is shortened first, and a longer
+        // one only when it can still beat it (a wall's direct way round may need 27 raw
+        // steps where the guided roll-outs need 41, and shortening the 41 first spent
+        // the budget).
+        let rank = |c: &mut Vec<(Vec<Footstep>, bool, &'static str)>| {
+            c.sort_by_key(|(f, r, _)| (!ok(f, *r), f.len()));
+        };
+        let mut cands = Vec::with_capacity(3);
         if let (true, Some(p)) = (blocked, &guide_path) {
             for &l in &carrots[..2] {
-                let c = cap(&best);
-                let dl = if best.is_some() {
-                    deadline.get()
-                } else {
-                    first_deadline
-                };
-                let (f, r) = self.guided_rollout(&req, Some(p), l, c, dl, None);
-                offer(f, r, "guided-rollout", &mut best, &mut fallback);
+                let (f, r) = self.guided_rollout(&req, Some(p), l, cap0, first_deadline, None);
+                cands.push((f, r, "guided-rollout"));
             }
         }
-        let c = cap(&best);
-        let dl = if best.is_some() {
-            deadline.get()
-        } else {
-            first_deadline
-        };
-        let (f, r) = self.guided_rollout(&req, None, 0.0, c, dl, None);
-        offer(f, r, "rollout", &mut best, &mut fallback);
+        let (f, r) = self.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
+        cands.push((f, r, "rollout"));
+        rank(&mut cands);
+        for (f, r, tag) in cands {
+            offer(f, r, tag, &mut best, &mut fallback);
+        }
 
         // 3. Perturbed roll-outs; round a blocked way only for BLOCKED_LOOP_SHARE of the
         // budget, the rest goes to the polish.
@@ -298,16 +298,20 @@ impl Planner {
             };
             rounds += 1;
             let mut improved = false;
+            let mut cands = Vec::with_capacity(2);
+            let c = cap(&best);
             if !blocked || rounds % 2 == 0 {
-                let c = cap(&best);
                 let (f, r) = self.guided_rollout(&req, None, 0.0, c, dl, Some(&mut rng));
-                improved |= offer(f, r, "perturbed-rollout", &mut best, &mut fallback);
+                cands.push((f, r, "perturbed-rollout"));
             }
             if let (true, Some(p)) = (blocked || best.is_none(), &guide_path) {
                 let l = carrots[rounds as usize % carrots.len()];
-                let c = cap(&best);
                 let (f, r) = self.guided_rollout(&req, Some(p), l, c, dl, Some(&mut rng));
-                improved |= offer(f, r, "guided-rollout", &mut best, &mut fallback);
+                cands.push((f, r, "guided-rollout"));
+            }
+            rank(&mut cands);
+            for (f, r, tag) in cands {
+                improved |= offer(f, r, tag, &mut best, &mut fallback);
             }
             if improved {
                 idle = 0;
