@@ -206,11 +206,11 @@ pub fn latency_scenes() -> (Vec<crate::scene::Scene>, Vec<crate::scene::Scene>) 
 }
 
 /// Anytime planner latency with the default budget on [`latency_scenes`], ms:
-/// `(no_p95, no_first_valid_p95, wall_p50, wall_p95)`.
+/// `(no_p95, no_first_valid_p95, wall_p50, wall_p95)`, for `planner` (the CLI's:
+/// [`crate::planner::Planner::embedded`] for the embedded model).
 #[must_use]
-pub fn anytime_latency_ms(model: &crate::model::Model) -> [f64; 4] {
-    use crate::planner::{AnytimeOptions, Planner};
-    let mut planner = Planner::new(model);
+pub fn anytime_latency_ms(planner: &mut crate::planner::Planner) -> [f64; 4] {
+    use crate::planner::AnytimeOptions;
     let (no, wall) = latency_scenes();
     let mut run = |scenes: &[crate::scene::Scene]| {
         let mut t = Vec::new();

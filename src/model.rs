@@ -81,6 +81,11 @@ pub struct Model {
 const DEFAULT_TENSORS: &[u8] = include_bytes!("../models/default/model.safetensors");
 const DEFAULT_JSON: &str = include_str!("../models/default/model.json");
 
+/// The embedded three-obstacle model's files (`models/clutter`: the anytime planner's
+/// assistant where the way is blocked, [`crate::planner::Planner::embedded`]).
+const CLUTTER_TENSORS: &[u8] = include_bytes!("../models/clutter/model.safetensors");
+const CLUTTER_JSON: &str = include_str!("../models/clutter/model.json");
+
 fn bad(msg: impl Into<String>) -> Error {
     Error::Model(msg.into())
 }
@@ -175,6 +180,15 @@ impl Model {
     /// Only if the embedded files are corrupt (a build defect).
     pub fn embedded() -> Result<Model> {
         Self::from_bytes(DEFAULT_TENSORS, DEFAULT_JSON)
+    }
+
+    /// The embedded three-obstacle model (`models/clutter`, Sigmaban; docs/results.md,
+    /// "a view of several obstacles"): the default planner's assistant behind walls.
+    ///
+    /// # Errors
+    /// [`Error::Model`] if the embedded files are corrupt (a build defect).
+    pub fn embedded_clutter() -> Result<Model> {
+        Self::from_bytes(CLUTTER_TENSORS, CLUTTER_JSON)
     }
 
     /// Parses a model from its two files' contents.

@@ -217,6 +217,9 @@ pub struct Planner {
     pub(crate) trained_distance: Real,
     /// Obstacles the model sees ([`Model::view_obstacles`]; 1: the paper's).
     pub(crate) view: usize,
+    /// A second model whose roll-outs the anytime planner adds as candidates where the
+    /// way is blocked ([`Planner::with_assistant`]).
+    pub(crate) assistant: Option<Box<Planner>>,
 }
 
 impl Planner {
@@ -240,7 +243,35 @@ impl Planner {
                 .then(|| crate::robot::FeasibleSet::of_robot(&model.meta.robot)),
             trained_distance: model.meta.env.area_half_size * std::f64::consts::SQRT_2,
             view: model.view_obstacles(),
+            assistant: None,
         }
+    }
+
+    /// The default planner: the embedded model with the embedded three-obstacle model
+    /// ([`Model::embedded_clutter`]) as its assistant ([`Planner::with_assistant`]) — what
+    /// `footstepnet plan` and `forecast` use without `--model`.
+    ///
+    /// # Errors
+    /// [`crate::Error::Model`] if an embedded model is corrupt (a build defect).
+    pub fn embedded() -> crate::error::Result<Self> {
+        Planner::new(&Model::embedded()?).with_assistant(&Model::embedded_clutter()?)
+    }
+
+    /// Adds a second model (e.g. `models/clutter`, which sees the three nearest
+    /// obstacles) whose roll-outs [`Planner::plan_anytime`] offers as further candidates
+    /// where the way to the target is blocked; this planner's own model still plans
+    /// everywhere else and forecasts.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidInput`] when the two models are for different robots.
+    pub fn with_assistant(mut self, model: &Model) -> crate::error::Result<Self> {
+        if model.meta.robot != self.robot {
+            return Err(crate::Error::InvalidInput(
+                "the assistant model was trained for another robot than the planner's model".into(),
+            ));
+        }
+        self.assistant = Some(Box::new(Planner::new(model)));
+        Ok(self)
     }
 
     /// How many obstacles the model sees (1: the paper's; more: the nearest ones, see

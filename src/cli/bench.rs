@@ -37,12 +37,14 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
         footstepnet::bench::env_steps_per_s(d),
         "steps/s",
     ));
-    let model = load_model(model.as_ref())?;
+    let model_path = model;
+    let model = load_model(model_path.as_ref())?;
     let [actor, fc, plan, batch] = footstepnet::bench::inference_us(&model, d);
     results.push(("actor_us", actor, "µs"));
     results.push(("forecast_us", fc, "µs"));
     results.push(("plan_h5_us", plan, "µs"));
-    let [no95, first95, wall50, wall95] = footstepnet::bench::anytime_latency_ms(&model);
+    let mut planner = super::planner_for(model_path.as_ref(), &model)?;
+    let [no95, first95, wall50, wall95] = footstepnet::bench::anytime_latency_ms(&mut planner);
     results.push(("plan_no_ms_p95", no95, "ms"));
     results.push(("plan_no_first_valid_ms_p95", first95, "ms"));
     results.push(("plan_wall_ms_p50", wall50, "ms"));

@@ -165,7 +165,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                     .context("reading the robot file")?;
                 m.check_robot(&robot)?;
             }
-            let planner = Planner::new(&m);
+            let planner = super::planner_for(model.as_ref(), &m)?;
             std::fs::create_dir_all(out.join("figures"))
                 .with_context(|| format!("creating {}", out.display()))?;
             let started = Instant::now();
@@ -375,7 +375,7 @@ fn run_compare(
         .collect::<footstepnet::Result<_>>()
         .map_err(|e| anyhow::anyhow!("--situations: {e}"))?;
     let m = load_model(model)?;
-    let mut planner = Planner::new(&m);
+    let mut planner = super::planner_for(model, &m)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let cfg = ReferenceConfig {
         beam_width: beam,

@@ -18,7 +18,7 @@ pub struct ForecastArgs {
 pub fn run(args: ForecastArgs) -> Result<ExitCode> {
     let ForecastArgs { scene, json } = args;
     let sc = parse_scene(&scene, false)?;
-    let mut planner = footstepnet::planner::Planner::new(&sc.model);
+    let mut planner = super::planner_for(sc.model_path.as_ref(), &sc.model)?;
     let robot = planner.robot().clone();
     let scenes: Vec<_> = (0..sc.targets.len()).map(|k| sc.scene(k)).collect();
     for (i, s) in scenes.iter().enumerate() {

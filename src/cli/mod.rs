@@ -128,6 +128,8 @@ pub struct ParsedScene {
     pub obstacles: Vec<footstepnet::Circle>,
     pub polygons: Vec<footstepnet::ConvexPolygon>,
     pub model: footstepnet::model::Model,
+    /// `--model`, if given.
+    pub model_path: Option<PathBuf>,
 }
 
 impl ParsedScene {
@@ -229,6 +231,7 @@ pub fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
         obstacles,
         polygons,
         model,
+        model_path: a.model.clone(),
     })
 }
 
@@ -261,6 +264,23 @@ pub fn scene(preset: &str, collision: &str, robot: Option<&PathBuf>) -> Result<E
     }
     cfg.validate()?;
     Ok(cfg)
+}
+
+/// The planner of a command: the model's, and for the embedded default model (no
+/// `--model`) with the embedded three-obstacle assistant ([`Planner::embedded`]).
+///
+/// [`Planner::embedded`]: footstepnet::planner::Planner::embedded
+pub fn planner_for(
+    path: Option<&PathBuf>,
+    model: &footstepnet::model::Model,
+) -> Result<footstepnet::planner::Planner> {
+    let p = footstepnet::planner::Planner::new(model);
+    if path.is_some() {
+        return Ok(p);
+    }
+    let assistant =
+        footstepnet::model::Model::embedded_clutter().context("loading the embedded assistant")?;
+    Ok(p.with_assistant(&assistant)?)
 }
 
 pub fn load_model(path: Option<&PathBuf>) -> Result<footstepnet::model::Model> {

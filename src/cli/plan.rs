@@ -66,7 +66,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         anyhow::bail!("plan takes one --target (use `forecast` to choose among candidates)");
     }
     let target = sc.targets[0];
-    let mut planner = footstepnet::planner::Planner::new(&sc.model);
+    let mut planner = super::planner_for(sc.model_path.as_ref(), &sc.model)?;
     let scene_def = sc.scene(0);
     let mut info = serde_json::Map::new();
     let plan = if let Some(k) = rollouts {

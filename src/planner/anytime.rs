@@ -11,8 +11,12 @@
 //! 2. **Shortening.** Every new valid plan is shortened two steps at a time by trajectory
 //!    optimization ([`optimize`](super::optimize)): two steps are removed and the others re-optimized
 //!    until the target is reached again with every footstep clear and feasible.
+//!    With an assistant model ([`Planner::with_assistant`]; the default planner,
+//!    [`Planner::embedded`], has the three-obstacle model), a blocked way also gets its
+//!    roll-out: that model sees the wall the paper's model walks into.
 //! 3. **More candidates** while the budget lasts: perturbed roll-outs (direct and
-//!    guided, with several carrot distances), each shortened in turn. The loop stops early
+//!    guided, with several carrot distances; the assistant's every other round), each
+//!    shortened in turn. The loop stops early
 //!    after [`AnytimeOptions::patience`] rounds without a shorter plan, and when the way is
 //!    blocked at [`BLOCKED_LOOP_SHARE`] of the budget.
 //! 4. **Polish.** The best plan is shortened further with feasibility as a penalty (slower,
@@ -120,8 +124,8 @@ pub struct AnytimePlan {
     /// Time spent.
     pub elapsed: Duration,
     /// Which method produced the returned plan: `rollout`, `guided-rollout`,
-    /// `perturbed-rollout`, `lattice-search`, with `+shortened` when the optimizer
-    /// shortened it.
+    /// `perturbed-rollout`, `assistant-rollout` ([`Planner::with_assistant`]),
+    /// `lattice-search`, with `+shortened` when the optimizer shortened it.
     pub source: String,
     /// Improvement rounds run.
     pub rounds: u32,
@@ -273,6 +277,10 @@ impl Planner {
         }
         let (f, r) = self.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
         cands.push((f, r, "rollout"));
+        if let (true, Some(a)) = (blocked, self.assistant.as_deref_mut()) {
+            let (f, r) = a.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
+            cands.push((f, r, "assistant-rollout"));
+        }
         rank(&mut cands);
         for (f, r, tag) in cands {
             offer(f, r, tag, &mut best, &mut fallback);
@@ -308,6 +316,10 @@ impl Planner {
                 let l = carrots[rounds as usize % carrots.len()];
                 let (f, r) = self.guided_rollout(&req, Some(p), l, c, dl, Some(&mut rng));
                 cands.push((f, r, "guided-rollout"));
+            }
+            if let (true, Some(a)) = (blocked && rounds % 2 == 1, self.assistant.as_deref_mut()) {
+                let (f, r) = a.guided_rollout(&req, None, 0.0, c, dl, Some(&mut rng));
+                cands.push((f, r, "assistant-rollout"));
             }
             rank(&mut cands);
             for (f, r, tag) in cands {
@@ -564,6 +576,31 @@ mod tests {
         assert!(!a.plan.valid && !a.plan.reached);
         assert!(!a.plan.problems.is_empty());
         assert_eq!(a.source, "none");
+    }
+
+    #[test]
+    fn the_default_planners_assistant_walks_round_walls() {
+        use crate::experiments::scenes::{generate, SceneKind};
+        let mut p = Planner::embedded().unwrap();
+        assert!(p.assistant.is_some());
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(3),
+            ..AnytimeOptions::default()
+        };
+        let mut used = 0;
+        for i in 0..12 {
+            let s = generate(SceneKind::Wall, p.robot(), 5, i);
+            let a = p.plan_anytime(&s, &opts).unwrap();
+            assert!(a.plan.valid, "scene {i}: {:?}", a.plan.problems);
+            used += usize::from(a.source.starts_with("assistant-rollout"));
+        }
+        assert!(used > 0, "no wall plan came from the assistant's roll-outs");
+        // Another robot's model cannot assist.
+        let mut other = Model::embedded().unwrap();
+        other.meta.robot.max_forward *= 1.5;
+        assert!(Planner::new(&Model::embedded().unwrap())
+            .with_assistant(&other)
+            .is_err());
     }
 
     #[test]

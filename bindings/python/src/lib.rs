@@ -774,7 +774,8 @@ struct PyPlanner {
 
 #[pymethods]
 impl PyPlanner {
-    /// A planner for `model` (default: the embedded model); with `robot`, checks the model
+    /// A planner for `model` (default: the embedded model, with the embedded
+    /// three-obstacle model as its assistant behind walls); with `robot`, checks the model
     /// was trained for it.
     #[new]
     #[pyo3(signature = (model = None, robot = None))]
@@ -790,9 +791,14 @@ impl PyPlanner {
             if let Some(r) = &robot {
                 m.check_robot(&r.inner).py()?;
             }
-            Ok(Self {
-                inner: Planner::new(m),
-            })
+            // The embedded model plans with the embedded three-obstacle assistant, as the
+            // CLI does (Planner::embedded).
+            let inner = if model.is_none() {
+                Planner::embedded().py()?
+            } else {
+                Planner::new(m)
+            };
+            Ok(Self { inner })
         })
     }
 
