@@ -362,7 +362,7 @@ fn run_compare(
     model: Option<&PathBuf>,
     json: bool,
 ) -> Result<ExitCode> {
-    use footstepnet::experiments::reference::ReferenceConfig;
+    use footstepnet::experiments::reference::{BestKnownConfig, ReferenceConfig};
     if n == 0 || n > 100_000 {
         anyhow::bail!("--scenes must be in 1..=100000");
     }
@@ -377,9 +377,12 @@ fn run_compare(
     let m = load_model(model)?;
     let mut planner = super::planner_for(model, &m)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let cfg = ReferenceConfig {
-        beam_width: beam,
-        ..ReferenceConfig::default()
+    let cfg = BestKnownConfig {
+        beam: ReferenceConfig {
+            beam_width: beam,
+            ..ReferenceConfig::default()
+        },
+        ..BestKnownConfig::default()
     };
     let started = Instant::now();
     let mut rows = Vec::new();
@@ -389,7 +392,7 @@ fn run_compare(
         let cache = out.join(format!("reference_{}_s{seed}_b{beam}.json", kind.name()));
         let b = bar(n as u64, &format!("reference {}", kind.name()));
         let inc = || b.inc(1);
-        let refs = compare::references(kind, &robot, seed, &sc, &cfg, Some(&cache), &inc)?;
+        let refs = compare::references(kind, &m, seed, &sc, &cfg, Some(&cache), &inc)?;
         b.finish_and_clear();
         let b = bar(n as u64, &format!("ours {}", kind.name()));
         let inc = || b.inc(1);
@@ -401,26 +404,29 @@ fn run_compare(
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Ours ({}) against the long-search reference (beam {beam}) — {n} scenes per situation, seed {seed}, wall time {wall:.0} s\n",
-        who.describe()
+        "Ours ({}) against the best known plans (reference: beam {beam}, {} anytime runs of {} rounds, tails re-planned) — {n} scenes per situation, seed {seed}, wall time {wall:.0} s\n",
+        who.describe(),
+        cfg.anytime_seeds,
+        cfg.anytime_rounds,
     );
-    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | mean steps | reference | + % over reference | + % over best known | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
+    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | mean steps | reference | best known | + % over best known (ratio of means) | + % over best known (mean per scene) | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
     let _ = writeln!(
         md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.situation.name(),
             fmt(r.reached_pct, 1),
             fmt(r.valid_pct, 1),
             r.reached_invalid,
             fmt(r.mean_steps, 2),
             fmt(r.best_mean_steps, 2),
-            fmt(r.over_best_pct, 1),
-            fmt(r.over_best_known_pct, 1),
+            fmt(r.best_known_mean_steps, 2),
+            fmt(r.over_best_known_pct, 2),
+            fmt(r.over_best_known_scene_pct, 2),
             r.better_than_reference,
             fmt(r.lower_bound_mean, 1),
             fmt(r.p50_ms, 2),

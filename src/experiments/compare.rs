@@ -4,11 +4,12 @@
 //!
 //! "Ours" is [`ours`]: the one place that says which planner the experiments call.
 
-use super::reference::{check_scene_plan, reference_plan, ReferenceConfig, ReferencePlan};
+use super::reference::{best_known, check_scene_plan, BestKnownConfig, Candidate};
 use super::scenes::{generate, SceneKind};
 use super::ProgressFn;
 use crate::error::{Error, Result};
 use crate::geom::{Foot, Pose2, Real};
+use crate::model::Model;
 use crate::planner::{PlanRequest, Planner};
 use crate::robot::RobotConfig;
 use crate::scene::Scene;
@@ -115,8 +116,12 @@ pub fn judge(
 pub struct CachedReference {
     /// The scene file's JSON (to detect a stale cache).
     pub scene: String,
-    /// Best known steps.
+    /// Best known steps ([`best_known`]).
     pub steps: Option<usize>,
+    /// Which search found them.
+    pub source: Option<String>,
+    /// Every search's steps.
+    pub candidates: Vec<Candidate>,
     /// Proven lower bound.
     pub lower_bound: usize,
     /// Search time, s.
@@ -124,7 +129,7 @@ pub struct CachedReference {
 }
 
 /// Version of the reference search; a cache written by another is recomputed.
-pub const REFERENCE_VERSION: u32 = 2;
+pub const REFERENCE_VERSION: u32 = 3;
 
 /// The reference cache file of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -141,19 +146,19 @@ pub struct ReferenceCache {
     pub scenes: Vec<CachedReference>,
 }
 
-/// The references of scenes `0..n` of a kind: read from `cache` (a JSON file) where it
-/// holds them for the same scenes and beam width, else computed in parallel and written
-/// there (atomically). The scenes' JSON is compared, so a changed generator recomputes;
+/// The references ([`best_known`]) of scenes `0..n` of a kind: read from `cache` (a JSON
+/// file) where it holds them for the same scenes and beam width, else computed in
+/// parallel (one planner of `model` per scene) and written there (atomically). The scenes' JSON is compared, so a changed generator recomputes;
 /// a changed search must bump [`REFERENCE_VERSION`].
 ///
 /// # Errors
 /// [`Error::Io`] writing the cache; a reference search error.
 pub fn references(
     kind: SceneKind,
-    robot: &RobotConfig,
+    model: &Model,
     seed: u64,
     scenes: &[Scene],
-    cfg: &ReferenceConfig,
+    cfg: &BestKnownConfig,
     cache: Option<&Path>,
     progress: ProgressFn<'_>,
 ) -> Result<Vec<CachedReference>> {
@@ -164,7 +169,7 @@ pub fn references(
                 if c.version == REFERENCE_VERSION
                     && c.situation == kind
                     && c.seed == seed
-                    && c.beam_width == cfg.beam_width
+                    && c.beam_width == cfg.beam.beam_width
                 {
                     have = c.scenes;
                 }
@@ -180,13 +185,16 @@ pub fn references(
                 progress();
                 return Ok(c.clone());
             }
-            let r: Option<ReferencePlan> = reference_plan(s, robot, cfg)?;
+            let mut planner = Planner::new(model);
+            let r = best_known(s, &mut planner, cfg)?;
             progress();
             Ok(CachedReference {
                 scene: json,
-                steps: r.as_ref().map(|p| p.steps),
-                lower_bound: super::reference::lower_bound(robot, s),
-                time_s: r.map_or(0.0, |p| p.time_s),
+                steps: r.plan.as_ref().map(|p| p.steps),
+                source: r.plan.map(|p| p.source),
+                candidates: r.candidates,
+                lower_bound: r.lower_bound,
+                time_s: r.time_s,
             })
         })
         .collect();
@@ -201,7 +209,7 @@ pub fn references(
             version: REFERENCE_VERSION,
             situation: kind,
             seed,
-            beam_width: cfg.beam_width,
+            beam_width: cfg.beam.beam_width,
             scenes: all,
         };
         let text = serde_json::to_string(&c)
@@ -233,8 +241,12 @@ pub struct CompareSummary {
     /// `100 · (mean_steps / best_mean_steps − 1)`: over the reference.
     pub over_best_pct: Real,
     /// The same over the best known plan of each scene: the shorter of ours and the
-    /// reference's (never negative).
+    /// reference's (never negative), as a ratio of the means.
     pub over_best_known_pct: Real,
+    /// The mean over the scenes of each scene's `100 · (ours / best known − 1)`.
+    pub over_best_known_scene_pct: Real,
+    /// Mean best known steps (the shorter of ours and the reference's).
+    pub best_known_mean_steps: Real,
     /// Scenes where we took fewer steps than the reference.
     pub better_than_reference: usize,
     /// Mean proven lower bound over the same scenes.
@@ -272,6 +284,7 @@ pub fn summarize(
     let pct = |k: usize| 100.0 * k as Real / n.max(1) as Real;
     let (mut a, mut b, mut lb, mut better, mut known) = (0usize, 0usize, 0usize, 0usize, 0usize);
     let mut paired = 0usize;
+    let mut per_scene = 0.0;
     for (o, r) in ours.iter().zip(refs) {
         if let (Some(x), Some(y)) = (o.steps(), r.steps) {
             a += x;
@@ -280,6 +293,7 @@ pub fn summarize(
             paired += 1;
             better += usize::from(x < y);
             known += x.min(y);
+            per_scene += 100.0 * (x as Real / x.min(y).max(1) as Real - 1.0);
         }
     }
     let times: Vec<Real> = ours.iter().map(|o| 1000.0 * o.time_s).collect();
@@ -295,6 +309,8 @@ pub fn summarize(
         best_mean_steps: m(b),
         over_best_pct: 100.0 * (a as Real / b as Real - 1.0),
         over_best_known_pct: 100.0 * (a as Real / known as Real - 1.0),
+        over_best_known_scene_pct: per_scene / paired as Real,
+        best_known_mean_steps: m(known),
         better_than_reference: better,
         lower_bound_mean: m(lb),
         p50_ms: percentile(&times, 50.0),
@@ -368,17 +384,23 @@ mod tests {
         let robot = RobotConfig::default();
         let mut planner = Planner::new(&Model::embedded().unwrap());
         let sc = scenes(SceneKind::No, &robot, 4, 3);
-        let cfg = ReferenceConfig {
-            beam_width: 100,
-            ..ReferenceConfig::default()
+        let m = Model::embedded().unwrap();
+        let cfg = BestKnownConfig {
+            beam: crate::experiments::reference::ReferenceConfig {
+                beam_width: 100,
+                ..Default::default()
+            },
+            anytime_rounds: 20,
+            anytime_seeds: 1,
+            tail_rounds: 10,
         };
         let dir = crate::testutil::temp_dir("compare");
         std::fs::create_dir_all(&dir).unwrap();
         let cache = dir.join("ref.json");
-        let refs = references(SceneKind::No, &robot, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
+        let refs = references(SceneKind::No, &m, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
         assert!(refs.iter().all(|r| r.steps.is_some()));
         // The cache gives the same answers (time included: nothing recomputed).
-        let again = references(SceneKind::No, &robot, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
+        let again = references(SceneKind::No, &m, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
         for (a, b) in refs.iter().zip(&again) {
             assert_eq!(
                 (&a.scene, a.steps, a.lower_bound),

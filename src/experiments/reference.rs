@@ -31,6 +31,15 @@
 //! seconds per scene at the default width. Every plan is checked with
 //! [`check_scene_plan`] before it is returned.
 //!
+//! # Best known
+//! The beam alone is about as strong as the anytime planner, not stronger (its ranking,
+//! not its width, limits it). [`best_known`] keeps the shortest of the beam, long
+//! deterministic runs of the anytime planner (thousands of perturbed roll-outs, each
+//! shortened by trajectory optimization) and the best of them with every tail
+//! re-planned from its footsteps ([`improve_tails`]). Measured and dropped: a beam
+//! ranked by actor roll-outs from its states (the "pilot" of a roll-out algorithm) or
+//! by the critic's forecast — no shorter plans than the plain beam on NO and WALL.
+//!
 //! # Lower bound
 //! [`lower_bound`]: heading changes by at most Δθ_max per step, and a foot moves at most
 //! `2·Δx_max + 2·spacing·sin(Δθ_max/2)` in two steps — valid, cheap and loose (about 75 %
@@ -39,10 +48,11 @@
 use crate::env::sim::{displacement_between, place_foot};
 use crate::error::{Error, Result};
 use crate::geom::{wrap_angle, Foot, Pose2, Real, Vec2};
+use crate::planner::Planner;
 use crate::robot::RobotConfig;
 use crate::scene::Scene;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
 use std::time::Instant;
@@ -82,6 +92,8 @@ pub struct ReferencePlan {
     pub lower_bound: usize,
     /// Wall time, s.
     pub time_s: Real,
+    /// Which search found it (`beam`, `anytime-s<seed>`, `…+tails`).
+    pub source: String,
 }
 
 /// The successor displacements for a **right** support foot (a left one mirrors `dy`,
@@ -444,6 +456,7 @@ pub fn reference_plan(
             footsteps,
             lower_bound: lb,
             time_s: began.elapsed().as_secs_f64(),
+            source: "beam".to_string(),
         }))
     };
     if reached(robot, scene.start, scene.target) {
@@ -579,6 +592,233 @@ pub fn reference_plan(
     Ok(None)
 }
 
+/// Settings of [`best_known`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BestKnownConfig {
+    /// The plain beam ([`reference_plan`]; beam width 0: not run).
+    pub beam: ReferenceConfig,
+    /// Improvement rounds of each long anytime-planner run (0: none).
+    pub anytime_rounds: u32,
+    /// Long anytime-planner runs, seeded `0..anytime_seeds`.
+    pub anytime_seeds: u64,
+    /// Improvement rounds of the anytime runs re-planning the best plan's tails
+    /// ([`improve_tails`]; 0: not run).
+    pub tail_rounds: u32,
+}
+
+impl Default for BestKnownConfig {
+    fn default() -> Self {
+        Self {
+            beam: ReferenceConfig::default(),
+            anytime_rounds: 3000,
+            anytime_seeds: 2,
+            tail_rounds: 300,
+        }
+    }
+}
+
+/// One search of [`best_known`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// Which search (`beam`, `anytime-s<seed>`, `tails`; a plan's own source when one).
+    pub source: String,
+    /// Its plan's steps (`None`: no plan).
+    pub steps: Option<usize>,
+    /// Its time, s.
+    pub time_s: Real,
+}
+
+/// The best known plan of a scene: the shortest of several long searches.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BestKnown {
+    /// The shortest plan (`None`: no search found one); its `source` names the search.
+    pub plan: Option<ReferencePlan>,
+    /// Every search run, in order.
+    pub candidates: Vec<Candidate>,
+    /// [`lower_bound`] of the scene.
+    pub lower_bound: usize,
+    /// Total time, s.
+    pub time_s: Real,
+}
+
+/// The best known plan of a scene: the shortest of the beam ([`reference_plan`]), long
+/// runs of the anytime planner ([`Planner::plan_anytime`] with
+/// [`crate::planner::Budget::Rounds`] and no early stop, so deterministic), and the best
+/// of those with its tails re-planned ([`improve_tails`]). Ties go to the earlier search.
+/// Every plan kept passes [`check_scene_plan`]; the result is never longer than any
+/// candidate.
+///
+/// # Errors
+/// As [`reference_plan`]; an anytime plan that reaches but fails the check is an error.
+pub fn best_known(
+    scene: &Scene,
+    planner: &mut Planner,
+    cfg: &BestKnownConfig,
+) -> Result<BestKnown> {
+    let began = Instant::now();
+    let robot = planner.robot().clone();
+    scene.validate(&robot, false)?;
+    let mut best: Option<ReferencePlan> = None;
+    let mut candidates = Vec::new();
+    let offer = |p: Option<ReferencePlan>,
+                 source: &str,
+                 t: Instant,
+                 best: &mut Option<ReferencePlan>,
+                 candidates: &mut Vec<Candidate>| {
+        candidates.push(Candidate {
+            source: p.as_ref().map_or(source.to_string(), |p| p.source.clone()),
+            steps: p.as_ref().map(|p| p.steps),
+            time_s: t.elapsed().as_secs_f64(),
+        });
+        if let Some(p) = p {
+            if best.as_ref().is_none_or(|b| p.steps < b.steps) {
+                *best = Some(p);
+            }
+        }
+    };
+    if cfg.beam.beam_width > 0 {
+        let t = Instant::now();
+        offer(
+            reference_plan(scene, &robot, &cfg.beam)?,
+            "beam",
+            t,
+            &mut best,
+            &mut candidates,
+        );
+    }
+    if cfg.anytime_rounds > 0 {
+        for seed in 0..cfg.anytime_seeds {
+            let t = Instant::now();
+            let plan = anytime_plan(scene, planner, cfg.anytime_rounds, seed, cfg.beam.max_steps)?
+                .map(|footsteps| ReferencePlan {
+                    steps: footsteps.len() - 1,
+                    footsteps,
+                    lower_bound: lower_bound(&robot, scene),
+                    time_s: t.elapsed().as_secs_f64(),
+                    source: format!("anytime-s{seed}"),
+                });
+            offer(
+                plan,
+                &format!("anytime-s{seed}"),
+                t,
+                &mut best,
+                &mut candidates,
+            );
+        }
+    }
+    // Re-plan the tails of the best plan with the anytime planner.
+    if cfg.tail_rounds > 0 {
+        if let Some(b) = best.clone() {
+            let t = Instant::now();
+            let f = improve_tails(
+                scene,
+                planner,
+                &b.footsteps,
+                cfg.tail_rounds,
+                cfg.beam.max_steps,
+            )?;
+            let improved = (f.len() < b.footsteps.len()).then(|| ReferencePlan {
+                steps: f.len() - 1,
+                source: format!("{}+tails", b.source),
+                footsteps: f,
+                lower_bound: b.lower_bound,
+                time_s: t.elapsed().as_secs_f64(),
+            });
+            offer(improved, "tails", t, &mut best, &mut candidates);
+        }
+    }
+    Ok(BestKnown {
+        plan: best,
+        candidates,
+        lower_bound: lower_bound(&robot, scene),
+        time_s: began.elapsed().as_secs_f64(),
+    })
+}
+
+/// The anytime planner's plan of a scene with `rounds` improvement rounds and no early
+/// stop (deterministic), checked; `None`: no valid plan.
+fn anytime_plan(
+    scene: &Scene,
+    planner: &mut Planner,
+    rounds: u32,
+    seed: u64,
+    max_steps: usize,
+) -> Result<Option<Vec<(Foot, Pose2)>>> {
+    use crate::planner::{AnytimeOptions, Budget};
+    let opts = AnytimeOptions {
+        budget: Budget::Rounds(rounds),
+        patience: u32::MAX,
+        seed,
+        max_steps,
+        ..AnytimeOptions::default()
+    };
+    let a = planner.plan_anytime(scene, &opts)?;
+    if !(a.plan.valid && a.plan.reached) {
+        return Ok(None);
+    }
+    let footsteps: Vec<(Foot, Pose2)> = a.plan.footsteps.iter().map(|f| (f.foot, f.pose)).collect();
+    let problems = check_scene_plan(planner.robot(), &footsteps, scene);
+    if !problems.is_empty() {
+        return Err(Error::InvalidInput(format!(
+            "anytime plan reported valid failed the check: {}",
+            problems.join("; ")
+        )));
+    }
+    Ok(Some(footsteps))
+}
+
+/// A plan with its tails re-planned: from each footstep `k` (every other one, then every
+/// one), the anytime planner ([`anytime_plan`], seeded `k`) plans the rest anew from it;
+/// the first `k` footsteps plus a shorter rest replace the plan; passes repeat while one
+/// improves it (at most 4). Never longer than `footsteps`; every result is checked.
+///
+/// # Errors
+/// As [`anytime_plan`].
+pub fn improve_tails(
+    scene: &Scene,
+    planner: &mut Planner,
+    footsteps: &[(Foot, Pose2)],
+    rounds: u32,
+    max_steps: usize,
+) -> Result<Vec<(Foot, Pose2)>> {
+    let mut best = footsteps.to_vec();
+    for _pass in 0..4 {
+        let mut improved = false;
+        let n = best.len() - 1;
+        let mut k = 1;
+        while k + 2 < n {
+            let mut sub = scene.clone();
+            sub.start = best[k];
+            if sub.validate(planner.robot(), false).is_err() {
+                k += 1;
+                continue;
+            }
+            if let Some(tail) = anytime_plan(&sub, planner, rounds, k as u64, max_steps)? {
+                if k + tail.len() - 1 < best.len() - 1 {
+                    let mut f = best[..k].to_vec();
+                    f.extend(tail);
+                    debug_assert!(check_scene_plan(planner.robot(), &f, scene).is_empty());
+                    best = f;
+                    improved = true;
+                    break;
+                }
+            }
+            k += 1;
+        }
+        if !improved {
+            break;
+        }
+    }
+    let problems = check_scene_plan(planner.robot(), &best, scene);
+    if !problems.is_empty() {
+        return Err(Error::InvalidInput(format!(
+            "re-planned tails failed the check: {}",
+            problems.join("; ")
+        )));
+    }
+    Ok(best)
+}
+
 /// [`reference_plan`] of many scenes, in parallel (rayon), in order.
 #[must_use]
 pub fn reference_many(
@@ -676,6 +916,88 @@ mod tests {
             ..ReferenceConfig::default()
         };
         assert!(reference_plan(&ring, &r, &cfg).unwrap().is_none());
+    }
+
+    fn small_best_known() -> BestKnownConfig {
+        BestKnownConfig {
+            beam: ReferenceConfig {
+                beam_width: 200,
+                ..ReferenceConfig::default()
+            },
+            anytime_rounds: 200,
+            anytime_seeds: 2,
+            tail_rounds: 30,
+        }
+    }
+
+    #[test]
+    fn best_known_is_sound_deterministic_and_the_shortest_candidate() {
+        let mut p = Planner::new(&crate::model::Model::embedded().unwrap());
+        let r = p.robot().clone();
+        let cfg = small_best_known();
+        for kind in [SceneKind::No, SceneKind::Fo, SceneKind::Wall, SceneKind::Poly] {
+            for i in 0..2 {
+                let s = generate(kind, &r, 3, i);
+                let b = best_known(&s, &mut p, &cfg).unwrap();
+                let plan = b.plan.as_ref().expect("a plan");
+                assert!(check_scene_plan(&r, &plan.footsteps, &s).is_empty());
+                assert_eq!(plan.steps, plan.footsteps.len() - 1);
+                assert!(plan.steps >= b.lower_bound, "{} < {}", plan.steps, b.lower_bound);
+                // Beam, two anytime runs, tails.
+                assert_eq!(b.candidates.len(), 4, "{:?}", b.candidates);
+                for c in &b.candidates {
+                    if let Some(k) = c.steps {
+                        assert!(plan.steps <= k, "{}: {} > {k}", c.source, plan.steps);
+                    }
+                }
+                // Never worse than the anytime run it starts from, nor than the beam.
+                let a = anytime_plan(&s, &mut p, cfg.anytime_rounds, 0, 200)
+                    .unwrap()
+                    .expect("an anytime plan");
+                assert!(plan.steps < a.len(), "{} vs {}", plan.steps, a.len() - 1);
+                let beam = reference_plan(&s, &r, &cfg.beam).unwrap().unwrap();
+                assert!(plan.steps <= beam.steps);
+                let again = best_known(&s, &mut p, &cfg).unwrap();
+                assert_eq!(
+                    again.plan.map(|q| q.footsteps),
+                    Some(plan.footsteps.clone()),
+                    "{} {i}: not deterministic",
+                    kind.name()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn re_planned_tails_cut_a_detour() {
+        let mut p = Planner::new(&crate::model::Model::embedded().unwrap());
+        let r = p.robot().clone();
+        let s = generate(SceneKind::No, &r, 5, 0);
+        // Six steps in place (the swing foot to its neutral pose), then the anytime plan
+        // from there: a plan with a six-step detour.
+        let mut detour = vec![s.start];
+        for _ in 0..6 {
+            let (f, q) = detour[detour.len() - 1];
+            let (sn, c) = q.theta.sin_cos();
+            detour.push((f.other(), place_foot(&r, q, sn, c, f, [0.0, 0.0, 0.0])));
+        }
+        let mut from = s.clone();
+        from.start = detour[detour.len() - 1];
+        let rest = anytime_plan(&from, &mut p, 50, 0, 200).unwrap().unwrap();
+        detour.extend_from_slice(&rest[1..]);
+        assert!(check_scene_plan(&r, &detour, &s).is_empty());
+        let better = improve_tails(&s, &mut p, &detour, 50, 200).unwrap();
+        assert!(check_scene_plan(&r, &better, &s).is_empty());
+        assert!(
+            better.len() + 4 <= detour.len(),
+            "{} vs {}",
+            better.len(),
+            detour.len()
+        );
+        assert_eq!(better[0], s.start);
+        // A plan already re-planned is kept as it is or shortened, never lengthened.
+        let again = improve_tails(&s, &mut p, &better, 50, 200).unwrap();
+        assert!(again.len() <= better.len());
     }
 
     #[test]
