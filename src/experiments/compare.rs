@@ -128,8 +128,10 @@ pub struct CachedReference {
     pub time_s: Real,
 }
 
-/// Version of the reference search; a cache written by another is recomputed.
-pub const REFERENCE_VERSION: u32 = 3;
+/// Version of the reference search; a cache written by another is recomputed. The cache
+/// also records the [`BestKnownConfig`]; it does not know the planner's code or the
+/// model, so after changing either use a fresh `--out` folder (or bump this).
+pub const REFERENCE_VERSION: u32 = 4;
 
 /// The reference cache file of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -142,6 +144,8 @@ pub struct ReferenceCache {
     pub seed: u64,
     /// Beam width used.
     pub beam_width: usize,
+    /// The whole [`BestKnownConfig`] (`Debug` form).
+    pub config: String,
     /// One per scene index.
     pub scenes: Vec<CachedReference>,
 }
@@ -170,6 +174,7 @@ pub fn references(
                     && c.situation == kind
                     && c.seed == seed
                     && c.beam_width == cfg.beam.beam_width
+                    && c.config == format!("{cfg:?}")
                 {
                     have = c.scenes;
                 }
@@ -210,6 +215,7 @@ pub fn references(
             situation: kind,
             seed,
             beam_width: cfg.beam.beam_width,
+            config: format!("{cfg:?}"),
             scenes: all,
         };
         let text = serde_json::to_string(&c)
@@ -393,6 +399,7 @@ mod tests {
             anytime_rounds: 20,
             anytime_seeds: 1,
             tail_rounds: 10,
+            tail_plans: 1,
         };
         let dir = crate::testutil::temp_dir("compare");
         std::fs::create_dir_all(&dir).unwrap();

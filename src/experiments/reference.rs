@@ -604,6 +604,9 @@ pub struct BestKnownConfig {
     /// Improvement rounds of the anytime runs re-planning the best plan's tails
     /// ([`improve_tails`]; 0: not run).
     pub tail_rounds: u32,
+    /// How many of the shortest distinct plans (at most 2 steps longer than the best)
+    /// get their tails re-planned.
+    pub tail_plans: usize,
 }
 
 impl Default for BestKnownConfig {
@@ -613,6 +616,7 @@ impl Default for BestKnownConfig {
             anytime_rounds: 3000,
             anytime_seeds: 2,
             tail_rounds: 300,
+            tail_plans: 3,
         }
     }
 }
@@ -660,11 +664,13 @@ pub fn best_known(
     scene.validate(&robot, false)?;
     let mut best: Option<ReferencePlan> = None;
     let mut candidates = Vec::new();
+    let mut plans: Vec<ReferencePlan> = Vec::new();
     let offer = |p: Option<ReferencePlan>,
                  source: &str,
                  t: Instant,
                  best: &mut Option<ReferencePlan>,
-                 candidates: &mut Vec<Candidate>| {
+                 candidates: &mut Vec<Candidate>,
+                 plans: &mut Vec<ReferencePlan>| {
         candidates.push(Candidate {
             source: p.as_ref().map_or(source.to_string(), |p| p.source.clone()),
             steps: p.as_ref().map(|p| p.steps),
@@ -672,8 +678,9 @@ pub fn best_known(
         });
         if let Some(p) = p {
             if best.as_ref().is_none_or(|b| p.steps < b.steps) {
-                *best = Some(p);
+                *best = Some(p.clone());
             }
+            plans.push(p);
         }
     };
     if cfg.beam.beam_width > 0 {
@@ -684,6 +691,7 @@ pub fn best_known(
             t,
             &mut best,
             &mut candidates,
+            &mut plans,
         );
     }
     if cfg.anytime_rounds > 0 {
@@ -703,12 +711,24 @@ pub fn best_known(
                 t,
                 &mut best,
                 &mut candidates,
+                &mut plans,
             );
         }
     }
-    // Re-plan the tails of the best plan with the anytime planner.
+    // Re-plan the tails of the shortest plans with the anytime planner.
     if cfg.tail_rounds > 0 {
-        if let Some(b) = best.clone() {
+        let top = best.as_ref().map_or(0, |b| b.steps) + 2;
+        let mut done: Vec<Vec<(Foot, Pose2)>> = Vec::new();
+        plans.sort_by_key(|p| p.steps);
+        let first: Vec<ReferencePlan> = plans.iter().filter(|p| p.steps <= top).cloned().collect();
+        for b in &first {
+            if done.len() == cfg.tail_plans {
+                break;
+            }
+            if done.contains(&b.footsteps) {
+                continue;
+            }
+            done.push(b.footsteps.clone());
             let t = Instant::now();
             let f = improve_tails(
                 scene,
@@ -724,7 +744,14 @@ pub fn best_known(
                 lower_bound: b.lower_bound,
                 time_s: t.elapsed().as_secs_f64(),
             });
-            offer(improved, "tails", t, &mut best, &mut candidates);
+            offer(
+                improved,
+                &format!("{}+tails", b.source),
+                t,
+                &mut best,
+                &mut candidates,
+                &mut plans,
+            );
         }
     }
     Ok(BestKnown {
@@ -767,10 +794,10 @@ fn anytime_plan(
     Ok(Some(footsteps))
 }
 
-/// A plan with its tails re-planned: from each footstep `k` (every other one, then every
-/// one), the anytime planner ([`anytime_plan`], seeded `k`) plans the rest anew from it;
-/// the first `k` footsteps plus a shorter rest replace the plan; passes repeat while one
-/// improves it (at most 4). Never longer than `footsteps`; every result is checked.
+/// A plan with its tails re-planned: from each footstep `k` in turn, the anytime planner
+/// ([`anytime_plan`], seeded `k`) plans the rest anew from it, and the first `k`
+/// footsteps plus a shorter rest replace the plan. Never longer than `footsteps`; the
+/// result is checked.
 ///
 /// # Errors
 /// As [`anytime_plan`].
@@ -782,32 +809,22 @@ pub fn improve_tails(
     max_steps: usize,
 ) -> Result<Vec<(Foot, Pose2)>> {
     let mut best = footsteps.to_vec();
-    for _pass in 0..4 {
-        let mut improved = false;
-        let n = best.len() - 1;
-        let mut k = 1;
-        while k + 2 < n {
-            let mut sub = scene.clone();
-            sub.start = best[k];
-            if sub.validate(planner.robot(), false).is_err() {
-                k += 1;
-                continue;
-            }
+    // One sweep: re-planning from an earlier footstep again after a later tail improved
+    // would give the same (deterministic) rest, no shorter than before.
+    let mut k = 1;
+    while k + 2 < best.len() - 1 {
+        let mut sub = scene.clone();
+        sub.start = best[k];
+        if sub.validate(planner.robot(), false).is_ok() {
             if let Some(tail) = anytime_plan(&sub, planner, rounds, k as u64, max_steps)? {
-                if k + tail.len() - 1 < best.len() - 1 {
+                if k + tail.len() < best.len() {
                     let mut f = best[..k].to_vec();
                     f.extend(tail);
-                    debug_assert!(check_scene_plan(planner.robot(), &f, scene).is_empty());
                     best = f;
-                    improved = true;
-                    break;
                 }
             }
-            k += 1;
         }
-        if !improved {
-            break;
-        }
+        k += 1;
     }
     let problems = check_scene_plan(planner.robot(), &best, scene);
     if !problems.is_empty() {
@@ -927,6 +944,7 @@ mod tests {
             anytime_rounds: 200,
             anytime_seeds: 2,
             tail_rounds: 30,
+            tail_plans: 2,
         }
     }
 
@@ -935,16 +953,26 @@ mod tests {
         let mut p = Planner::new(&crate::model::Model::embedded().unwrap());
         let r = p.robot().clone();
         let cfg = small_best_known();
-        for kind in [SceneKind::No, SceneKind::Fo, SceneKind::Wall, SceneKind::Poly] {
+        for kind in [
+            SceneKind::No,
+            SceneKind::Fo,
+            SceneKind::Wall,
+            SceneKind::Poly,
+        ] {
             for i in 0..2 {
                 let s = generate(kind, &r, 3, i);
                 let b = best_known(&s, &mut p, &cfg).unwrap();
                 let plan = b.plan.as_ref().expect("a plan");
                 assert!(check_scene_plan(&r, &plan.footsteps, &s).is_empty());
                 assert_eq!(plan.steps, plan.footsteps.len() - 1);
-                assert!(plan.steps >= b.lower_bound, "{} < {}", plan.steps, b.lower_bound);
-                // Beam, two anytime runs, tails.
-                assert_eq!(b.candidates.len(), 4, "{:?}", b.candidates);
+                assert!(
+                    plan.steps >= b.lower_bound,
+                    "{} < {}",
+                    plan.steps,
+                    b.lower_bound
+                );
+                // Beam, two anytime runs, one or two plans' tails.
+                assert!((4..=5).contains(&b.candidates.len()), "{:?}", b.candidates);
                 for c in &b.candidates {
                     if let Some(k) = c.steps {
                         assert!(plan.steps <= k, "{}: {} > {k}", c.source, plan.steps);
