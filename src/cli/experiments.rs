@@ -392,7 +392,7 @@ fn run_compare(
         let cache = out.join(format!("reference_{}_s{seed}_b{beam}.json", kind.name()));
         let b = bar(n as u64, &format!("reference {}", kind.name()));
         let inc = || b.inc(1);
-        let refs = compare::references(kind, &m, seed, &sc, &cfg, Some(&cache), &inc)?;
+        let refs = compare::references(kind, &planner, seed, &sc, &cfg, Some(&cache), &inc)?;
         b.finish_and_clear();
         let b = bar(n as u64, &format!("ours {}", kind.name()));
         let inc = || b.inc(1);

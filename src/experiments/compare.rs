@@ -9,7 +9,6 @@ use super::scenes::{generate, SceneKind};
 use super::ProgressFn;
 use crate::error::{Error, Result};
 use crate::geom::{Foot, Pose2, Real};
-use crate::model::Model;
 use crate::planner::{PlanRequest, Planner};
 use crate::robot::RobotConfig;
 use crate::scene::Scene;
@@ -151,15 +150,15 @@ pub struct ReferenceCache {
 }
 
 /// The references ([`best_known`]) of scenes `0..n` of a kind: read from `cache` (a JSON
-/// file) where it holds them for the same scenes and beam width, else computed in
-/// parallel (one planner of `model` per scene) and written there (atomically). The scenes' JSON is compared, so a changed generator recomputes;
+/// file) where it holds them for the same scenes and configuration, else computed in
+/// parallel (a clone of `planner` per scene) and written there (atomically). The scenes' JSON is compared, so a changed generator recomputes;
 /// a changed search must bump [`REFERENCE_VERSION`].
 ///
 /// # Errors
 /// [`Error::Io`] writing the cache; a reference search error.
 pub fn references(
     kind: SceneKind,
-    model: &Model,
+    planner: &Planner,
     seed: u64,
     scenes: &[Scene],
     cfg: &BestKnownConfig,
@@ -190,7 +189,7 @@ pub fn references(
                 progress();
                 return Ok(c.clone());
             }
-            let mut planner = Planner::new(model);
+            let mut planner = planner.clone();
             let r = best_known(s, &mut planner, cfg)?;
             progress();
             Ok(CachedReference {
@@ -390,7 +389,6 @@ mod tests {
         let robot = RobotConfig::default();
         let mut planner = Planner::new(&Model::embedded().unwrap());
         let sc = scenes(SceneKind::No, &robot, 4, 3);
-        let m = Model::embedded().unwrap();
         let cfg = BestKnownConfig {
             beam: crate::experiments::reference::ReferenceConfig {
                 beam_width: 100,
@@ -404,10 +402,11 @@ mod tests {
         let dir = crate::testutil::temp_dir("compare");
         std::fs::create_dir_all(&dir).unwrap();
         let cache = dir.join("ref.json");
-        let refs = references(SceneKind::No, &m, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
+        let refs = references(SceneKind::No, &planner, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
         assert!(refs.iter().all(|r| r.steps.is_some()));
         // The cache gives the same answers (time included: nothing recomputed).
-        let again = references(SceneKind::No, &m, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
+        let again =
+            references(SceneKind::No, &planner, 4, &sc, &cfg, Some(&cache), &|| {}).unwrap();
         for (a, b) in refs.iter().zip(&again) {
             assert_eq!(
                 (&a.scene, a.steps, a.lower_bound),
