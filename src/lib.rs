@@ -4,7 +4,7 @@
 //! *FootstepNet: an Efficient Actor-Critic Method for Fast On-line Bipedal Footstep
 //! Planning and Forecasting* (Gaspard, Passault, Daniel, Ly — IROS 2024).
 //!
-//! Data flows one way: [`robot::RobotConfig`] → [`env`] (the footstep MDP of Sec. IV) →
+//! Data flows one way: [`robot::RobotConfig`] → [`env`](mod@env) (the footstep MDP of Sec. IV) →
 //! the trained policy ([`model::Model`]) → [`planner`] (roll-out of the actor) and
 //! [`forecast`] (the critic's estimate of the steps) → output ([`render`], JSON).
 //! Training lives in [`rl`], the ARA* baseline in [`search`], the paper's tables in

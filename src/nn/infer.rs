@@ -112,7 +112,7 @@ impl InferenceMlp {
 
 impl InferenceMlp {
     /// Evaluates `n` samples at once (rows of `x`, `n × input`; `out` is `n × output`),
-    /// reusing each weight across the batch through the blocked [`super::matmul::gemm`].
+    /// reusing each weight across the batch through the blocked `matmul::gemm`.
     /// Same results as `n` calls of [`InferenceMlp::forward`] to rounding.
     ///
     /// # Panics

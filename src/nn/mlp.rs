@@ -27,7 +27,7 @@
 //! Gradients are those of the *sum* over the batch; callers scale `grad_out`
 //! (e.g. by `1/n`) for a mean loss.
 //!
-//! Matrix products go through [`super::matmul::gemm`] (single-threaded, the `gemm`
+//! Matrix products go through `matmul::gemm` (single-threaded, the `gemm`
 //! crate's runtime-dispatched AVX-512 / AVX2+FMA kernels).
 
 use super::matmul::gemm;

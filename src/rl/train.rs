@@ -49,7 +49,7 @@ pub struct TrainConfig {
     /// The obstacle distribution, replacing the preset's or adding one to a scene without
     /// (`None`: the preset's), e.g. to
     /// train for another obstacle size or add [`ObstaclePlacement::AroundStart`] starts
-    /// ([obstacle] table, same fields as the model file's `env.obstacle`).
+    /// (`[obstacle]` table, same fields as the model file's `env.obstacle`).
     ///
     /// [`ObstaclePlacement::AroundStart`]: crate::env::ObstaclePlacement::AroundStart
     pub obstacle: Option<ObstacleConfig>,
