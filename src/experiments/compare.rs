@@ -414,6 +414,25 @@ mod tests {
             );
             assert!((a.time_s - b.time_s).abs() < 1e-9);
         }
+        // Another configuration is not read from that cache: recomputed, so new times.
+        let other = BestKnownConfig {
+            tail_rounds: 11,
+            ..cfg.clone()
+        };
+        let fresh = references(
+            SceneKind::No,
+            &planner,
+            4,
+            &sc,
+            &other,
+            Some(&cache),
+            &|| {},
+        )
+        .unwrap();
+        assert!(fresh
+            .iter()
+            .zip(&refs)
+            .any(|(a, b)| (a.time_s - b.time_s).abs() > 1e-9));
         let ours = run_ours(&mut planner, &sc, Contender::Rollouts16, &|| {});
         let s = summarize(SceneKind::No, &ours, &refs);
         assert_eq!(s.scenes, 3);
