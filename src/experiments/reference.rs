@@ -795,12 +795,12 @@ fn anytime_plan(
 }
 
 /// A plan with its tails re-planned: from each footstep `k` in turn, the anytime planner
-/// ([`anytime_plan`], seeded `k`) plans the rest anew from it, and the first `k`
-/// footsteps plus a shorter rest replace the plan. Never longer than `footsteps`; the
-/// result is checked.
+/// ([`Planner::plan_anytime`] with `rounds` rounds and no early stop, seeded `k`) plans
+/// the rest anew from it, and the first `k` footsteps plus a shorter rest replace the
+/// plan. Never longer than `footsteps`; the result is checked.
 ///
 /// # Errors
-/// As [`anytime_plan`].
+/// [`Error::InvalidInput`] for a bad scene, or a plan reported valid that fails the check.
 pub fn improve_tails(
     scene: &Scene,
     planner: &mut Planner,
