@@ -69,7 +69,8 @@ pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 30;
 /// A first valid plan found after the budget's end (a hard scene: the roll-outs or the
 /// lattice search needed longer) still gets this many budgets of shortening: such a
 /// first plan is often far from the shortest (a detour of twice the steps), and a few
-/// milliseconds of shortening recover most of it.
+/// milliseconds of shortening recover most of it. A plan found before the end keeps
+/// the end (extending it too put the WALL p95 at 12 ms when the CPU ran 2.5× slower).
 pub const LATE_PLAN_GRACE: f64 = 0.5;
 
 /// Share of the time budget the final polish (the slower shortening of the best plan)
@@ -199,7 +200,7 @@ impl Planner {
                 first_valid = Some(t0.elapsed());
                 if let (Budget::Time(d), Some(end)) = (opts.budget, deadline.get()) {
                     let now = Instant::now();
-                    if now + d.mul_f64(LATE_PLAN_GRACE) > end {
+                    if now >= end {
                         deadline.set(Some(now + d.mul_f64(LATE_PLAN_GRACE)));
                     }
                 }
