@@ -184,7 +184,7 @@ impl Planner {
         targets: &[(Foot, Pose2)],
         obstacles: &[Circle],
     ) -> Vec<Forecast> {
-        use crate::env::{ACTION_DIM, OBS_DIM};
+        use crate::env::OBS_DIM;
         if self.view > 1 {
             return self.forecast_view_batch(support, targets, obstacles);
         }
@@ -210,32 +210,7 @@ impl Planner {
             info.push((o[4] == 1.0 && d < dtol && a < atol, s0));
             obs.extend_from_slice(&o);
         }
-        let mut act = vec![0.0f32; n * ACTION_DIM];
-        self.actor
-            .forward_batch(&obs, n, &mut act, &mut self.scratch);
-        if let Some(f) = &self.feasible {
-            act.chunks_exact_mut(ACTION_DIM).for_each(|u| f.project(u));
-        }
-        let mut x = Vec::with_capacity(n * (OBS_DIM + ACTION_DIM));
-        for i in 0..n {
-            x.extend_from_slice(&obs[i * OBS_DIM..(i + 1) * OBS_DIM]);
-            x.extend_from_slice(&act[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
-        }
-        let mut q = vec![0.0f32; n];
-        self.critic.forward_batch(&x, n, &mut q, &mut self.scratch);
-        info.iter()
-            .zip(&q)
-            .map(|(&(reached, s0), &q)| {
-                if reached {
-                    return Forecast { steps: 0.0, q: 0.0 };
-                }
-                let q = Real::from(q);
-                Forecast {
-                    steps: self.calibrated(q, s0),
-                    q,
-                }
-            })
-            .collect()
+        self.forecast_rows(&obs, OBS_DIM, &info)
     }
 
     /// [`Planner::forecast_batch`] for a model that sees several obstacles: one
@@ -246,7 +221,6 @@ impl Planner {
         targets: &[(Foot, Pose2)],
         obstacles: &[Circle],
     ) -> Vec<Forecast> {
-        use crate::env::ACTION_DIM;
         let n = targets.len();
         let d = crate::env::obs::obs_dim(self.view);
         let mut obs = Vec::with_capacity(n * d);
@@ -256,9 +230,17 @@ impl Planner {
             info.push((self.is_reached(&o), self.initial_shaping(&o)));
             obs.extend_from_slice(&o);
         }
+        self.forecast_rows(&obs, d, &info)
+    }
+
+    /// The batched networks over `obs` (rows of `d` floats), one forecast per row from
+    /// its `(reached, S0)`.
+    fn forecast_rows(&mut self, obs: &[f32], d: usize, info: &[(bool, Real)]) -> Vec<Forecast> {
+        use crate::env::ACTION_DIM;
+        let n = info.len();
         let mut act = vec![0.0f32; n * ACTION_DIM];
         self.actor
-            .forward_batch(&obs, n, &mut act, &mut self.scratch);
+            .forward_batch(obs, n, &mut act, &mut self.scratch);
         if let Some(f) = &self.feasible {
             act.chunks_exact_mut(ACTION_DIM).for_each(|u| f.project(u));
         }
@@ -494,10 +476,23 @@ mod batch_tests {
 
     #[test]
     fn batch_forecast_equals_single_forecasts() {
-        let mut p = Planner::new(&Model::embedded().unwrap());
+        // The paper's 8-float model and the three-obstacle one (its own batch path).
+        for m in [
+            Model::embedded().unwrap(),
+            Model::embedded_clutter().unwrap(),
+        ] {
+            batch_equals_single(&mut Planner::new(&m));
+        }
+    }
+
+    fn batch_equals_single(p: &mut Planner) {
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(8);
         let start = (Foot::Left, Pose2::new(-1.0, 0.5, 0.3));
-        let obstacles = [Circle::new(-0.4, 0.2, 0.1)];
+        let obstacles = [
+            Circle::new(-0.4, 0.2, 0.1),
+            Circle::new(0.3, -0.2, 0.15),
+            Circle::new(0.5, 0.6, 0.12),
+        ];
         let mut targets: Vec<(Foot, Pose2)> = (0..20)
             .map(|_| {
                 (
