@@ -7,13 +7,13 @@
 //!    also *guided* roll-outs: the actor is given, at each step, a carrot target on the
 //!    2-D shortest way round the obstacles ([`guide`](super::guide)) `L` metres ahead, until the
 //!    rest of the way is shorter than `L`; this takes it round walls and robots side by
-//!    side, which the policy (it sees one obstacle) would walk into.
+//!    side, which the policy (it sees one obstacle) would walk into. With an assistant
+//!    model ([`Planner::with_assistant`]; the default planner, [`Planner::embedded`], has
+//!    the three-obstacle model), a blocked way also gets its roll-out: that model sees the
+//!    wall the paper's model walks into. The valid roll-outs are offered shortest first.
 //! 2. **Shortening.** Every new valid plan is shortened two steps at a time by trajectory
 //!    optimization ([`optimize`](super::optimize)): two steps are removed and the others re-optimized
 //!    until the target is reached again with every footstep clear and feasible.
-//!    With an assistant model ([`Planner::with_assistant`]; the default planner,
-//!    [`Planner::embedded`], has the three-obstacle model), a blocked way also gets its
-//!    roll-out: that model sees the wall the paper's model walks into.
 //! 3. **More candidates** while the budget lasts: perturbed roll-outs (direct and
 //!    guided, with several carrot distances; the assistant's every other round), each
 //!    shortened in turn. The loop stops early
@@ -183,14 +183,15 @@ impl Planner {
         let ok = |f: &[Footstep], reached: bool| {
             reached && check_footsteps(&robot, f, &scene.circles, &scene.polygons).is_empty()
         };
-        // Offer a candidate: keep it if valid and shorter, then shorten it.
+        // Offer a candidate (`valid`: it reached the target and passed `ok`): keep it if
+        // valid and shorter, then shorten it.
         let mut offer = |f: Vec<Footstep>,
-                         reached: bool,
+                         valid: bool,
                          src: &str,
                          best: &mut Option<(Vec<Footstep>, String)>,
                          fallback: &mut Option<Vec<Footstep>>|
          -> bool {
-            if !ok(&f, reached) {
+            if !valid {
                 if fallback.is_none() {
                     *fallback = Some(f);
                 }
@@ -266,8 +267,12 @@ impl Planner {
         // one only when it can still beat it (a wall's direct way round may need 27 raw
         // steps where the guided roll-outs need 41, and shortening the 41 first spent
         // the budget).
-        let rank = |c: &mut Vec<(Vec<Footstep>, bool, &'static str)>| {
-            c.sort_by_key(|(f, r, _)| (!ok(f, *r), f.len()));
+        // Each candidate (footsteps, reached) is checked once, then the valid ones come
+        // first, shortest first.
+        let rank = |c: Vec<(Vec<Footstep>, bool, &'static str)>| {
+            let mut c: Vec<_> = c.into_iter().map(|(f, r, t)| (ok(&f, r), f, t)).collect();
+            c.sort_by_key(|(v, f, _)| (!*v, f.len()));
+            c
         };
         let mut cands = Vec::with_capacity(3);
         if let (true, Some(p)) = (blocked, &guide_path) {
@@ -282,9 +287,8 @@ impl Planner {
             let (f, r) = a.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
             cands.push((f, r, "assistant-rollout"));
         }
-        rank(&mut cands);
-        for (f, r, tag) in cands {
-            offer(f, r, tag, &mut best, &mut fallback);
+        for (v, f, tag) in rank(cands) {
+            offer(f, v, tag, &mut best, &mut fallback);
         }
 
         // 3. Perturbed roll-outs; round a blocked way only for BLOCKED_LOOP_SHARE of the
@@ -322,9 +326,8 @@ impl Planner {
                 let (f, r) = a.guided_rollout(&req, None, 0.0, c, dl, Some(&mut rng));
                 cands.push((f, r, "assistant-rollout"));
             }
-            rank(&mut cands);
-            for (f, r, tag) in cands {
-                improved |= offer(f, r, tag, &mut best, &mut fallback);
+            for (v, f, tag) in rank(cands) {
+                improved |= offer(f, v, tag, &mut best, &mut fallback);
             }
             if improved {
                 idle = 0;
@@ -336,8 +339,8 @@ impl Planner {
             }
         }
 
-        // Polish the best plan with the slower, stronger shortening, for at most
-        // POLISH_SHARE of the budget (and within it).
+        // Polish the best plan with the slower, stronger shortening: to the budget's end
+        // when the way is blocked, else for at most POLISH_SHARE of it (and within it).
         if let Some((b, tag)) = best.as_mut() {
             let polish = shortener(match opts.budget {
                 Budget::Time(d) => deadline.get().map(|end| {
@@ -380,7 +383,8 @@ impl Planner {
             let (found, ex) = self.lattice_search(scene, opts.max_steps, remaining);
             exhausted = ex;
             if let Some(f) = found {
-                offer(f, true, "lattice-search", &mut best, &mut fallback);
+                let v = ok(&f, true);
+                offer(f, v, "lattice-search", &mut best, &mut fallback);
             }
         }
 
