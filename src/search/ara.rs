@@ -153,8 +153,9 @@ pub enum Clock {
 /// Time since a start, on a [`Clock`].
 #[derive(Debug, Clone, Copy)]
 pub struct Stopwatch {
-    clock: Clock,
     wall: Instant,
+    /// The thread's CPU time at the start: set on [`Clock::ThreadCpu`] where it can be
+    /// read, else `None` (the wall clock).
     cpu: Option<Duration>,
 }
 
@@ -163,7 +164,6 @@ impl Stopwatch {
     #[must_use]
     pub fn start(clock: Clock) -> Self {
         Self {
-            clock,
             wall: Instant::now(),
             cpu: match clock {
                 Clock::Wall => None,
@@ -175,9 +175,13 @@ impl Stopwatch {
     /// Time elapsed on its clock.
     #[must_use]
     pub fn elapsed(&self) -> Duration {
-        match (self.cpu, thread_cpu_time()) {
-            (Some(c0), Some(c)) if self.clock == Clock::ThreadCpu => c.saturating_sub(c0),
-            _ => self.wall.elapsed(),
+        // The wall clock never asks the kernel for the thread's time.
+        match self
+            .cpu
+            .and_then(|c0| Some(thread_cpu_time()?.saturating_sub(c0)))
+        {
+            Some(d) => d,
+            None => self.wall.elapsed(),
         }
     }
 }
@@ -710,8 +714,10 @@ struct Search<'c, N, I, FN, FH, FS> {
     /// yet).
     best_goal: u32,
     started: Instant,
-    deadline: Option<Instant>,
-    cpu: Stopwatch,
+    /// The time limit (none when unlimited or searching until the first solution), on
+    /// `clock`.
+    limit: Option<Duration>,
+    clock: Stopwatch,
     stats: AraStats,
 }
 
@@ -732,11 +738,10 @@ where
         config: &'c AraConfig,
     ) -> Self {
         let started = Instant::now();
-        let deadline = if config.search_until_first_solution {
+        let limit = if config.search_until_first_solution {
             None
         } else {
-            // An unrepresentable deadline is treated as no limit.
-            config.time_limit.and_then(|t| started.checked_add(t))
+            config.time_limit
         };
         let mut search = Self {
             successors,
@@ -755,8 +760,8 @@ where
             round: 1,
             best_goal: NO_ID,
             started,
-            deadline,
-            cpu: Stopwatch::start(config.clock),
+            limit,
+            clock: Stopwatch::start(config.clock),
             stats: AraStats::default(),
         };
         let s = search.slot(start);
@@ -825,12 +830,7 @@ where
     }
 
     fn out_of_time(&self) -> bool {
-        if self.config.clock == Clock::ThreadCpu {
-            return self.config.time_limit.is_some_and(|t| {
-                !self.config.search_until_first_solution && self.cpu.elapsed() >= t
-            });
-        }
-        self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.limit.is_some_and(|t| self.clock.elapsed() >= t)
     }
 
     /// Smallest valid OPEN entry, discarding stale ones.
