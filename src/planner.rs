@@ -254,7 +254,17 @@ impl Planner {
     /// # Errors
     /// [`crate::Error::Model`] if an embedded model is corrupt (a build defect).
     pub fn embedded() -> crate::error::Result<Self> {
-        Planner::new(&Model::embedded()?).with_assistant(&Model::embedded_clutter()?)
+        Planner::new(&Model::embedded()?).with_embedded_assistant()
+    }
+
+    /// [`Planner::with_assistant`] with the embedded three-obstacle model (for a planner
+    /// of the embedded default model, already loaded).
+    ///
+    /// # Errors
+    /// As [`Planner::with_assistant`]; [`crate::Error::Model`] if the embedded model is
+    /// corrupt (a build defect).
+    pub fn with_embedded_assistant(self) -> crate::error::Result<Self> {
+        self.with_assistant(&Model::embedded_clutter()?)
     }
 
     /// Adds a second model (e.g. `models/clutter`, which sees the three nearest
@@ -301,9 +311,20 @@ impl Planner {
         if self.view > 1 {
             return self.observe_view(support, target, obstacles, &[]);
         }
+        self.observe_one(support, target, nearest(support.1, obstacles))
+    }
+
+    /// The paper's observation of one obstacle (the stand-in filled in where the model
+    /// needs it).
+    #[inline]
+    fn observe_one(
+        &self,
+        support: (Foot, Pose2),
+        target: (Foot, Pose2),
+        near: Option<&Circle>,
+    ) -> WideObs {
         let (s, c) = support.1.theta.sin_cos();
         let (ts, tc) = target.1.theta.sin_cos();
-        let near = nearest(support.1, obstacles);
         let mut o = encode_with_trig(support.1, s, c, support.0, target.1, ts, tc, target.0, near);
         if self.stand_in {
             crate::env::obs::fill_absent_obstacle(&mut o);
@@ -363,23 +384,7 @@ impl Planner {
             return self.observe_view(support, target, circles, polygons);
         }
         let near = nearest_view(support.1, circles, polygons);
-        let (s, c) = support.1.theta.sin_cos();
-        let (ts, tc) = target.1.theta.sin_cos();
-        let mut o = encode_with_trig(
-            support.1,
-            s,
-            c,
-            support.0,
-            target.1,
-            ts,
-            tc,
-            target.0,
-            near.as_ref(),
-        );
-        if self.stand_in {
-            crate::env::obs::fill_absent_obstacle(&mut o);
-        }
-        WideObs::new(&o, 1)
+        self.observe_one(support, target, near.as_ref())
     }
 
     /// The actor's raw action for an observation of the model's width (physical units,

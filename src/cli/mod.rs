@@ -278,9 +278,8 @@ pub fn planner_for(
     if path.is_some() {
         return Ok(p);
     }
-    let assistant =
-        footstepnet::model::Model::embedded_clutter().context("loading the embedded assistant")?;
-    Ok(p.with_assistant(&assistant)?)
+    p.with_embedded_assistant()
+        .context("loading the embedded assistant")
 }
 
 pub fn load_model(path: Option<&PathBuf>) -> Result<footstepnet::model::Model> {

@@ -149,15 +149,6 @@ pub struct AraBudget {
     pub clock: Clock,
 }
 
-impl From<Duration> for AraBudget {
-    fn from(time: Duration) -> Self {
-        Self {
-            time,
-            clock: Clock::Wall,
-        }
-    }
-}
-
 fn ara(ep: &Scene, planner: &Planner, set: FootstepSet, limit: AraBudget) -> AraOutcome {
     let mut cfg = AraPlannerConfig {
         set,

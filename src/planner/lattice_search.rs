@@ -219,18 +219,15 @@ impl Planner {
 /// the first clear one (cheap whenever the target is open).
 #[must_use]
 pub fn has_clear_stance(robot: &crate::robot::RobotConfig, scene: &Scene) -> bool {
+    let clip = sim::StepClip::new(robot);
     if scene.start.0 == scene.target.0.other() {
         // Already standing on the other foot: the start itself may be the stance.
         let d = sim::displacement_between(robot, scene.start.1, scene.start.0, scene.target.1);
         let sg = scene.start.0.sigma();
-        if sim::StepClip::new(robot)
-            .geometry()
-            .feasible([d[0], sg * d[1], sg * d[2]], 1e-9)
-        {
+        if clip.geometry().feasible([d[0], sg * d[1], sg * d[2]], 1e-9) {
             return true;
         }
     }
-    let clip = sim::StepClip::new(robot);
     let (_, hi) = robot.action_box();
     let n = 15;
     let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;

@@ -794,7 +794,7 @@ impl PyPlanner {
             // The embedded model plans with the embedded three-obstacle assistant, as the
             // CLI does (Planner::embedded).
             let inner = if model.is_none() {
-                Planner::embedded().py()?
+                Planner::new(m).with_embedded_assistant().py()?
             } else {
                 Planner::new(m)
             };
