@@ -93,15 +93,12 @@ pub fn evaluate(
     seed: u64,
     mut policy: impl FnMut(&Obs) -> [Real; 3],
 ) -> Result<(EvalReport, Vec<EpisodeOutcome>)> {
-    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-    let mut env = TimeLimit::from_config(FootstepEnv::new(config.clone(), &mut rng)?);
-    let mut outcomes = Vec::with_capacity(episodes);
-    for i in 0..episodes {
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed.wrapping_add(i as u64));
-        env.reset_with(&mut rng, options)?;
-        outcomes.push(run_episode(&mut env, &mut policy));
-    }
-    Ok((summarize(&outcomes), outcomes))
+    evaluate_view(config, options, episodes, seed, 1, |o: &[f32]| {
+        let o: &Obs = o
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("a view of 1 is the 8-float observation"));
+        policy(o)
+    })
 }
 
 /// [`evaluate`] for a policy that sees `view` obstacles (same episodes).
