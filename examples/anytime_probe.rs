@@ -7,6 +7,11 @@
 //! cargo run --release --example anytime_probe -- validity CLUTTER 8 100
 //! # steps at the default budget against a long one (ms), scenes LO..HI of seed S
 //! cargo run --release --example anytime_probe -- budget WALL 0 60 300 1
+//! # one scene: the default plan and the best known plan, step by step (displacements
+//! # in the support foot's frame, normalised by the step limits)
+//! cargo run --release --example anytime_probe -- detail FO 0 4
+//! # per scene: the default plan's steps against a `experiment compare` reference cache
+//! cargo run --release --example anytime_probe -- gaps FO 0 results/compare_s0/reference_FO_s0_b2000.json
 //! ```
 //!
 //! Situations: NO, AO, FO, WALL, CLUTTER, POLY, BORDER
@@ -37,7 +42,9 @@ fn main() -> Result<()> {
             num(4, "long budget (ms)")?,
             num(5, "seed")?,
         ),
-        _ => bail!("usage: anytime_probe validity SITUATION SEEDS SCENES | budget SITUATION LO HI LONG_MS SEED"),
+        Some("gaps") => gaps(&mut planner, kind, num(2, "seed")?, a.get(3).context("missing reference cache")?),
+        Some("detail") => detail(&mut planner, kind, num(2, "seed")?, num(3, "scene")?),
+        _ => bail!("usage: anytime_probe validity SITUATION SEEDS SCENES | budget SITUATION LO HI LONG_MS SEED | detail SITUATION SEED SCENE | gaps SITUATION SEED CACHE.json"),
     }
 }
 
@@ -122,6 +129,86 @@ fn budget(
         sd as f64 / both,
         sl as f64 / both,
         100.0 * (sd as f64 / sl.max(1) as f64 - 1.0),
+        percentile(&mut lat, 0.5),
+        percentile(&mut lat, 0.95)
+    );
+    Ok(())
+}
+
+fn detail(planner: &mut Planner, kind: SceneKind, seed: u64, i: u64) -> Result<()> {
+    use footstepnet::experiments::reference::{best_known, BestKnownConfig};
+    let s = generate(kind, planner.robot(), seed, i);
+    let robot = planner.robot().clone();
+    let d = planner.plan_anytime(&s, &AnytimeOptions::default())?;
+    let ours: Vec<_> = d.plan.footsteps.iter().map(|f| (f.foot, f.pose)).collect();
+    let b = best_known(&s, planner, &BestKnownConfig::default())?;
+    println!("{}", s.to_json());
+    let show = |name: &str, f: &[(footstepnet::geom::Foot, footstepnet::geom::Pose2)]| {
+        println!("{name}: {} steps", f.len() - 1);
+        for (k, w) in f.windows(2).enumerate() {
+            let u = footstepnet::env::sim::displacement_between(&robot, w[0].1, w[0].0, w[1].1);
+            let sg = w[0].0.sigma();
+            println!(
+                "  {k:2} {:?} ({:+.3} {:+.3} {:+.3})  step ({:+.2} {:+.2} {:+.2})",
+                w[1].0,
+                w[1].1.x,
+                w[1].1.y,
+                w[1].1.theta,
+                u[0] / robot.max_forward,
+                sg * u[1] / robot.max_lateral,
+                sg * u[2] / robot.max_rotation()
+            );
+        }
+    };
+    show(&format!("ours ({})", d.source), &ours);
+    if let Some(p) = &b.plan {
+        show(&format!("best known ({})", p.source), &p.footsteps);
+    }
+    Ok(())
+}
+
+fn gaps(planner: &mut Planner, kind: SceneKind, seed: u64, cache: &str) -> Result<()> {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(cache)?)?;
+    let scenes = v["scenes"].as_array().context("no scenes in the cache")?;
+    let (mut ours, mut best, mut n) = (0, 0, 0);
+    let mut lat = Vec::new();
+    let opts = match std::env::var("BUDGET_MS") {
+        Ok(ms) => AnytimeOptions {
+            patience: std::env::var("PATIENCE").map_or(Ok(6), |p| p.parse())?,
+            ..with_budget(ms.parse()?)
+        },
+        Err(_) => AnytimeOptions::default(),
+    };
+    for (i, r) in scenes.iter().enumerate() {
+        let s = generate(kind, planner.robot(), seed, i as u64);
+        let t = Instant::now();
+        let d = planner.plan_anytime(&s, &opts)?;
+        lat.push(t.elapsed().as_secs_f64() * 1e3);
+        let Some(b) = r["steps"].as_u64() else {
+            continue;
+        };
+        if !d.plan.valid {
+            println!("scene {i}: not valid");
+            continue;
+        }
+        n += 1;
+        ours += d.plan.steps;
+        best += b as usize;
+        if d.plan.steps as u64 > b {
+            println!(
+                "scene {i}: ours {} best {b} (+{}) {}",
+                d.plan.steps,
+                d.plan.steps as u64 - b,
+                d.source
+            );
+        }
+    }
+    println!(
+        "{} s{seed} {n} scenes: ours {:.2} best {:.2} ({:+.2} %); latency p50 {:.2} p95 {:.2} ms",
+        kind.name(),
+        ours as f64 / f64::from(n.max(1)),
+        best as f64 / f64::from(n.max(1)),
+        100.0 * (ours as f64 / best.max(1) as f64 - 1.0),
         percentile(&mut lat, 0.5),
         percentile(&mut lat, 0.95)
     );

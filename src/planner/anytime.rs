@@ -19,10 +19,19 @@
 //!    shortened in turn. The loop stops early
 //!    after [`AnytimeOptions::patience`] rounds without a shorter plan, and when the way is
 //!    blocked at [`BLOCKED_LOOP_SHARE`] of the budget.
-//! 4. **Polish.** The best plan is shortened further with feasibility as a penalty (slower,
-//!    finds more): until the budget's end when the way is blocked, for [`POLISH_SHARE`] of
-//!    it otherwise. A first valid plan found late still gets [`LATE_PLAN_GRACE`] budgets.
-//! 5. **Last resort.** If no roll-out gave a valid plan, a best-first search over the
+//! 4. **Tails** (a scene with obstacles whose straight way is clear: FO, a robot beside
+//!    the way). From each footstep `k` of the first [`TAIL_SHARE`] of the best plan, the
+//!    actor's roll-out to the target, shortened once on its own, replaces the rest of the
+//!    plan when that is shorter: from a footstep of an optimized plan the actor often
+//!    finds a rest two steps shorter than the optimizer's, which cannot leave its basin.
+//! 5. **Polish.** The best plan is shortened further with feasibility as a penalty (slower,
+//!    finds more), and in a scene with obstacles, when that fails, from the plan
+//!    stretched to two steps fewer over its whole length or a window of it
+//!    (`Shortener::shorten_extended` in [`optimize`](super::optimize)): until the budget's end in a
+//!    scene with obstacles, for [`POLISH_SHARE`] of it without (NO: there the roll-outs
+//!    are near their shortest, and the latency target is 2 ms). A first valid plan found
+//!    late still gets [`LATE_PLAN_GRACE`] budgets.
+//! 6. **Last resort.** If no roll-out gave a valid plan, a best-first search over the
 //!    footstep lattice ([`lattice_search`](super::lattice_search)) with the guide's distance
 //!    as cost-to-go.
 //!
@@ -74,11 +83,21 @@ pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 30;
 pub const LATE_PLAN_GRACE: f64 = 0.5;
 
 /// Share of the time budget the final polish (the slower shortening of the best plan)
-/// may take when the straight way is clear (NO, and obstacles beside the way): there
-/// the roll-outs are near their shortest already, and a longer polish only costs
-/// latency (measured: the same mean steps on 100 NO and FO scenes with the whole
-/// budget, 40 % more time).
+/// may take in a scene without obstacles (NO): there the roll-outs are near their
+/// shortest already, and a longer polish only costs latency (measured: the same mean
+/// steps on 100 NO scenes with the whole budget, 40 % more time). With obstacles the
+/// polish runs to the budget's end (with the stretched plans it shortens FO and WALL
+/// plans further: FO +1.9 → +1.0 % over the best known plans with the tails, WALL +0.9 →
+/// +0.3 / +0.8 %).
 pub const POLISH_SHARE: f64 = 0.12;
+
+/// The tails stage (a scene with obstacles and a clear way) re-plans the rest of the
+/// best plan from each of its first `TAIL_SHARE` footsteps. Measured on 150 FO scenes
+/// (seeds 0–2, default budget) against the best known plans: without tails +1.9 /
+/// +2.5 / +1.6 %; from the first quarter +1.3 / +1.4 / +1.2 %, from the first half
+/// +1.0–1.3 / +0.8–1.1 / +0.5–1.0 % (timing noise), from all of them +1.4 / +1.4 / +1.0 %.
+/// With 100 ms, 10 of the 11 tails that shortened a plan started in its first tenth.
+pub const TAIL_SHARE: f64 = 0.5;
 
 /// Share of the time budget the candidate loop (perturbed and guided roll-outs) may
 /// take when the way is blocked; the polish then runs until the budget's end. Measured
@@ -339,12 +358,45 @@ impl Planner {
             }
         }
 
-        // Polish the best plan with the slower, stronger shortening: to the budget's end
-        // when the way is blocked, else for at most POLISH_SHARE of it (and within it).
+        // 4a. Tails (a scene with obstacles and a clear way: FO, a robot beside the
+        // way): from each footstep `k` of the first TAIL_SHARE of the best plan, the
+        // actor's roll-out, shortened once on its own, replaces the plan's rest when
+        // shorter.
+        if scene.obstacle_count() > 0 && !blocked {
+            if let Some((b, tag)) = best.as_mut() {
+                let sh = shortener(deadline.get());
+                let mut k = 1;
+                while k + 3 < b.len() && (k as f64) <= TAIL_SHARE * b.len() as f64 && !out_of_time()
+                {
+                    let rest = b.len() - 1 - k;
+                    let mut sub = req.clone();
+                    sub.start = (b[k].foot, b[k].pose);
+                    let (t, r) = self.guided_rollout(&sub, None, 0.0, rest, deadline.get(), None);
+                    if r && ok(&t, true) {
+                        let t = sh.shorten(&t, true, true).unwrap_or(t);
+                        let mut f = b[..k].to_vec();
+                        f.extend_from_slice(&t);
+                        if f.len() < b.len() && ok(&f, true) {
+                            *b = f;
+                            if !tag.ends_with("+tails") {
+                                tag.push_str("+tails");
+                            }
+                        }
+                    }
+                    k += 1;
+                }
+            }
+        }
+
+        // 4b. Polish the best plan with the slower, stronger shortening: with obstacles
+        // to the budget's end, and when the cuts fail the stretched plans
+        // ([`Shortener::shorten_extended`]); without obstacles (NO) for at most
+        // POLISH_SHARE of the budget (and within it).
         if let Some((b, tag)) = best.as_mut() {
+            let extended = scene.obstacle_count() > 0;
             let polish = shortener(match opts.budget {
                 Budget::Time(d) => deadline.get().map(|end| {
-                    if blocked {
+                    if extended {
                         end
                     } else {
                         (Instant::now() + d.mul_f64(POLISH_SHARE)).min(end)
@@ -356,7 +408,10 @@ impl Planner {
             // its time ran out): the first polish tries the soft cuts only.
             let mut hard = false;
             while polish.deadline.is_none_or(|d| Instant::now() < d) {
-                match polish.shorten(b, hard, true) {
+                let shorter = polish
+                    .shorten(b, hard, true)
+                    .or_else(|| extended.then(|| polish.shorten_extended(b)).flatten());
+                match shorter {
                     Some(s) => {
                         hard = true;
                         *b = s;
@@ -369,7 +424,7 @@ impl Planner {
             }
         }
 
-        // 5. The lattice search when nothing valid was found.
+        // 6. The lattice search when nothing valid was found.
         let mut exhausted = false;
         if best.is_none() {
             // The completeness guarantee gets at least one whole budget of its own.
@@ -559,6 +614,25 @@ mod tests {
             }
         }
         assert!(shorter > 0, "the optimizer never shortened a roll-out");
+    }
+
+    #[test]
+    fn tails_shorten_plans_beside_an_obstacle() {
+        use crate::experiments::scenes::{generate, SceneKind};
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(2),
+            ..AnytimeOptions::default()
+        };
+        let mut tails = 0;
+        for i in 0..16 {
+            let s = generate(SceneKind::Fo, p.robot(), 0, i);
+            let a = p.plan_anytime(&s, &opts).unwrap();
+            assert!(a.plan.valid, "scene {i}: {:?}", a.plan.problems);
+            assert!(super::super::check_scene_plan(&p.robot, &a.plan.footsteps, &s).is_empty());
+            tails += usize::from(a.source.contains("+tails"));
+        }
+        assert!(tails > 0, "no FO plan was shortened by a re-planned tail");
     }
 
     #[test]

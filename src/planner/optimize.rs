@@ -357,6 +357,94 @@ impl Shortener<'_> {
         self.accept(&ch)
     }
 
+    /// The plan resampled to two steps fewer over the window of old footsteps
+    /// `a..=b`: new footstep `j` of the window is the old plan's pose at
+    /// `a + (j − a)·L/(L − 2)` (`L = b − a`; interpolated between the two same-foot
+    /// footsteps around it), the footsteps before the window kept, those after it
+    /// shifted: the missing length is spread over the window's steps instead of one
+    /// cut. (Windows shorter than 4 steps are not stretched: see the callers.)
+    fn stretched_window(&self, footsteps: &[Footstep], a: usize, b: usize) -> Chain {
+        let n = footsteps.len() - 1;
+        let (l, m) = ((b - a) as Real, n - 2);
+        let mut poses = Vec::with_capacity(m + 1);
+        for j in 0..=m {
+            let t = if j <= a {
+                j as Real
+            } else if j + 2 <= b {
+                a as Real + (j - a) as Real * l / (l - 2.0)
+            } else {
+                (j + 2) as Real
+            };
+            let mut i0 = t.floor() as usize;
+            if i0 % 2 != j % 2 {
+                i0 -= 1;
+            }
+            let i1 = (i0 + 2).min(n);
+            let w = if i1 == i0 {
+                0.0
+            } else {
+                ((t - i0 as Real) / 2.0).clamp(0.0, 1.0)
+            };
+            let (p, q) = (footsteps[i0].pose, footsteps[i1].pose);
+            poses.push(Pose2::new(
+                p.x + w * (q.x - p.x),
+                p.y + w * (q.y - p.y),
+                wrap_angle(p.theta + w * wrap_angle(q.theta - p.theta)),
+            ));
+        }
+        let mut foot = footsteps[0].foot;
+        let d = poses
+            .windows(2)
+            .map(|w| {
+                let u = sim::displacement_between(self.robot, w[0], foot, w[1]);
+                foot = foot.other();
+                u
+            })
+            .collect();
+        Chain {
+            start: (footsteps[0].foot, footsteps[0].pose),
+            d,
+        }
+    }
+
+    /// The extended search for a shorter plan, for a polish with time to spare after
+    /// [`Self::shorten`] failed: the soft solve from the plan stretched to two steps
+    /// fewer over the whole plan, then over its thirds, two-thirds and halves
+    /// ([`Self::stretched_window`]). Measured on 150 FO scenes (seeds 0–2) once the
+    /// cuts had failed: the whole stretch succeeded 14 times in 166, the windows 1–2 %
+    /// each, the soft solve from every cut 0 times in 886 (so it is not tried).
+    pub fn shorten_extended(&self, footsteps: &[Footstep]) -> Option<Vec<Footstep>> {
+        let n = footsteps.len() - 1;
+        if n < 4 {
+            return None;
+        }
+        let windows = [
+            (0, n),
+            (0, n / 3),
+            (0, 2 * n / 3),
+            (n / 3, n),
+            (0, n / 2),
+            (n / 2, n),
+            (n / 3, 2 * n / 3),
+            (2 * n / 3, n),
+        ];
+        for (a, b) in windows {
+            if self
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+            {
+                return None;
+            }
+            if b < a + 4 {
+                continue;
+            }
+            if let Some(f) = self.solve(self.stretched_window(footsteps, a, b), true) {
+                return Some(f);
+            }
+        }
+        None
+    }
+
     /// Tries to shorten a valid plan by two steps (several ways of removing two
     /// consecutive steps); `None` when none converges. With `hard`, each cut is tried
     /// with projection after every iteration; with `soft`, then (or only, without `hard`:
@@ -435,38 +523,52 @@ fn num_grad(p: Pose2, f: impl Fn(Pose2) -> Real) -> [Real; 3] {
     ]
 }
 
-/// Solves `A x = b` for a symmetric positive definite `m × m` `A` (Cholesky, in place).
+/// `Σ a[k]·b[k]` over the shorter length, with four partial sums (the compiler can keep
+/// them in vector registers; the Cholesky's and the normal equations' inner loop).
+#[inline]
+fn dot(a: &[Real], b: &[Real]) -> Real {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: Real = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// Solves `A x = b` for a symmetric positive definite `m × m` `A` (Cholesky, in place:
+/// the factor's rows `L[i][..=i]` overwrite `A`'s lower triangle).
 fn solve_spd(a: &mut [Real], b: &[Real], m: usize) -> Option<Vec<Real>> {
     for j in 0..m {
-        let mut d = a[j * m + j];
-        for k in 0..j {
-            d -= a[j * m + k] * a[j * m + k];
-        }
+        let row_j = &a[j * m..j * m + j];
+        let d = a[j * m + j] - dot(row_j, row_j);
         if d <= 0.0 || !d.is_finite() {
             return None;
         }
         let d = d.sqrt();
         a[j * m + j] = d;
         for i in j + 1..m {
-            let mut v = a[i * m + j];
-            for k in 0..j {
-                v -= a[i * m + k] * a[j * m + k];
-            }
-            a[i * m + j] = v / d;
+            let (upper, lower) = a.split_at_mut(i * m);
+            let row_j = &upper[j * m..j * m + j];
+            lower[j] = (lower[j] - dot(&lower[..j], row_j)) / d;
         }
     }
     let mut y = b.to_vec();
     for i in 0..m {
-        for k in 0..i {
-            y[i] -= a[i * m + k] * y[k];
-        }
-        y[i] /= a[i * m + i];
+        let row = &a[i * m..=i * m + i];
+        y[i] = (y[i] - dot(&row[..i], &y[..i])) / row[i];
     }
     for i in (0..m).rev() {
+        let mut v = y[i];
         for k in i + 1..m {
-            y[i] -= a[k * m + i] * y[k];
+            v -= a[k * m + i] * y[k];
         }
-        y[i] /= a[i * m + i];
+        y[i] = v / a[i * m + i];
     }
     Some(y)
 }
@@ -540,6 +642,76 @@ mod tests {
             assert!((v - b[i]).abs() < 1e-12);
         }
         assert!(solve_spd(&mut [0.0], &[1.0], 1).is_none());
+    }
+
+    #[test]
+    fn cholesky_solves_systems_longer_than_the_dot_products_chunks() {
+        // A = Bᵀ B + I for a fixed pseudo-random B, 13 × 13 (chunks of 4 and a remainder).
+        let m = 13;
+        let b: Vec<Real> = (0..m * m)
+            .map(|i| ((i * 7919 % 101) as Real / 50.0) - 1.0)
+            .collect();
+        let mut a = vec![0.0; m * m];
+        for i in 0..m {
+            for j in 0..m {
+                a[i * m + j] = (0..m).map(|k| b[k * m + i] * b[k * m + j]).sum::<Real>()
+                    + if i == j { 1.0 } else { 0.0 };
+            }
+        }
+        let a0 = a.clone();
+        let rhs: Vec<Real> = (0..m).map(|i| (i as Real).sin()).collect();
+        let x = solve_spd(&mut a, &rhs, m).unwrap();
+        for i in 0..m {
+            let v: Real = (0..m).map(|k| a0[i * m + k] * x[k]).sum();
+            assert!((v - rhs[i]).abs() < 1e-9, "row {i}: {v} vs {}", rhs[i]);
+        }
+        assert_eq!(dot(&[1.0, 2.0, 3.0, 4.0, 5.0], &[1.0; 5]), 15.0);
+    }
+
+    #[test]
+    fn stretched_windows_keep_the_ends_and_drop_two_steps() {
+        let robot = RobotConfig::default();
+        let clip = StepClip::new(&robot);
+        let sh = Shortener {
+            robot: &robot,
+            clip: clip.clone(),
+            circles: &[],
+            polygons: &[],
+            target: (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
+            iterations: 10,
+            deadline: None,
+        };
+        // A curving plan of 20 steps.
+        let mut ch = Chain {
+            start: (Foot::Left, Pose2::new(0.0, 0.0, 0.3)),
+            d: Vec::new(),
+        };
+        for k in 0..20 {
+            ch.d.push([0.04, 0.0, if k % 2 == 0 { 0.15 } else { -0.05 }]);
+        }
+        let old = ch.footsteps(&robot);
+        let n = 20;
+        for (a, b) in [(0, n), (0, n / 3), (n / 2, n), (n / 3, 2 * n / 3)] {
+            let c = sh.stretched_window(&old, a, b);
+            assert_eq!(c.d.len(), n - 2);
+            let new = c.footsteps(&robot);
+            let close = |p: Pose2, q: Pose2| {
+                (p.x - q.x).abs() < 1e-9
+                    && (p.y - q.y).abs() < 1e-9
+                    && wrap_angle(p.theta - q.theta).abs() < 1e-9
+            };
+            for j in 0..=n - 2 {
+                assert_eq!(new[j].foot, old[j].foot, "feet alternate as before");
+                if j <= a {
+                    assert!(close(new[j].pose, old[j].pose), "window {a}..{b}: {j} kept");
+                } else if j + 2 > b {
+                    assert!(
+                        close(new[j].pose, old[j + 2].pose),
+                        "window {a}..{b}: {j} shifted"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
