@@ -89,6 +89,44 @@ impl Scene {
         }
     }
 
+    /// Adds a circle after checking it as [`Scene::check_numbers`] would (finite, a
+    /// non-negative radius, within ±[`MAX_COORDINATE`], at most [`MAX_OBSTACLES`]
+    /// obstacles); the scene is unchanged on error.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the circle by its index.
+    pub fn add_circle(&mut self, c: Circle) -> Result<()> {
+        self.check_room()?;
+        check_circle(self.circles.len(), &c)?;
+        self.circles.push(c);
+        Ok(())
+    }
+
+    /// Builds a polygon from its vertices ([`ConvexPolygon::new`]: convex, in either
+    /// orientation) and adds it after the checks of [`Scene::check_numbers`]; the scene
+    /// is unchanged on error.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the polygon by its index and what is wrong.
+    pub fn add_polygon(&mut self, vertices: Vec<Vec2>) -> Result<()> {
+        self.check_room()?;
+        let i = self.polygons.len();
+        let p = ConvexPolygon::new(vertices)
+            .map_err(|e| Error::InvalidInput(format!("polygon {i}: {}", strip(&e))))?;
+        check_polygon(i, &p)?;
+        self.polygons.push(p);
+        Ok(())
+    }
+
+    fn check_room(&self) -> Result<()> {
+        if self.obstacle_count() >= MAX_OBSTACLES {
+            return Err(Error::InvalidInput(format!(
+                "a scene may hold at most {MAX_OBSTACLES} obstacles"
+            )));
+        }
+        Ok(())
+    }
+
     /// Number of obstacles of both kinds.
     #[must_use]
     pub fn obstacle_count(&self) -> usize {
@@ -234,26 +272,38 @@ fn check_numbers(
         )));
     }
     for (i, c) in circles.iter().enumerate() {
-        c.validate()
-            .map_err(|e| Error::InvalidInput(format!("circle {i}: {}", strip(&e))))?;
-        if c.center.x.abs() > MAX_COORDINATE
-            || c.center.y.abs() > MAX_COORDINATE
-            || c.radius > MAX_COORDINATE
-        {
-            return Err(Error::InvalidInput(format!(
-                "circle {i}: numbers must be within ±{MAX_COORDINATE} m"
-            )));
-        }
+        check_circle(i, c)?;
     }
     for (i, p) in polygons.iter().enumerate() {
-        if p.vertices()
-            .iter()
-            .any(|v| v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE)
-        {
-            return Err(Error::InvalidInput(format!(
-                "polygon {i}: vertices must be within ±{MAX_COORDINATE} m"
-            )));
-        }
+        check_polygon(i, p)?;
+    }
+    Ok(())
+}
+
+/// Circle `i` of a scene: valid and within range.
+fn check_circle(i: usize, c: &Circle) -> Result<()> {
+    c.validate()
+        .map_err(|e| Error::InvalidInput(format!("circle {i}: {}", strip(&e))))?;
+    if c.center.x.abs() > MAX_COORDINATE
+        || c.center.y.abs() > MAX_COORDINATE
+        || c.radius > MAX_COORDINATE
+    {
+        return Err(Error::InvalidInput(format!(
+            "circle {i}: numbers must be within ±{MAX_COORDINATE} m"
+        )));
+    }
+    Ok(())
+}
+
+/// Polygon `i` of a scene (valid by construction): within range.
+fn check_polygon(i: usize, p: &ConvexPolygon) -> Result<()> {
+    if p.vertices()
+        .iter()
+        .any(|v| v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE)
+    {
+        return Err(Error::InvalidInput(format!(
+            "polygon {i}: vertices must be within ±{MAX_COORDINATE} m"
+        )));
     }
     Ok(())
 }
@@ -397,6 +447,53 @@ mod tests {
         assert!(err(r#"{"start": {"foot": "middle", "pose": [0, 0, 0]}, "target": {"foot": "right", "pose": [1, 0, 0]}}"#)
             .contains("middle"));
         assert!(err("not json").contains("scene"));
+    }
+
+    #[test]
+    fn add_checks_the_obstacle_and_leaves_the_scene_alone_on_error() {
+        let mut s = demo();
+        let before = s.clone();
+        let e = s
+            .add_circle(Circle::new(0.0, Real::NAN, 0.1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("circle 1"), "{e}");
+        let e = s
+            .add_circle(Circle::new(2e4, 0.0, 0.1))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("circle 1") && e.contains("within"), "{e}");
+        let bow_tie = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 1.0),
+        ];
+        let e = s.add_polygon(bow_tie).unwrap_err().to_string();
+        assert!(e.contains("polygon 1") && e.contains("not convex"), "{e}");
+        let far = vec![
+            Vec2::new(2e4, 0.0),
+            Vec2::new(2e4 + 1.0, 0.0),
+            Vec2::new(2e4, 1.0),
+        ];
+        assert!(s
+            .add_polygon(far)
+            .unwrap_err()
+            .to_string()
+            .contains("within"));
+        assert_eq!(s, before);
+        s.add_circle(Circle::new(0.5, 0.5, 0.1)).unwrap();
+        s.add_polygon(vec![
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 1.2),
+            Vec2::new(1.2, 1.0),
+        ])
+        .unwrap();
+        assert_eq!((s.circles.len(), s.polygons.len()), (2, 2));
+        s.check_numbers().unwrap();
+        s.circles = vec![Circle::new(0.0, 0.0, 0.0); MAX_OBSTACLES - s.polygons.len()];
+        let e = s.add_circle(Circle::new(0.0, 0.0, 0.1)).unwrap_err();
+        assert!(e.to_string().contains("at most"), "{e}");
     }
 
     #[test]
