@@ -1,6 +1,7 @@
-//! The C API: the checked-in header is what cbindgen generates, the C example compiles
-//! with `cc` and plans the README's demo scene with the CLI's footsteps, and calls with
-//! bad arguments return an error status with a message.
+//! The C API: the checked-in header is what cbindgen generates, the C examples compile
+//! with `cc`: one plans the README's demo scene with the CLI's footsteps, the other a
+//! scene with a wall and a box with the library's anytime plan; calls with bad arguments
+//! return an error status with a message.
 
 use footstepnet_c::*;
 use std::ffi::CStr;
@@ -56,7 +57,7 @@ fn cli() -> PathBuf {
     p
 }
 
-fn compile_example(out: &Path) {
+fn compile_example(name: &str, out: &Path) {
     let root = crate_dir().join("../..");
     // The cdylib is built with the tests, into target/*/deps (and copied one level up
     // by a plain `cargo build`).
@@ -68,7 +69,7 @@ fn compile_example(out: &Path) {
         .find(|d| has(d))
         .expect("libfootstepnet_c is built with the tests");
     let st = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()))
-        .arg(root.join("examples/c/plan_demo.c"))
+        .arg(root.join("examples/c").join(name))
         .arg("-std=c99")
         .arg("-Wall")
         .arg("-Werror")
@@ -82,7 +83,7 @@ fn compile_example(out: &Path) {
         .arg(out)
         .status()
         .expect("a C compiler (cc) is installed");
-    assert!(st.success(), "compiling examples/c/plan_demo.c");
+    assert!(st.success(), "compiling examples/c/{name}");
 }
 
 /// The C example's footsteps are the CLI's roll-out plan (`footstepnet plan --rollouts 16
@@ -91,7 +92,7 @@ fn compile_example(out: &Path) {
 #[test]
 fn c_example_plans_the_demo_scene_like_the_cli() {
     let exe = std::env::temp_dir().join(format!("fsn_plan_demo_{}", std::process::id()));
-    compile_example(&exe);
+    compile_example("plan_demo.c", &exe);
     let out = Command::new(&exe).output().unwrap();
     let _ = std::fs::remove_file(&exe);
     let text = String::from_utf8(out.stdout).unwrap();
@@ -337,5 +338,573 @@ fn statuses_and_messages() {
         fsn_planner_free(std::ptr::null_mut());
         fsn_model_free(std::ptr::null_mut());
         assert!(!fsn_version().is_null());
+    }
+}
+
+/// The scene of examples/c/scene_demo.c: a wall of four robots across the way and a box
+/// beside it (the anytime planner's own wall test), built through the library.
+fn wall_scene() -> footstepnet::scene::Scene {
+    use footstepnet::{Circle, Foot, Pose2, Vec2};
+    let mut s = footstepnet::scene::Scene::new(
+        (Foot::Left, Pose2::new(-1.2, 0.1, 0.0)),
+        (Foot::Right, Pose2::new(0.4, 0.0, 0.0)),
+    );
+    for k in 0..4 {
+        s.add_circle(Circle::new(-0.4, -0.36 + 0.24 * f64::from(k), 0.15))
+            .unwrap();
+    }
+    let v = [(-0.5, 0.45), (-0.3, 0.45), (-0.3, 0.6), (-0.5, 0.6)];
+    s.add_polygon(v.iter().map(|&(x, y)| Vec2::new(x, y)).collect())
+        .unwrap();
+    s
+}
+
+fn rounds(n: u32) -> footstepnet::planner::AnytimeOptions {
+    footstepnet::planner::AnytimeOptions {
+        budget: footstepnet::planner::Budget::Rounds(n),
+        ..footstepnet::planner::AnytimeOptions::default()
+    }
+}
+
+/// Everything after `prefix ` on the output line starting with it.
+fn line<'a>(text: &'a str, prefix: &str) -> &'a str {
+    text.lines()
+        .find_map(|l| l.strip_prefix(&format!("{prefix} ")))
+        .unwrap_or_else(|| panic!("no line {prefix:?} in\n{text}"))
+}
+
+/// The C scene example plans round the wall and the box with the default planner's
+/// anytime planner (rounds budget): valid, reached, and the footsteps, source and rounds
+/// of the library's `plan_anytime` on the same scene, bit for bit; the scene read back
+/// from its JSON plans the same; the forecasts say their method; bad polygons, NaN and
+/// NULL give an error status and the library's message.
+#[test]
+fn c_scene_example_plans_like_the_library() {
+    let exe = std::env::temp_dir().join(format!("fsn_scene_demo_{}", std::process::id()));
+    compile_example("scene_demo.c", &exe);
+    let out = Command::new(&exe).output().unwrap();
+    let _ = std::fs::remove_file(&exe);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        out.status.success(),
+        "scene_demo failed: {text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let scene = wall_scene();
+    let mut lib = footstepnet::planner::Planner::embedded().unwrap();
+    let a = lib.plan_anytime(&scene, &rounds(4)).unwrap();
+    assert!(a.plan.valid && a.plan.reached, "{:?}", a.plan.problems);
+    let lib_steps: Vec<(String, [f64; 3])> = a
+        .plan
+        .footsteps
+        .iter()
+        .map(|f| {
+            (
+                f.foot.as_str().to_string(),
+                [f.pose.x, f.pose.y, f.pose.theta],
+            )
+        })
+        .collect();
+    let c_steps: Vec<(String, [f64; 3])> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("anytime "))
+        .map(|l| {
+            let w: Vec<&str> = l.split(' ').collect();
+            let n = |i: usize| w[i].parse::<f64>().unwrap();
+            (w[0].to_string(), [n(1), n(2), n(3)])
+        })
+        .collect();
+    assert!(c_steps.len() > 5);
+    assert_eq!(c_steps, lib_steps);
+    assert_eq!(
+        line(&text, "summary"),
+        format!(
+            "steps {} reached 1 valid 1 problems 0 source {} rounds {} exhausted {} first_valid 1",
+            a.plan.steps,
+            a.source,
+            a.rounds,
+            u8::from(a.exhausted)
+        )
+    );
+    assert_eq!(line(&text, "json_same"), "1");
+    // Polygons and a wall: the planner forecasts; one circle: the critic, as the library.
+    let w: Vec<&str> = line(&text, "forecast_scene").split(' ').collect();
+    assert_eq!(w[1..], ["method", "1", "in_range", "1"], "{text}");
+    let est: f64 = w[0].parse().unwrap();
+    assert!(
+        est.is_finite() && est >= a.plan.steps as f64 - 4.0,
+        "{text}"
+    );
+    let mut one = footstepnet::scene::Scene::new(scene.start, scene.target);
+    one.add_circle(footstepnet::Circle::new(-0.4, 0.6, 0.1))
+        .unwrap();
+    let f = lib.forecast_scene(&one).unwrap();
+    assert_eq!(f.method, "critic");
+    let w: Vec<&str> = line(&text, "forecast_critic").split(' ').collect();
+    assert_eq!(w[1..], ["method", "0", "in_range", "1"], "{text}");
+    // `%.17g` round-trips a double exactly.
+    assert_eq!(w[0].parse::<f64>().unwrap(), f.steps);
+    let invalid = FsnStatus::InvalidInput as i32;
+    let bad = line(&text, "error bad_polygon");
+    assert!(
+        bad.starts_with(&format!(
+            "{invalid} invalid input: polygon 1: polygon is not convex"
+        )),
+        "{bad}"
+    );
+    let bad = line(&text, "error degenerate_polygon");
+    assert!(
+        bad.starts_with(&format!("{invalid} invalid input: polygon 1: "))
+            && bad.contains("collinear"),
+        "{bad}"
+    );
+    let bad = line(&text, "error nan_circle");
+    assert!(
+        bad.starts_with(&format!("{invalid} invalid input: circle 4: ")) && bad.contains("finite"),
+        "{bad}"
+    );
+    let bad = line(&text, "error nan_budget");
+    assert!(
+        bad.starts_with(&format!(
+            "{invalid} options.budget_ms must be in (0, 600000], got NaN"
+        )),
+        "{bad}"
+    );
+    assert_eq!(
+        line(&text, "error null_scene"),
+        format!("{} scene is NULL", FsnStatus::NullArgument as i32)
+    );
+    // The bad obstacles left the scene as it was.
+    assert_eq!(line(&text, "obstacles"), "4 1");
+}
+
+fn new_scene(s: &footstepnet::scene::Scene) -> *mut FsnScene {
+    let text = std::ffi::CString::new(s.to_json()).unwrap();
+    let mut out = std::ptr::null_mut();
+    // SAFETY: a NUL-terminated string and a location to write to.
+    assert_eq!(
+        unsafe { fsn_scene_from_json(text.as_ptr(), &raw mut out) },
+        FsnStatus::Ok
+    );
+    out
+}
+
+fn zero_result() -> FsnAnytimeResult {
+    FsnAnytimeResult {
+        n_footsteps: 0,
+        steps: 0,
+        reached: false,
+        valid: false,
+        n_problems: 0,
+        source: std::ptr::null(),
+        first_valid_ms: 0.0,
+        elapsed_ms: 0.0,
+        rounds: 0,
+        exhausted: false,
+    }
+}
+
+/// Scenes and the anytime planner through the ABI from Rust: NULLs, bad numbers, bad
+/// options and small buffers are statuses with messages and leave the scene unchanged;
+/// a scene built piece by piece equals its JSON; the anytime plan with a buffer too small
+/// reports its size, and its problems are readable when no plan is valid.
+#[test]
+fn scene_and_anytime_statuses() {
+    unsafe {
+        let lib_scene = wall_scene();
+        let (start, target) = (
+            FsnFootstep {
+                x: -1.2,
+                y: 0.1,
+                theta: 0.0,
+                foot: FSN_FOOT_LEFT,
+            },
+            FsnFootstep {
+                x: 0.4,
+                y: 0.0,
+                theta: 0.0,
+                foot: FSN_FOOT_RIGHT,
+            },
+        );
+        // Built piece by piece: the library's scene.
+        assert_eq!(
+            fsn_scene_new(start, target, std::ptr::null_mut()),
+            FsnStatus::NullArgument
+        );
+        let nan = FsnFootstep {
+            theta: f64::NAN,
+            ..start
+        };
+        let mut scene = std::ptr::null_mut();
+        assert_eq!(
+            fsn_scene_new(nan, target, &raw mut scene),
+            FsnStatus::InvalidInput
+        );
+        assert!(
+            last_error().contains("start pose must be finite"),
+            "{}",
+            last_error()
+        );
+        assert!(scene.is_null());
+        let far = FsnFootstep { x: 1e5, ..target };
+        assert_eq!(
+            fsn_scene_new(start, far, &raw mut scene),
+            FsnStatus::InvalidInput
+        );
+        assert!(last_error().contains("out of range"), "{}", last_error());
+        assert_eq!(fsn_scene_new(start, target, &raw mut scene), FsnStatus::Ok);
+        let wall: Vec<FsnCircle> = lib_scene
+            .circles
+            .iter()
+            .map(|c| FsnCircle {
+                x: c.center.x,
+                y: c.center.y,
+                radius: c.radius,
+            })
+            .collect();
+        // All or nothing: a bad third circle adds none.
+        let mut bad_wall = wall.clone();
+        bad_wall[2].radius = -0.1;
+        assert_eq!(
+            fsn_scene_add_circles(scene, bad_wall.as_ptr(), 4),
+            FsnStatus::InvalidInput
+        );
+        assert!(last_error().contains("circle 2"), "{}", last_error());
+        assert_eq!(
+            fsn_scene_add_circles(scene, std::ptr::null(), 4),
+            FsnStatus::NullArgument
+        );
+        assert_eq!(
+            fsn_scene_add_circles(scene, std::ptr::null(), 0),
+            FsnStatus::Ok
+        );
+        let (mut nc, mut np) = (9, 9);
+        assert_eq!(
+            fsn_scene_obstacle_counts(scene, &raw mut nc, &raw mut np),
+            FsnStatus::Ok
+        );
+        assert_eq!((nc, np), (0, 0));
+        assert_eq!(
+            fsn_scene_add_circles(scene, wall.as_ptr(), 4),
+            FsnStatus::Ok
+        );
+        let pts =
+            [(-0.5, 0.45), (-0.3, 0.45), (-0.3, 0.6), (-0.5, 0.6)].map(|(x, y)| FsnPoint { x, y });
+        assert_eq!(
+            fsn_scene_add_polygon(scene, pts.as_ptr(), 2),
+            FsnStatus::InvalidInput
+        );
+        assert!(last_error().contains("at least 3"), "{}", last_error());
+        let mut nan_pts = pts;
+        nan_pts[1].y = f64::INFINITY;
+        assert_eq!(
+            fsn_scene_add_polygon(scene, nan_pts.as_ptr(), 4),
+            FsnStatus::InvalidInput
+        );
+        assert!(
+            last_error().contains("polygon 0: polygon vertex 1 must be finite"),
+            "{}",
+            last_error()
+        );
+        assert_eq!(
+            fsn_scene_add_polygon(scene, std::ptr::null(), 4),
+            FsnStatus::NullArgument
+        );
+        assert_eq!(
+            fsn_scene_add_polygon(std::ptr::null_mut(), pts.as_ptr(), 4),
+            FsnStatus::NullArgument
+        );
+        assert!(last_error().contains("scene is NULL"));
+        assert_eq!(fsn_scene_add_polygon(scene, pts.as_ptr(), 4), FsnStatus::Ok);
+        assert_eq!(fsn_scene_set_start(scene, nan), FsnStatus::InvalidInput);
+        assert_eq!(
+            fsn_scene_set_target(scene, FsnFootstep { foot: 5, ..target }),
+            FsnStatus::InvalidInput
+        );
+        assert!(last_error().contains("target.foot must be 0 (left) or 1 (right)"));
+        // The JSON text: its size first, then the text, which is the library scene's.
+        let mut len = 0usize;
+        assert_eq!(
+            fsn_scene_to_json(scene, std::ptr::null_mut(), 0, &raw mut len),
+            FsnStatus::BufferTooSmall
+        );
+        let mut buf = vec![0 as std::ffi::c_char; len];
+        assert_eq!(
+            fsn_scene_to_json(scene, buf.as_mut_ptr(), len, &raw mut len),
+            FsnStatus::BufferTooSmall,
+            "no room for the NUL"
+        );
+        buf.push(0);
+        assert_eq!(
+            fsn_scene_to_json(scene, buf.as_mut_ptr(), len + 1, &raw mut len),
+            FsnStatus::Ok
+        );
+        let text = CStr::from_ptr(buf.as_ptr()).to_str().unwrap();
+        assert_eq!(text.len(), len);
+        assert_eq!(
+            footstepnet::scene::Scene::from_json(text).unwrap(),
+            lib_scene
+        );
+        let mut js = std::ptr::null_mut();
+        assert_eq!(
+            fsn_scene_from_json(c"{\"start\": 1}".as_ptr(), &raw mut js),
+            FsnStatus::InvalidInput
+        );
+        assert!(last_error().contains("scene:"), "{}", last_error());
+        assert_eq!(
+            fsn_scene_from_json(std::ptr::null(), &raw mut js),
+            FsnStatus::NullArgument
+        );
+
+        // The anytime plan: a buffer too small reports the size; the plan is the library's.
+        let mut planner = std::ptr::null_mut();
+        assert_eq!(fsn_planner_new_default(&raw mut planner), FsnStatus::Ok);
+        let mut o = fsn_anytime_options_default();
+        assert_eq!(
+            (o.budget_kind, o.budget_ms, o.max_steps),
+            (FSN_BUDGET_TIME, 6.0, 200)
+        );
+        o.budget_kind = FSN_BUDGET_ROUNDS;
+        o.budget_rounds = 4;
+        let mut r = zero_result();
+        let mut buf = vec![start; 3];
+        assert_eq!(
+            fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const o,
+                buf.as_mut_ptr(),
+                3,
+                &raw mut r
+            ),
+            FsnStatus::BufferTooSmall
+        );
+        assert!(r.valid && r.reached && r.n_footsteps > 3);
+        let mut lib = footstepnet::planner::Planner::embedded().unwrap();
+        let a = lib.plan_anytime(&lib_scene, &rounds(4)).unwrap();
+        assert_eq!(r.n_footsteps, a.plan.footsteps.len());
+        assert_eq!(CStr::from_ptr(r.source).to_str().unwrap(), a.source);
+        assert!(r.first_valid_ms >= 0.0 && r.elapsed_ms >= r.first_valid_ms);
+        assert_eq!(r.rounds, a.rounds);
+        let mut buf = vec![start; r.n_footsteps];
+        assert_eq!(
+            fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const o,
+                buf.as_mut_ptr(),
+                buf.len(),
+                &raw mut r
+            ),
+            FsnStatus::Ok
+        );
+        for (c, f) in buf.iter().zip(&a.plan.footsteps) {
+            assert_eq!((c.x, c.y, c.theta), (f.pose.x, f.pose.y, f.pose.theta));
+            assert_eq!(c.foot, i32::from(f.foot == footstepnet::Foot::Right));
+        }
+        // Bad options and handles.
+        for (kind, ms, what) in [
+            (7, 6.0, "budget_kind must be"),
+            (FSN_BUDGET_TIME, 0.0, "budget_ms must be in"),
+            (FSN_BUDGET_TIME, f64::INFINITY, "budget_ms must be in"),
+        ] {
+            let bad = FsnAnytimeOptions {
+                budget_kind: kind,
+                budget_ms: ms,
+                ..o
+            };
+            let st = fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const bad,
+                std::ptr::null_mut(),
+                0,
+                &raw mut r,
+            );
+            assert_eq!(st, FsnStatus::InvalidInput);
+            assert!(last_error().contains(what), "{}", last_error());
+        }
+        let capped = FsnAnytimeOptions { max_steps: 0, ..o };
+        assert_eq!(
+            fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const capped,
+                std::ptr::null_mut(),
+                0,
+                &raw mut r
+            ),
+            FsnStatus::InvalidInput
+        );
+        assert!(last_error().contains("max_steps"), "{}", last_error());
+        assert_eq!(
+            fsn_plan_anytime(
+                std::ptr::null_mut(),
+                scene,
+                &raw const o,
+                std::ptr::null_mut(),
+                0,
+                &raw mut r
+            ),
+            FsnStatus::NullArgument
+        );
+        assert!(last_error().contains("planner is NULL"));
+        assert_eq!(
+            fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const o,
+                std::ptr::null_mut(),
+                0,
+                std::ptr::null_mut()
+            ),
+            FsnStatus::NullArgument
+        );
+        assert!(last_error().contains("result is NULL"));
+        // A start foot inside a robot is bad input unless allowed.
+        assert_eq!(
+            fsn_scene_add_circle(
+                scene,
+                FsnCircle {
+                    x: -1.2,
+                    y: 0.1,
+                    radius: 0.05
+                }
+            ),
+            FsnStatus::Ok
+        );
+        assert_eq!(
+            fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const o,
+                std::ptr::null_mut(),
+                0,
+                &raw mut r
+            ),
+            FsnStatus::InvalidInput
+        );
+        assert!(last_error().contains("start foot"), "{}", last_error());
+
+        // A target walled in by robots: not an error, no valid plan, problems readable.
+        assert_eq!(fsn_scene_clear_obstacles(scene), FsnStatus::Ok);
+        assert_eq!(
+            fsn_scene_set_start(
+                scene,
+                FsnFootstep {
+                    x: -1.0,
+                    y: 0.0,
+                    ..start
+                }
+            ),
+            FsnStatus::Ok
+        );
+        assert_eq!(
+            fsn_scene_set_target(scene, FsnFootstep { x: 0.0, ..target }),
+            FsnStatus::Ok
+        );
+        for k in 0..16 {
+            let t = std::f64::consts::TAU * f64::from(k) / 16.0;
+            let c = FsnCircle {
+                x: 0.45 * t.cos(),
+                y: 0.45 * t.sin(),
+                radius: 0.1,
+            };
+            assert_eq!(fsn_scene_add_circle(scene, c), FsnStatus::Ok);
+        }
+        let timed = FsnAnytimeOptions {
+            budget_kind: FSN_BUDGET_TIME,
+            budget_ms: 30.0,
+            ..o
+        };
+        let mut buf = vec![start; 512];
+        assert_eq!(
+            fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const timed,
+                buf.as_mut_ptr(),
+                512,
+                &raw mut r
+            ),
+            FsnStatus::Ok
+        );
+        assert!(!r.valid && !r.reached && r.n_problems > 0);
+        assert_eq!(CStr::from_ptr(r.source).to_str().unwrap(), "none");
+        assert!(r.first_valid_ms < 0.0);
+        assert!(!fsn_planner_problem(planner, 0).is_null());
+        assert!(fsn_planner_problem(planner, r.n_problems).is_null());
+
+        // The roll-out planner in a scene with a polygon: the library's PlanRequest plan.
+        let sc2 = new_scene(&lib_scene);
+        let mut pr = FsnPlanResult {
+            n_footsteps: 0,
+            steps: 0,
+            reached: false,
+            valid: false,
+            n_problems: 0,
+        };
+        let mut buf = vec![start; 256];
+        assert_eq!(
+            fsn_plan_scene(
+                planner,
+                sc2,
+                std::ptr::null(),
+                buf.as_mut_ptr(),
+                256,
+                &raw mut pr
+            ),
+            FsnStatus::Ok
+        );
+        let mut req = footstepnet::planner::PlanRequest::from_scene(&lib_scene);
+        req.rollouts = 16;
+        let want = lib.plan(&req).unwrap();
+        assert_eq!(
+            (pr.n_footsteps, pr.valid, pr.reached),
+            (want.footsteps.len(), want.valid, want.reached)
+        );
+        assert_eq!(
+            buf[pr.n_footsteps - 1].x,
+            want.footsteps.last().unwrap().pose.x
+        );
+
+        // forecast_scene: NULLs and a bad scene are statuses.
+        let mut f = FsnSceneForecast {
+            steps: 0.0,
+            method: FsnForecastMethod::Critic,
+            in_training_range: false,
+        };
+        assert_eq!(fsn_forecast_scene(planner, sc2, &raw mut f), FsnStatus::Ok);
+        assert_eq!(f.method, FsnForecastMethod::Planner);
+        assert_eq!(
+            fsn_forecast_scene(planner, sc2, std::ptr::null_mut()),
+            FsnStatus::NullArgument
+        );
+        assert_eq!(
+            fsn_forecast_scene(planner, std::ptr::null(), &raw mut f),
+            FsnStatus::NullArgument
+        );
+        assert_eq!(
+            fsn_forecast_scene(planner, scene, &raw mut f),
+            FsnStatus::Ok
+        );
+
+        // An assistant for a planner of a loaded model; NULL model is a status.
+        let mut model = std::ptr::null_mut();
+        assert_eq!(fsn_model_new_default(&raw mut model), FsnStatus::Ok);
+        let mut plain = std::ptr::null_mut();
+        assert_eq!(fsn_planner_new(model, &raw mut plain), FsnStatus::Ok);
+        assert_eq!(
+            fsn_planner_set_assistant(plain, std::ptr::null()),
+            FsnStatus::NullArgument
+        );
+        assert_eq!(fsn_planner_set_assistant(plain, model), FsnStatus::Ok);
+        fsn_model_free(model);
+        fsn_planner_free(plain);
+
+        fsn_scene_free(sc2);
+        fsn_scene_free(scene);
+        fsn_scene_free(std::ptr::null_mut());
+        fsn_planner_free(planner);
     }
 }
