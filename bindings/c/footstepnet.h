@@ -15,14 +15,22 @@
 // [`FsnFootstep::foot`] of the right foot.
 #define FSN_FOOT_RIGHT 1
 
+// [`FsnAnytimeOptions::budget_kind`]: stop after `budget_ms` of wall-clock time.
+#define FSN_BUDGET_TIME 0
+
+// [`FsnAnytimeOptions::budget_kind`]: stop after `budget_rounds` improvement rounds,
+// whatever the time (the same plan on every machine).
+#define FSN_BUDGET_ROUNDS 1
+
 // What a call returned.
 typedef enum {
   // Success.
   FSN_STATUS_OK = 0,
   // A pointer argument was NULL where a value is required.
   FSN_STATUS_NULL_ARGUMENT = 1,
-  // Bad input: a non-finite pose, an obstacle with a negative radius, a start inside
-  // an obstacle, an option out of range, a foot value other than 0 or 1.
+  // Bad input: a non-finite pose, an obstacle with a negative radius, a non-convex or
+  // degenerate polygon, malformed scene JSON, a start inside an obstacle, an option out
+  // of range, a foot value other than 0 or 1.
   FSN_STATUS_INVALID_INPUT = 2,
   // A file could not be read or written.
   FSN_STATUS_IO = 3,
@@ -34,12 +42,27 @@ typedef enum {
   FSN_STATUS_PANIC = 6,
 } FsnStatus;
 
+// How [`fsn_forecast_scene`] made its forecast.
+typedef enum {
+  // The critic's value (the paper's forecast): the scene has at most one circle, no
+  // polygon, and the target is within the training scenes' distance.
+  FSN_FORECAST_METHOD_CRITIC = 0,
+  // The steps of an anytime plan (3 ms budget): the critic sees only the nearest
+  // obstacle and extrapolates badly beyond its training range.
+  FSN_FORECAST_METHOD_PLANNER = 1,
+} FsnForecastMethod;
+
 // A trained model (opaque).
 typedef struct FsnModel FsnModel;
 
 // A planner: the model's actor and critic ready for inference (opaque; not for
 // concurrent use — make one per thread).
 typedef struct FsnPlanner FsnPlanner;
+
+// A planning scene (opaque): the support foot, the target, circles and convex polygons.
+// Every obstacle is checked when it is added; the whole scene (start or target inside
+// an obstacle, target out of reach) when it is planned in.
+typedef struct FsnScene FsnScene;
 
 // Options of [`fsn_plan`]; [`fsn_plan_options_default`] gives the CLI's
 // (`footstepnet plan`) defaults.
@@ -95,6 +118,75 @@ typedef struct {
   size_t n_problems;
 } FsnPlanResult;
 
+// A point (a polygon vertex).
+typedef struct {
+  // x, m.
+  double x;
+  // y, m.
+  double y;
+} FsnPoint;
+
+// Options of [`fsn_plan_anytime`]; [`fsn_anytime_options_default`] gives the CLI's
+// (`footstepnet plan`) defaults.
+typedef struct {
+  // [`FSN_BUDGET_TIME`] (default) or [`FSN_BUDGET_ROUNDS`].
+  int32_t budget_kind;
+  // Time budget, ms, in (0, 600000] (default 6); read when `budget_kind` is
+  // [`FSN_BUDGET_TIME`]. Until it has a first valid plan the planner may run up to 30
+  // budgets.
+  double budget_ms;
+  // Improvement rounds (default 20); read when `budget_kind` is [`FSN_BUDGET_ROUNDS`].
+  uint32_t budget_rounds;
+  // Rounds without a shorter plan after which the planner stops early (default 6).
+  uint32_t patience;
+  // Seed of the perturbed roll-outs (default 0).
+  uint64_t seed;
+  // Step cap of a roll-out, 1..=100000 (default 200).
+  size_t max_steps;
+  // Accept a start foot overlapping an obstacle (default false).
+  bool allow_start_in_obstacle;
+} FsnAnytimeOptions;
+
+// The outcome of [`fsn_plan_anytime`].
+typedef struct {
+  // Footsteps in the plan, the start support foot first (written to the buffer when
+  // it fits; otherwise the size needed, with [`FsnStatus::BufferTooSmall`]).
+  size_t n_footsteps;
+  // Steps (`n_footsteps − 1`).
+  size_t steps;
+  // The target foot is on the target.
+  bool reached;
+  // Reached, every step feasible and every footstep clear of every obstacle. When no
+  // plan is valid, the footsteps are the best invalid attempt.
+  bool valid;
+  // Problems found by the check ([`fsn_planner_problem`] reads them).
+  size_t n_problems;
+  // Which method produced the plan (`rollout`, `guided-rollout`, `perturbed-rollout`,
+  // `assistant-rollout`, `lattice-search`, with `+shortened` when the optimizer
+  // shortened it): a NUL-terminated string owned by the planner, valid until its next
+  // plan or its free.
+  const char *source;
+  // When the first valid plan was found, ms after the call began; −1 for none.
+  double first_valid_ms;
+  // Time spent, ms.
+  double elapsed_ms;
+  // Improvement rounds run.
+  uint32_t rounds;
+  // The lattice search (when it ran) explored its whole space: with no valid plan,
+  // there is none in the planner's search space.
+  bool exhausted;
+} FsnAnytimeResult;
+
+// The outcome of [`fsn_forecast_scene`].
+typedef struct {
+  // Estimated steps (`INFINITY` when the planner found no way within its budget).
+  double steps;
+  // Which method made it.
+  FsnForecastMethod method;
+  // The target is within the distance the model was trained on.
+  bool in_training_range;
+} FsnSceneForecast;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -130,10 +222,27 @@ void fsn_model_free(FsnModel *model);
 // `model` must be a live model and `out` a valid pointer to write to.
 FsnStatus fsn_planner_new(const FsnModel *model, FsnPlanner **out);
 
+// The default planner into `*out`: the embedded model with the embedded three-obstacle
+// model as its assistant behind walls (what `footstepnet plan` uses without `--model`).
+//
+// # Safety
+// `out` must be a valid pointer to write to.
+FsnStatus fsn_planner_new_default(FsnPlanner **out);
+
+// Gives the planner a second model (e.g. one loaded from `models/clutter`, which sees
+// the three nearest obstacles) whose roll-outs [`fsn_plan_anytime`] adds as candidates
+// where the way is blocked; it replaces any assistant the planner had. The model may be
+// freed afterwards.
+//
+// # Safety
+// `planner` and `model` must be live.
+FsnStatus fsn_planner_set_assistant(FsnPlanner *planner, const FsnModel *model);
+
 // Frees a planner (NULL is ignored).
 //
 // # Safety
-// `planner` must come from `fsn_planner_new` and not be used after.
+// `planner` must come from `fsn_planner_new` or `fsn_planner_new_default` and not be
+// used after.
 void fsn_planner_free(FsnPlanner *planner);
 
 // The CLI's plan options: no horizon, 200-step cap, 16 roll-outs, seed 0, guard on.
@@ -160,8 +269,21 @@ FsnStatus fsn_plan(FsnPlanner *planner,
                    size_t capacity,
                    FsnPlanResult *result);
 
-// Problem `index` of the planner's last plan (NULL past the end); valid until the
-// planner's next plan.
+// [`fsn_plan`] in a scene (circles and polygons): the roll-out planner from the scene's
+// start to its target, with the same options, buffer and result.
+//
+// # Safety
+// `planner` and `scene` must be live; `footsteps` must have room for `capacity`
+// footsteps (NULL with 0 to query the size); `result` must be a valid pointer to write to.
+FsnStatus fsn_plan_scene(FsnPlanner *planner,
+                         const FsnScene *scene,
+                         const FsnPlanOptions *options,
+                         FsnFootstep *footsteps,
+                         size_t capacity,
+                         FsnPlanResult *result);
+
+// Problem `index` of the planner's last plan (by any `fsn_plan*` call; NULL past the
+// end); valid until the planner's next plan.
 //
 // # Safety
 // `planner` must be live.
@@ -184,6 +306,117 @@ FsnStatus fsn_forecast(FsnPlanner *planner,
                        double *steps,
                        double *q,
                        size_t *best);
+
+// A scene without obstacles into `*out` (free it with [`fsn_scene_free`]): the support
+// foot `start` and the foot `target.foot` to place on `target`.
+//
+// # Safety
+// `out` must be a valid pointer to write to.
+FsnStatus fsn_scene_new(FsnFootstep start, FsnFootstep target, FsnScene **out);
+
+// A scene from the scene file's JSON text (format: `footstepnet::scene`, README
+// "Scenes") into `*out`.
+//
+// # Safety
+// `json` must be a NUL-terminated string and `out` a valid pointer to write to.
+FsnStatus fsn_scene_from_json(const char *json, FsnScene **out);
+
+// Writes the scene file's JSON text, NUL-terminated, into `buf` (`capacity` bytes) and
+// its length without the NUL into `*len`; [`FsnStatus::BufferTooSmall`] (with `*len`
+// written) when `capacity < *len + 1` (NULL with 0 to query the size).
+//
+// # Safety
+// `scene` must be live, `buf` must have room for `capacity` bytes, `len` must be a
+// valid pointer to write to.
+FsnStatus fsn_scene_to_json(const FsnScene *scene, char *buf, size_t capacity, size_t *len);
+
+// Frees a scene (NULL is ignored).
+//
+// # Safety
+// `scene` must come from `fsn_scene_new`/`fsn_scene_from_json` and not be used after.
+void fsn_scene_free(FsnScene *scene);
+
+// Moves the scene's support foot (e.g. every control cycle); the scene is unchanged on
+// error.
+//
+// # Safety
+// `scene` must be live and not used by another thread meanwhile.
+FsnStatus fsn_scene_set_start(FsnScene *scene, FsnFootstep start);
+
+// Moves the scene's target (foot and pose); the scene is unchanged on error.
+//
+// # Safety
+// `scene` must be live and not used by another thread meanwhile.
+FsnStatus fsn_scene_set_target(FsnScene *scene, FsnFootstep target);
+
+// Adds a circular obstacle (finite, radius >= 0, within ±10 km); the scene is unchanged
+// on error, whose message names the circle by its index.
+//
+// # Safety
+// `scene` must be live and not used by another thread meanwhile.
+FsnStatus fsn_scene_add_circle(FsnScene *scene, FsnCircle circle);
+
+// Adds `n` circles (e.g. the other robots); all or none: on error the scene is
+// unchanged and the message names the bad circle.
+//
+// # Safety
+// `scene` must be live; `circles` must hold `n` circles (or be NULL with 0).
+FsnStatus fsn_scene_add_circles(FsnScene *scene, const FsnCircle *circles, size_t n);
+
+// Adds a convex polygon from its `n` vertices (3 to the library's maximum, in either
+// orientation). A non-convex, self-crossing or degenerate outline (repeated or collinear
+// vertices, area below 1 mm²) or a non-finite vertex is [`FsnStatus::InvalidInput`], the
+// message naming the polygon by its index and what is wrong; the scene is then unchanged.
+//
+// # Safety
+// `scene` must be live; `vertices` must hold `n` points (or be NULL with 0).
+FsnStatus fsn_scene_add_polygon(FsnScene *scene, const FsnPoint *vertices, size_t n);
+
+// Removes every obstacle, keeping the storage (a scene reused every cycle stops
+// allocating once it has held its largest obstacle set).
+//
+// # Safety
+// `scene` must be live and not used by another thread meanwhile.
+FsnStatus fsn_scene_clear_obstacles(FsnScene *scene);
+
+// The scene's obstacle counts into `*n_circles` and `*n_polygons` (either may be NULL).
+//
+// # Safety
+// `scene` must be live; the out pointers NULL or valid to write to.
+FsnStatus fsn_scene_obstacle_counts(const FsnScene *scene, size_t *n_circles, size_t *n_polygons);
+
+// The CLI's anytime options: a 6 ms time budget (or, with `budget_kind` set to
+// [`FSN_BUDGET_ROUNDS`], 20 rounds), patience 6, seed 0, 200-step cap.
+FsnAnytimeOptions fsn_anytime_options_default(void);
+
+// The anytime planner in `scene`: writes up to `capacity` footsteps into `footsteps`
+// (the start first) and the outcome into `*result`. `options` NULL means
+// [`fsn_anytime_options_default`]. No valid plan is not an error: see `result->valid`,
+// `result->exhausted` and [`fsn_planner_problem`]. When the plan does not fit, returns
+// [`FsnStatus::BufferTooSmall`] with `result` written (`n_footsteps` the size needed);
+// planning again with a larger buffer and [`FSN_BUDGET_ROUNDS`] gives the same plan
+// (with a time budget it may differ). A bad scene (start or target inside an obstacle,
+// target beyond `max_steps`) or option is [`FsnStatus::InvalidInput`].
+//
+// # Safety
+// `planner` and `scene` must be live (the planner used by this thread only);
+// `footsteps` must have room for `capacity` footsteps (NULL with 0 to query the size);
+// `result` must be a valid pointer to write to.
+FsnStatus fsn_plan_anytime(FsnPlanner *planner,
+                           const FsnScene *scene,
+                           const FsnAnytimeOptions *options,
+                           FsnFootstep *footsteps,
+                           size_t capacity,
+                           FsnAnytimeResult *result);
+
+// Forecasts the steps of `scene` with whatever can see what matters: the critic where
+// it can read the scene, else the anytime planner (3 ms budget); `*out` says which and
+// whether the target is within the model's training distance.
+//
+// # Safety
+// `planner` and `scene` must be live (the planner used by this thread only); `out` must
+// be a valid pointer to write to.
+FsnStatus fsn_forecast_scene(FsnPlanner *planner, const FsnScene *scene, FsnSceneForecast *out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -431,10 +431,8 @@ fn c_scene_example_plans_like_the_library() {
     let w: Vec<&str> = line(&text, "forecast_scene").split(' ').collect();
     assert_eq!(w[1..], ["method", "1", "in_range", "1"], "{text}");
     let est: f64 = w[0].parse().unwrap();
-    assert!(
-        est.is_finite() && est >= a.plan.steps as f64 - 4.0,
-        "{text}"
-    );
+    // The steps of a plan (its budget is time, so not necessarily the one above).
+    assert!(est.is_finite() && est.fract() == 0.0 && est > 5.0, "{text}");
     let mut one = footstepnet::scene::Scene::new(scene.start, scene.target);
     one.add_circle(footstepnet::Circle::new(-0.4, 0.6, 0.1))
         .unwrap();
