@@ -783,6 +783,25 @@ fn scene_and_anytime_statuses() {
             FsnStatus::InvalidInput
         );
         assert!(last_error().contains("start foot"), "{}", last_error());
+        let allowed = FsnAnytimeOptions {
+            allow_start_in_obstacle: true,
+            ..o
+        };
+        let mut buf = vec![start; 256];
+        assert_eq!(
+            fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const allowed,
+                buf.as_mut_ptr(),
+                256,
+                &raw mut r
+            ),
+            FsnStatus::Ok,
+            "{}",
+            last_error()
+        );
+        assert!(r.n_footsteps > 1 && buf[0].x == start.x);
 
         // A target walled in by robots: not an error, no valid plan, problems readable.
         assert_eq!(fsn_scene_clear_obstacles(scene), FsnStatus::Ok);
