@@ -57,7 +57,28 @@ fn cli() -> PathBuf {
     p
 }
 
-fn compile_example(name: &str, out: &Path) {
+/// Compiles `examples/c/{name}` against the library built with these tests and runs it,
+/// the loader pointed at that library: cargo's `LD_LIBRARY_PATH`, which the example
+/// inherits and which comes before its rpath, lists `target/*` too, where a plain `cargo
+/// build` leaves a copy of the library that may be older than this test build's.
+fn run_example(name: &str) -> std::process::Output {
+    let exe = std::env::temp_dir().join(format!(
+        "fsn_{}_{}",
+        name.trim_end_matches(".c"),
+        std::process::id()
+    ));
+    let lib = compile_example(name, &exe);
+    let mut cmd = Command::new(&exe);
+    for var in ["LD_LIBRARY_PATH", "DYLD_LIBRARY_PATH"] {
+        cmd.env(var, &lib);
+    }
+    let out = cmd.output().unwrap();
+    let _ = std::fs::remove_file(&exe);
+    out
+}
+
+/// Compiles an example into `out`; returns the folder of the library it linked.
+fn compile_example(name: &str, out: &Path) -> PathBuf {
     let root = crate_dir().join("../..");
     // The cdylib is built with the tests, into target/*/deps (and copied one level up
     // by a plain `cargo build`).
@@ -84,6 +105,7 @@ fn compile_example(name: &str, out: &Path) {
         .status()
         .expect("a C compiler (cc) is installed");
     assert!(st.success(), "compiling examples/c/{name}");
+    lib
 }
 
 /// The C example's footsteps are the CLI's roll-out plan (`footstepnet plan --rollouts 16
@@ -91,10 +113,7 @@ fn compile_example(name: &str, out: &Path) {
 /// bit for bit; its forecast picks a candidate and bad input gives the library's message.
 #[test]
 fn c_example_plans_the_demo_scene_like_the_cli() {
-    let exe = std::env::temp_dir().join(format!("fsn_plan_demo_{}", std::process::id()));
-    compile_example("plan_demo.c", &exe);
-    let out = Command::new(&exe).output().unwrap();
-    let _ = std::fs::remove_file(&exe);
+    let out = run_example("plan_demo.c");
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         out.status.success(),
@@ -380,10 +399,7 @@ fn line<'a>(text: &'a str, prefix: &str) -> &'a str {
 /// NULL give an error status and the library's message.
 #[test]
 fn c_scene_example_plans_like_the_library() {
-    let exe = std::env::temp_dir().join(format!("fsn_scene_demo_{}", std::process::id()));
-    compile_example("scene_demo.c", &exe);
-    let out = Command::new(&exe).output().unwrap();
-    let _ = std::fs::remove_file(&exe);
+    let out = run_example("scene_demo.c");
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         out.status.success(),
