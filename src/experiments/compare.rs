@@ -129,8 +129,10 @@ pub struct CachedReference {
 
 /// Version of the reference search; a cache written by another is recomputed. The cache
 /// also records the [`BestKnownConfig`]; it does not know the planner's code or the
-/// model, so after changing either use a fresh `--out` folder (or bump this).
-pub const REFERENCE_VERSION: u32 = 4;
+/// model, so after changing either use a fresh `--out` folder (or bump this). 5: the
+/// anytime planner with tails and the stretched-plan polish (its long runs are part of
+/// the reference).
+pub const REFERENCE_VERSION: u32 = 5;
 
 /// The reference cache file of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
