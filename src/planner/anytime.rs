@@ -82,6 +82,12 @@ pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 30;
 /// the end (extending it too put the WALL p95 at 12 ms when the CPU ran 2.5× slower).
 pub const LATE_PLAN_GRACE: f64 = 0.5;
 
+/// In a scene without obstacles (NO) the planner stops at this share of the time
+/// budget (1.5 ms of the default 6 ms): there the first roll-outs and a few shortenings
+/// give nearly all of the gain, and the latency target is 2 ms whatever the CPU (a
+/// slower one ends with fewer improvements, not later).
+pub const CLEAR_SCENE_SHARE: f64 = 0.25;
+
 /// Share of the time budget the final polish (the slower shortening of the best plan)
 /// may take in a scene without obstacles (NO): there the roll-outs are near their
 /// shortest already, and a longer polish only costs latency (measured: the same mean
@@ -170,7 +176,11 @@ impl Planner {
         req.validate(&self.robot)?;
         // The deadline moves once: a first valid plan found after it gets
         // LATE_PLAN_GRACE budgets of shortening (below, in `offer`).
+        // A scene without obstacles stops at CLEAR_SCENE_SHARE of the budget.
         let deadline = std::cell::Cell::new(match opts.budget {
+            Budget::Time(d) if scene.obstacle_count() == 0 => {
+                Some(t0 + d.mul_f64(CLEAR_SCENE_SHARE))
+            }
             Budget::Time(d) => Some(t0 + d),
             Budget::Rounds(_) => None,
         });
