@@ -25,8 +25,50 @@ pub struct InferenceMlp {
 struct Layer {
     input: usize,
     output: usize,
-    w: Vec<f32>,
-    b: Vec<f32>,
+    w: Aligned,
+    b: Aligned,
+}
+
+/// `f32`s whose first one starts a 64-byte cache line, so that a row of weights loads as
+/// whole vector registers none of which straddles two lines (a `Vec<f32>` is only
+/// 16-byte aligned: the critic's forward took 1.37 µs instead of 1.13 with the same
+/// code, depending on where the allocator had put its weights). A clone re-aligns.
+#[derive(Debug)]
+struct Aligned {
+    buf: Vec<f32>,
+    off: usize,
+    len: usize,
+}
+
+impl Aligned {
+    fn new(v: &[f32]) -> Self {
+        // 64 bytes are 16 floats: some offset below 16 starts a line.
+        let mut buf = vec![0.0f32; v.len() + 16];
+        let off = match buf.as_ptr().align_offset(64) {
+            o if o < 16 => o,
+            _ => 0,
+        };
+        buf[off..off + v.len()].copy_from_slice(v);
+        Self {
+            buf,
+            off,
+            len: v.len(),
+        }
+    }
+}
+
+impl Clone for Aligned {
+    fn clone(&self) -> Self {
+        Self::new(self)
+    }
+}
+
+impl std::ops::Deref for Aligned {
+    type Target = [f32];
+    #[inline]
+    fn deref(&self) -> &[f32] {
+        &self.buf[self.off..self.off + self.len]
+    }
 }
 
 /// Reusable buffers for [`InferenceMlp::forward`] and [`InferenceMlp::forward_batch`]
@@ -51,16 +93,16 @@ impl InferenceMlp {
             hidden.push(Layer {
                 input: v.input,
                 output: v.output,
-                w: v.weights.to_vec(),
-                b: v.bias.to_vec(),
+                w: Aligned::new(v.weights),
+                b: Aligned::new(v.bias),
             });
         }
         let lv = &views[n - 1];
         let last = Layer {
             input: lv.input,
             output: lv.output,
-            w: net.layer_weights(n - 1),
-            b: lv.bias.to_vec(),
+            w: Aligned::new(&net.layer_weights(n - 1)),
+            b: Aligned::new(lv.bias),
         };
         let max_width = cfg.hidden.iter().copied().max().unwrap_or(0).max(cfg.input);
         Self {
@@ -277,6 +319,19 @@ mod tests {
     use super::*;
     use crate::nn::mlp::{MlpCache, MlpConfig};
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn weights_start_a_cache_line_and_clones_too() {
+        for n in [1, 7, 128 * 128, 1000] {
+            let v: Vec<f32> = (0..n).map(|i| i as f32 * 0.5).collect();
+            let a = Aligned::new(&v);
+            let b = a.clone();
+            for x in [&a, &b] {
+                assert_eq!(&x[..], &v[..]);
+                assert_eq!(x.as_ptr() as usize % 64, 0, "{n} floats");
+            }
+        }
+    }
 
     #[test]
     fn matches_training_forward() {
