@@ -705,6 +705,36 @@ impl FootstepEnv {
         self.obstacle.iter().chain(&self.others)
     }
 
+    /// Does the support foot meet an obstacle grown by `margin`? (The first obstacle,
+    /// then the further ones: a plain loop, which the hot path inlines where the chained
+    /// iterator's `any` cost 2–5 % of the environment's steps per second.)
+    #[inline]
+    fn support_meets_obstacle(&self, margin: Real) -> bool {
+        let robot = &self.config.robot;
+        let meets = |c: &Circle| {
+            crate::geom::foot_collides_trig(
+                self.support,
+                self.sin,
+                self.cos,
+                robot.foot_length,
+                robot.foot_width,
+                &Circle::new(c.center.x, c.center.y, c.radius + margin),
+                self.config.collision,
+            )
+        };
+        if let Some(c) = &self.obstacle {
+            if meets(c) {
+                return true;
+            }
+        }
+        for c in &self.others {
+            if meets(c) {
+                return true;
+            }
+        }
+        false
+    }
+
     /// The observation of a model that sees `view` obstacles ([`obs::encode_view`]): the
     /// nearest ones to the support foot. `view = 1` is [`FootstepEnv::observation`].
     #[must_use]
@@ -810,31 +840,9 @@ impl FootstepEnv {
         (self.sin, self.cos) = rotate_trig(s, c, d[2], theta);
         self.support_foot = self.support_foot.other();
         let o = self.observation();
-        let collision = self.all_obstacles().any(|c| {
-            crate::geom::foot_collides_trig(
-                self.support,
-                self.sin,
-                self.cos,
-                robot.foot_length,
-                robot.foot_width,
-                c,
-                self.config.collision,
-            )
-        });
+        let collision = self.support_meets_obstacle(0.0);
         let margin = self.config.reward.collision_margin;
-        let penalized = collision
-            || (margin > 0.0
-                && self.all_obstacles().any(|c| {
-                    crate::geom::foot_collides_trig(
-                        self.support,
-                        self.sin,
-                        self.cos,
-                        robot.foot_length,
-                        robot.foot_width,
-                        &Circle::new(c.center.x, c.center.y, c.radius + margin),
-                        self.config.collision,
-                    )
-                }));
+        let penalized = collision || (margin > 0.0 && self.support_meets_obstacle(margin));
         let info = StepInfo {
             collision,
             self_collision,
