@@ -22,7 +22,7 @@ mod lattice_search;
 mod optimize;
 
 pub use anytime::{AnytimeOptions, AnytimePlan, Budget, DEFAULT_BUDGET_MS};
-pub use lattice_search::has_clear_stance;
+pub use lattice_search::{has_clear_first_step, has_clear_stance};
 pub use optimize::CLEARANCE;
 
 use crate::env::obs::{encode_with_trig, target_angle_error, target_distance, WideObs};

@@ -51,7 +51,7 @@
 //! ends first, the result says so (`exhausted: false`).
 
 use super::guide::{carrot, path_length, Guide};
-use super::lattice_search::has_clear_stance;
+use super::lattice_search::{has_clear_first_step, has_clear_stance};
 use super::optimize::Shortener;
 use super::{check_footsteps, Footstep, Plan, PlanRequest, Planner};
 use crate::error::Result;
@@ -472,6 +472,13 @@ impl Planner {
             }
         };
         let mut problems = check_footsteps(&robot, &footsteps, &scene.circles, &scene.polygons);
+        if source == "none" && !has_clear_first_step(&robot, scene) {
+            problems.push(format!(
+                "the start is trapped: every feasible step of the {} foot from the start \
+                 (sampled densely) meets an obstacle, so no plan exists",
+                scene.start.0.other()
+            ));
+        }
         if !reached && !has_clear_stance(&robot, scene) {
             problems.push(format!(
                 "the target cannot be stepped onto: every {} footstep from which one feasible \
@@ -715,6 +722,27 @@ mod tests {
                 .problems
                 .iter()
                 .any(|m| m.contains("cannot be stepped onto")),
+            "{:?}",
+            a.plan.problems
+        );
+    }
+
+    #[test]
+    fn a_trapped_start_names_its_cause() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(0.0063, 0.0060, 1.4038)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        s.circles.push(Circle::new(0.3, 0.0, 0.25));
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(2),
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        assert!(!a.plan.valid);
+        assert!(
+            a.plan.problems.iter().any(|m| m.contains("start is trapped")),
             "{:?}",
             a.plan.problems
         );

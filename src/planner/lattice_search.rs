@@ -264,6 +264,31 @@ pub fn has_clear_stance(robot: &crate::robot::RobotConfig, scene: &Scene) -> boo
     false
 }
 
+/// Is there a clear first step: a feasible displacement from the start support foot
+/// whose footstep meets no obstacle? A necessary condition for any plan that is not
+/// empty: when it fails the start is trapped (in the paper's FO episodes the start may
+/// stand beside the ball so that every step of the other foot lands in it) and no
+/// planner can leave it. Tested on the same dense sample as [`has_clear_stance`]:
+/// 15 × 15 × 15 actions over the action box, clipped to the feasible set.
+#[must_use]
+pub fn has_clear_first_step(robot: &crate::robot::RobotConfig, scene: &Scene) -> bool {
+    let clip = sim::StepClip::new(robot);
+    let (_, hi) = robot.action_box();
+    let n = 15;
+    let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
+    let (foot, pose) = scene.start;
+    let (s, c) = pose.theta.sin_cos();
+    (0..n * n * n).any(|k| {
+        let a = [
+            v(k / (n * n)) * hi[0],
+            v(k / n % n) * hi[1],
+            v(k % n) * hi[2],
+        ];
+        let q = sim::place_foot(robot, pose, s, c, foot, clip.clip(foot, a));
+        !foot_collides_any(robot, q, &scene.circles, &scene.polygons)
+    })
+}
+
 /// The pose of a `foot` support from which displacement `d` lands the other foot on
 /// `landing` (the inverse of [`sim::place_foot`]).
 fn stance_for(
@@ -312,6 +337,28 @@ mod tests {
         // The same ball on the other side blocks nothing the left foot needs.
         s.circles[0] = Circle::new(-0.034, -0.25, 0.194);
         assert!(has_clear_stance(&robot, &s));
+    }
+
+    #[test]
+    fn a_start_beside_the_ball_is_trapped() {
+        use crate::geom::Circle;
+        let robot = RobotConfig::default();
+        // FO seed 2 scene 18: the left foot on the target's spot, turned 80° so that its
+        // right side, where the right foot must land, faces the ball.
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(0.0063, 0.0060, 1.4038)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        assert!(has_clear_first_step(&robot, &s));
+        s.circles.push(Circle::new(0.3, 0.0, 0.25));
+        assert!(
+            !s.foot_collides(&robot, s.start.1),
+            "the start itself is clear"
+        );
+        assert!(!has_clear_first_step(&robot, &s));
+        // Turned the other way, the right foot steps away from the ball.
+        s.start.1 = Pose2::new(0.0063, 0.0060, -1.4038);
+        assert!(has_clear_first_step(&robot, &s));
     }
 
     #[test]
