@@ -493,19 +493,29 @@ pub unsafe extern "C" fn fsn_model_load(dir: *const c_char, out: *mut *mut FsnMo
     })
 }
 
+/// Drops a handle made by `Box::into_raw` in this crate (NULL is ignored), inside the
+/// panic boundary.
+///
+/// # Safety
+/// `p` must be NULL or come from `Box::into_raw` here, and not be used after.
+unsafe fn free_handle<T>(p: *mut T) {
+    let _ = ffi_boundary!({
+        if !p.is_null() {
+            // SAFETY: created by Box::into_raw in this crate (the caller's contract).
+            drop(unsafe { Box::from_raw(p) });
+        }
+        Ok(())
+    });
+}
+
 /// Frees a model (NULL is ignored).
 ///
 /// # Safety
 /// `model` must come from `fsn_model_new_default`/`fsn_model_load` and not be used after.
 #[no_mangle]
 pub unsafe extern "C" fn fsn_model_free(model: *mut FsnModel) {
-    let _ = ffi_boundary!({
-        if !model.is_null() {
-            // SAFETY: created by Box::into_raw in this crate.
-            drop(unsafe { Box::from_raw(model) });
-        }
-        Ok(())
-    });
+    // SAFETY: the caller's contract (above).
+    unsafe { free_handle(model) };
 }
 
 /// A planner for `model` into `*out` (the model may be freed afterwards).
@@ -592,13 +602,8 @@ pub unsafe extern "C" fn fsn_planner_set_assistant(
 /// used after.
 #[no_mangle]
 pub unsafe extern "C" fn fsn_planner_free(planner: *mut FsnPlanner) {
-    let _ = ffi_boundary!({
-        if !planner.is_null() {
-            // SAFETY: created by Box::into_raw in this crate.
-            drop(unsafe { Box::from_raw(planner) });
-        }
-        Ok(())
-    });
+    // SAFETY: the caller's contract (above).
+    unsafe { free_handle(planner) };
 }
 
 /// The CLI's plan options: no horizon, 200-step cap, 16 roll-outs, seed 0, guard on.
@@ -912,13 +917,8 @@ pub unsafe extern "C" fn fsn_scene_to_json(
 /// `scene` must come from `fsn_scene_new`/`fsn_scene_from_json` and not be used after.
 #[no_mangle]
 pub unsafe extern "C" fn fsn_scene_free(scene: *mut FsnScene) {
-    let _ = ffi_boundary!({
-        if !scene.is_null() {
-            // SAFETY: created by Box::into_raw in this crate.
-            drop(unsafe { Box::from_raw(scene) });
-        }
-        Ok(())
-    });
+    // SAFETY: the caller's contract (above).
+    unsafe { free_handle(scene) };
 }
 
 /// Moves the scene's support foot (e.g. every control cycle); the scene is unchanged on
