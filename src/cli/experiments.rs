@@ -409,19 +409,20 @@ fn run_compare(
         cfg.anytime_seeds,
         cfg.anytime_rounds,
     );
-    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | mean steps | reference | best known | + % over best known (ratio of means) | + % over best known (mean per scene) | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
+    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | no plan exists | mean steps | reference | best known | + % over best known (ratio of means) | + % over best known (mean per scene) | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
     let _ = writeln!(
         md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.situation.name(),
             fmt(r.reached_pct, 1),
             fmt(r.valid_pct, 1),
             r.reached_invalid,
+            r.no_plan,
             fmt(r.mean_steps, 2),
             fmt(r.best_mean_steps, 2),
             fmt(r.best_known_mean_steps, 2),

@@ -26,6 +26,10 @@ pub struct OursOutcome {
     pub reached: bool,
     /// Reached, and [`check_scene_plan`] finds nothing wrong (every circle and polygon).
     pub valid: bool,
+    /// Not valid, and the scene provably has no plan: a trapped start
+    /// ([`crate::planner::has_clear_first_step`]) or a target that cannot be stepped onto
+    /// ([`crate::planner::has_clear_stance`]), both on a dense sample.
+    pub no_plan: bool,
     /// Wall time of the call, s.
     pub time_s: Real,
 }
@@ -97,13 +101,18 @@ pub fn judge(
             footsteps,
             reached: false,
             valid: false,
+            no_plan: false,
             time_s,
         };
     }
     let problems = check_scene_plan(robot, &footsteps, scene);
     let reached = !problems.iter().any(|p| p.contains("not the target"));
+    let valid = problems.is_empty();
     OursOutcome {
-        valid: problems.is_empty(),
+        valid,
+        no_plan: !valid
+            && !(crate::planner::has_clear_first_step(robot, scene)
+                && crate::planner::has_clear_stance(robot, scene)),
         reached,
         footsteps,
         time_s,
@@ -237,8 +246,11 @@ pub struct CompareSummary {
     pub reached_pct: Real,
     /// Our plans reaching it validly (no collision, feasible steps), %.
     pub valid_pct: Real,
-    /// Our plans that reach but are invalid (collide or infeasible): never reported valid.
+    /// Our plans that reach but are invalid (collide or infeasible) in scenes not shown
+    /// to have no plan: never reported valid.
     pub reached_invalid: usize,
+    /// Scenes shown to have no plan ([`OursOutcome::no_plan`]).
+    pub no_plan: usize,
     /// Scenes the reference solved.
     pub reference_solved: usize,
     /// Our mean steps over the scenes where both we (validly) and the reference planned.
@@ -310,7 +322,11 @@ pub fn summarize(
         scenes: n,
         reached_pct: pct(ours.iter().filter(|o| o.reached).count()),
         valid_pct: pct(ours.iter().filter(|o| o.valid).count()),
-        reached_invalid: ours.iter().filter(|o| o.reached && !o.valid).count(),
+        reached_invalid: ours
+            .iter()
+            .filter(|o| o.reached && !o.valid && !o.no_plan)
+            .count(),
+        no_plan: ours.iter().filter(|o| o.no_plan).count(),
         reference_solved: refs.iter().filter(|r| r.steps.is_some()).count(),
         mean_steps: m(a),
         best_mean_steps: m(b),
@@ -446,6 +462,21 @@ mod tests {
         short.footsteps.truncate(2);
         let j = judge(&robot, &sc[0], short.footsteps, 0.0);
         assert!(!j.reached && !j.valid && j.steps().is_none());
+        assert!(!j.no_plan, "a scene with a plan");
+        // A trapped start (FO seed 2 scene 18): no plan, counted apart from the plans
+        // that reach through an obstacle.
+        let mut trapped = Scene::new(
+            (Foot::Left, Pose2::new(0.0063, 0.0060, 1.4038)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        trapped
+            .circles
+            .push(crate::geom::Circle::new(0.3, 0.0, 0.25));
+        let through = vec![trapped.start, (Foot::Right, Pose2::new(0.0, 0.0, 0.0))];
+        let j = judge(&robot, &trapped, through, 0.0);
+        assert!(j.reached && !j.valid && j.no_plan);
+        let s = summarize(SceneKind::Fo, &[j], &refs[..1]);
+        assert_eq!((s.reached_invalid, s.no_plan), (0, 1));
         assert_eq!(percentile(&[3.0, 1.0, 2.0, 4.0], 50.0), 2.0);
         assert_eq!(percentile(&[3.0, 1.0, 2.0, 4.0], 95.0), 4.0);
     }

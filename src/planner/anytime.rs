@@ -742,7 +742,10 @@ mod tests {
         let a = p.plan_anytime(&s, &opts).unwrap();
         assert!(!a.plan.valid);
         assert!(
-            a.plan.problems.iter().any(|m| m.contains("start is trapped")),
+            a.plan
+                .problems
+                .iter()
+                .any(|m| m.contains("start is trapped")),
             "{:?}",
             a.plan.problems
         );
