@@ -111,8 +111,8 @@ pub fn judge(
     OursOutcome {
         valid,
         no_plan: !valid
-            && !(crate::planner::has_clear_first_step(robot, scene)
-                && crate::planner::has_clear_stance(robot, scene)),
+            && (!crate::planner::has_clear_first_step(robot, scene)
+                || !crate::planner::has_clear_stance(robot, scene)),
         reached,
         footsteps,
         time_s,
