@@ -104,16 +104,18 @@ pub fn step_lattice(robot: &RobotConfig) -> Vec<[Real; 3]> {
     let uy = [-1.0, -2.0 / 3.0, -1.0 / 3.0, 0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0];
     let ut = [-1.0, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 1.0];
     let rot = robot.max_rotation();
+    // Into the robot's own step set (an ellipsoid's lattice point is already inside;
+    // another set's may not be, and a step may put the swing foot on the support foot).
+    let clip = crate::env::sim::StepClip::new(robot);
     let mut out: Vec<[Real; 3]> = Vec::new();
-    let mut seen = HashSet::new();
+    let (mut seen, mut clipped) = (HashSet::new(), HashSet::new());
     for &a in &ux {
         for &b in &uy {
             for &c in &ut {
                 let n = (a * a + b * b + c * c as Real).sqrt();
                 let k = if n > 1.0 { (1.0 - 1e-12) / n } else { 1.0 };
                 let u = [a * k, b * k, c * k];
-                let key = u.map(|v| (v * 1000.0).round() as i64);
-                if !seen.insert(key) {
+                if !seen.insert(u.map(|v| (v * 1000.0).round() as i64)) {
                     continue;
                 }
                 let fx = if u[0] >= 0.0 {
@@ -121,7 +123,15 @@ pub fn step_lattice(robot: &RobotConfig) -> Vec<[Real; 3]> {
                 } else {
                     robot.max_backward
                 };
-                out.push([u[0] * fx, u[1] * robot.max_lateral, u[2] * rot]);
+                let d = [u[0] * fx, u[1] * robot.max_lateral, u[2] * rot];
+                let d = if clip.feasible(Foot::Right, d, 0.0) {
+                    d
+                } else {
+                    clip.clip(Foot::Right, d)
+                };
+                if clipped.insert(d.map(|v| (v * 1e5).round() as i64)) {
+                    out.push(d);
+                }
             }
         }
     }
@@ -486,19 +496,22 @@ pub fn reference_plan(
     let tol_d = 0.98 * robot.distance_tolerance;
     let tol_a = 0.98 * robot.angle_tolerance();
     // The final step from a support foot whose swing foot is the target foot.
+    // Feasible in the robot's own step set (Sigmaban's: the ellipsoid).
+    let step_set = crate::env::sim::StepClip::new(robot);
     let final_step = |sf: Foot, sp: Pose2| -> Option<Pose2> {
         if let Some(g) = goal {
             let d = displacement_between(robot, sp, sf, g);
-            if robot.is_feasible(d, 0.0) {
+            if step_set.feasible(sf, d, 0.0) {
                 return Some(g);
             }
         }
-        let d = robot.clip_step(displacement_between(robot, sp, sf, scene.target.1));
+        let d = displacement_between(robot, sp, sf, scene.target.1);
+        let d = step_set.clip(sf, crate::env::sim::mirror(sf, d));
         let (s, c) = sp.theta.sin_cos();
         let p = place_foot(robot, sp, s, c, sf, d);
         let ok = (p.position() - scene.target.1.position()).norm() < tol_d
             && wrap_angle(p.theta - scene.target.1.theta).abs() < tol_a
-            && robot.is_feasible(displacement_between(robot, sp, sf, p), 0.0)
+            && step_set.feasible(sf, displacement_between(robot, sp, sf, p), 0.0)
             && !scene.foot_collides(robot, p);
         ok.then_some(p)
     };
@@ -871,6 +884,16 @@ mod tests {
         assert!(s.iter().any(|d| (d[0] + r.max_backward).abs() < 1e-9));
         assert!(s.iter().any(|d| (d[1] - r.max_lateral).abs() < 1e-9));
         assert!(s.iter().any(|d| (d[2] + r.max_rotation()).abs() < 1e-9));
+        // Another robot's step set (a polygon, feet that must not touch): every
+        // displacement is feasible for it, none puts the swing foot on the support.
+        let nao = RobotConfig::from_toml_file(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/robots/nao-like.toml"),
+        )
+        .unwrap();
+        let clip = crate::env::sim::StepClip::new(&nao);
+        let s = step_lattice(&nao);
+        assert!(s.len() > 100, "{}", s.len());
+        assert!(s.iter().all(|d| clip.feasible(Foot::Right, *d, 1e-9)));
     }
 
     #[test]
