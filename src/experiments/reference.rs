@@ -898,18 +898,28 @@ mod tests {
 
     #[test]
     fn reference_plans_are_sound_and_not_below_the_bound() {
-        let r = RobotConfig::default();
         let cfg = ReferenceConfig {
             beam_width: 200,
             ..ReferenceConfig::default()
         };
-        for kind in [
-            SceneKind::No,
-            SceneKind::Fo,
-            SceneKind::Wall,
-            SceneKind::Border,
+        let nao = RobotConfig::from_toml_file(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/robots/nao-like.toml"),
+        )
+        .unwrap();
+        // Sigmaban, and a robot with another step set whose feet must not touch.
+        for (r, kinds) in [
+            (
+                RobotConfig::default(),
+                &[
+                    SceneKind::No,
+                    SceneKind::Fo,
+                    SceneKind::Wall,
+                    SceneKind::Border,
+                ][..],
+            ),
+            (nao, &[SceneKind::No, SceneKind::Wall][..]),
         ] {
-            for i in 0..2 {
+            for (kind, i) in kinds.iter().flat_map(|&k| (0..2).map(move |i| (k, i))) {
                 let s = generate(kind, &r, 1, i);
                 let p = reference_plan(&s, &r, &cfg).unwrap().expect("a plan");
                 assert!(check_scene_plan(&r, &p.footsteps, &s).is_empty());
