@@ -83,10 +83,13 @@ pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 30;
 pub const LATE_PLAN_GRACE: f64 = 0.5;
 
 /// In a scene without obstacles (NO) the planner stops at this share of the time
-/// budget (1.5 ms of the default 6 ms): there the first roll-outs and a few shortenings
+/// budget (1.8 ms of the default 6 ms): there the first roll-outs and a few shortenings
 /// give nearly all of the gain, and the latency target is 2 ms whatever the CPU (a
-/// slower one ends with fewer improvements, not later).
-pub const CLEAR_SCENE_SHARE: f64 = 0.25;
+/// slower one ends with fewer improvements, not later). Measured on 150 NO scenes (seeds
+/// 0–2, `experiment compare`): with 0.25 one scene of seed 0 and one of seed 2 ended 2
+/// steps longer (+1.46 % over the best known plans instead of +1.30 %), with 0.3 none;
+/// bench `plan_no_ms_p95` 1.65 ms (no cap) → 1.70 (0.3), 1.51 (0.25).
+pub const CLEAR_SCENE_SHARE: f64 = 0.3;
 
 /// Share of the time budget the final polish (the slower shortening of the best plan)
 /// may take in a scene without obstacles (NO): there the roll-outs are near their
