@@ -14,6 +14,8 @@
 //! cargo run --release --example anytime_probe -- gaps FO 0 results/compare_s0/reference_FO_s0_b2000.json
 //! ```
 //!
+//! `MODEL=DIR` plans with that model alone (e.g. `MODEL=models/nao-like`).
+//!
 //! Situations: NO, AO, FO, WALL, CLUTTER, POLY, BORDER
 //! (`footstepnet::experiments::scenes`). Latencies are wall-clock: on a shared machine
 //! they include the load (name the CPU and the load with them).
@@ -32,7 +34,13 @@ fn main() -> Result<()> {
             .with_context(|| format!("{what} must be a whole number"))
     };
     let kind = SceneKind::parse(a.get(1).map_or("", String::as_str))?;
-    let mut planner = Planner::embedded()?;
+    // MODEL=DIR plans with that model alone (its robot's scenes), as `--model DIR` does.
+    let mut planner = match std::env::var("MODEL") {
+        Ok(dir) => Planner::new(&footstepnet::model::Model::load(std::path::Path::new(
+            &dir,
+        ))?),
+        Err(_) => Planner::embedded()?,
+    };
     match a.first().map(String::as_str) {
         Some("validity") => validity(&mut planner, kind, num(2, "seeds")?, num(3, "scenes")?),
         Some("budget") => budget(

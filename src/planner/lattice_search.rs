@@ -52,6 +52,17 @@ impl Planner {
                 steps.push(d);
             }
         }
+        // `steps` are canonical (a right support foot's); a left support foot takes their
+        // mirror images. A set symmetric under the mirror (Sigmaban's ellipsoid) keeps
+        // the same list, in the same order, for both feet.
+        let mirrored: Vec<[Real; 3]> = steps.iter().map(|d| sim::mirror(Foot::Left, *d)).collect();
+        let symmetric = mirrored.iter().all(|m| {
+            steps
+                .iter()
+                .any(|d| (0..3).all(|k| (d[k] - m[k]).abs() < 1e-9))
+        });
+        let left_steps = if symmetric { steps.clone() } else { mirrored };
+        let steps_of = |f: Foot| if f == Foot::Left { &left_steps } else { &steps };
         // The target, then poses within 80 % of the tolerances around it.
         let (dt, at) = (
             0.8 * robot.distance_tolerance,
@@ -82,7 +93,7 @@ impl Planner {
         let stance_foot = target.0.other();
         let mut stances = Vec::new();
         for g in &goals {
-            for d in &steps {
+            for d in steps_of(stance_foot) {
                 let q = stance_for(robot, *g, stance_foot, *d);
                 if !foot_collides_any(robot, q, &scene.circles, &scene.polygons) {
                     stances.push(q.position());
@@ -182,7 +193,7 @@ impl Planner {
                 }
             }
             let (s, c) = pose.theta.sin_cos();
-            for d in &steps {
+            for d in steps_of(foot) {
                 let p = sim::place_foot(robot, pose, s, c, foot, *d);
                 let f = foot.other();
                 if !in_box(p)
@@ -359,6 +370,33 @@ mod tests {
         // Turned the other way, the right foot steps away from the ball.
         s.start.1 = Pose2::new(0.0063, 0.0060, -1.4038);
         assert!(has_clear_first_step(&robot, &s));
+    }
+
+    #[test]
+    fn lattice_plans_are_feasible_for_an_asymmetric_step_set() {
+        use crate::geom::Circle;
+        use crate::model::Model;
+        // The NAO-like robot's set is not its own mirror image (the swing foot stays on
+        // its side of the support foot): a left support foot needs the mirrored steps.
+        let m =
+            Model::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/nao-like"))
+                .unwrap();
+        let p = Planner::new(&m);
+        for (start, target) in [
+            (Pose2::new(0.0, 0.0, 0.0), Pose2::new(0.6, 0.25, 0.8)),
+            (Pose2::new(0.2, -0.3, 2.0), Pose2::new(-0.4, 0.3, -1.0)),
+        ] {
+            let mut s = Scene::new((Foot::Left, start), (Foot::Right, target));
+            s.circles.push(Circle::new(
+                0.5 * (start.x + target.x),
+                0.5 * (start.y + target.y),
+                0.08,
+            ));
+            let (f, _) = p.lattice_search(&s, 200, None);
+            let f = f.expect("a plan");
+            let problems = super::super::check_footsteps(&p.robot, &f, &s.circles, &s.polygons);
+            assert!(problems.is_empty(), "{problems:?}");
+        }
     }
 
     #[test]
