@@ -10,6 +10,8 @@
 //! # one scene: the default plan and the best known plan, step by step (displacements
 //! # in the support foot's frame, normalised by the step limits)
 //! cargo run --release --example anytime_probe -- detail FO 0 4
+//! # one generated scene as JSON (for `footstepnet plan --scene` / `ara --scene`)
+//! cargo run --release --example anytime_probe -- scene WALL 0 7
 //! # per scene: the default plan's steps against a `experiment compare` reference cache
 //! cargo run --release --example anytime_probe -- gaps FO 0 results/compare_s0/reference_FO_s0_b2000.json
 //! ```
@@ -50,9 +52,14 @@ fn main() -> Result<()> {
             num(4, "long budget (ms)")?,
             num(5, "seed")?,
         ),
+        Some("scene") => {
+            let s = generate(kind, planner.robot(), num(2, "seed")?, num(3, "scene")?);
+            println!("{}", s.to_json());
+            Ok(())
+        }
         Some("gaps") => gaps(&mut planner, kind, num(2, "seed")?, a.get(3).context("missing reference cache")?),
         Some("detail") => detail(&mut planner, kind, num(2, "seed")?, num(3, "scene")?),
-        _ => bail!("usage: anytime_probe validity SITUATION SEEDS SCENES | budget SITUATION LO HI LONG_MS SEED | detail SITUATION SEED SCENE | gaps SITUATION SEED CACHE.json"),
+        _ => bail!("usage: anytime_probe validity SITUATION SEEDS SCENES | budget SITUATION LO HI LONG_MS SEED | detail SITUATION SEED SCENE | gaps SITUATION SEED CACHE.json | scene SITUATION SEED SCENE"),
     }
 }
 
