@@ -19,11 +19,12 @@
 //!    shortened in turn. The loop stops early
 //!    after [`AnytimeOptions::patience`] rounds without a shorter plan, and when the way is
 //!    blocked at [`BLOCKED_LOOP_SHARE`] of the budget.
-//! 4. **Tails** (a scene with obstacles whose straight way is clear: FO, a robot beside
-//!    the way). From each footstep `k` of the first [`TAIL_SHARE`] of the best plan, the
-//!    actor's roll-out to the target, shortened once on its own, replaces the rest of the
-//!    plan when that is shorter: from a footstep of an optimized plan the actor often
-//!    finds a rest two steps shorter than the optimizer's, which cannot leave its basin.
+//! 4. **Tails** (a clear straight way: FO, a robot beside the way, NO). From each
+//!    footstep `k` of the first [`TAIL_SHARE`] of the best plan ([`CLEAR_TAIL_SHARE`]
+//!    without obstacles), the actor's roll-out to the target, shortened once on its own,
+//!    replaces the rest of the plan when that is shorter: from a footstep of an optimized
+//!    plan the actor often finds a rest two steps shorter than the optimizer's, which
+//!    cannot leave its basin.
 //! 5. **Polish.** The best plan is shortened further with feasibility as a penalty (slower,
 //!    finds more), and in a scene with obstacles, when that fails, from the plan
 //!    stretched to two steps fewer over its whole length or a window of it
@@ -107,6 +108,14 @@ pub const POLISH_SHARE: f64 = 0.12;
 /// +1.0–1.3 / +0.8–1.1 / +0.5–1.0 % (timing noise), from all of them +1.4 / +1.4 / +1.0 %.
 /// With 100 ms, 10 of the 11 tails that shortened a plan started in its first tenth.
 pub const TAIL_SHARE: f64 = 0.5;
+
+/// In a scene without obstacles (NO) the tails stage re-plans from the first
+/// `CLEAR_TAIL_SHARE` of the plan's footsteps only (its successes concentrate there, and
+/// the scene stops at [`CLEAR_SCENE_SHARE`]). Measured with `experiment compare` on 150
+/// NO scenes (seeds 0–2): +1.30 / +0.48 / +1.22 % over the best known plans without tails,
+/// +1.13 / +0.32 / +1.06 % with them; p95 latency unchanged (1.81–1.82 ms, the deadline),
+/// p50 0.94 → 1.80 ms. With the projected cuts only, or from the first fifth, less gain.
+pub const CLEAR_TAIL_SHARE: f64 = 0.1;
 
 /// Share of the time budget the candidate loop (perturbed and guided roll-outs) may
 /// take when the way is blocked; the polish then runs until the budget's end. Measured
@@ -371,16 +380,20 @@ impl Planner {
             }
         }
 
-        // 4a. Tails (a scene with obstacles and a clear way: FO, a robot beside the
-        // way): from each footstep `k` of the first TAIL_SHARE of the best plan, the
-        // actor's roll-out, shortened once on its own, replaces the plan's rest when
+        // 4a. Tails (a clear way: FO, a robot beside the way, NO): from each footstep `k`
+        // of the first TAIL_SHARE (CLEAR_TAIL_SHARE without obstacles) of the best plan,
+        // the actor's roll-out, shortened once on its own, replaces the plan's rest when
         // shorter.
-        if scene.obstacle_count() > 0 && !blocked {
+        let share = if scene.obstacle_count() > 0 {
+            TAIL_SHARE
+        } else {
+            CLEAR_TAIL_SHARE
+        };
+        if !blocked {
             if let Some((b, tag)) = best.as_mut() {
                 let sh = shortener(deadline.get());
                 let mut k = 1;
-                while k + 3 < b.len() && (k as f64) <= TAIL_SHARE * b.len() as f64 && !out_of_time()
-                {
+                while k + 3 < b.len() && (k as f64) <= share * b.len() as f64 && !out_of_time() {
                     let rest = b.len() - 1 - k;
                     let mut sub = req.clone();
                     sub.start = (b[k].foot, b[k].pose);
@@ -644,7 +657,13 @@ mod tests {
             budget: Budget::Rounds(2),
             ..AnytimeOptions::default()
         };
-        let mut tails = 0;
+        let (mut tails, mut clear_tails) = (0, 0);
+        for i in 14..32 {
+            let c = generate(SceneKind::No, p.robot(), 0, i);
+            let a = p.plan_anytime(&c, &opts).unwrap();
+            assert!(a.plan.valid, "NO scene {i}: {:?}", a.plan.problems);
+            clear_tails += usize::from(a.source.contains("+tails"));
+        }
         for i in 0..16 {
             let s = generate(SceneKind::Fo, p.robot(), 0, i);
             let a = p.plan_anytime(&s, &opts).unwrap();
@@ -653,6 +672,10 @@ mod tests {
             tails += usize::from(a.source.contains("+tails"));
         }
         assert!(tails > 0, "no FO plan was shortened by a re-planned tail");
+        assert!(
+            clear_tails > 0,
+            "no NO plan was shortened by a re-planned tail"
+        );
     }
 
     #[test]
