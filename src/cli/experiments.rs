@@ -409,7 +409,7 @@ fn run_compare(
         cfg.anytime_seeds,
         cfg.anytime_rounds,
     );
-    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | no plan exists | mean steps | reference | best known | + % over best known (ratio of means) | + % over best known (mean per scene) | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
+    let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | no plan (trapped start or flanked target, sampled) | mean steps | reference | best known | + % over best known (ratio of means) | + % over best known (mean per scene) | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
     let _ = writeln!(
         md,
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"

@@ -26,9 +26,9 @@ pub struct OursOutcome {
     pub reached: bool,
     /// Reached, and [`check_scene_plan`] finds nothing wrong (every circle and polygon).
     pub valid: bool,
-    /// Not valid, and the scene provably has no plan: a trapped start
-    /// ([`crate::planner::has_clear_first_step`]) or a target that cannot be stepped onto
-    /// ([`crate::planner::has_clear_stance`]), both on a dense sample.
+    /// Not valid, and the scene has no plan as far as a dense sample shows: a trapped
+    /// start ([`crate::planner::has_clear_first_step`]) or a target that cannot be
+    /// stepped onto ([`crate::planner::has_clear_stance`]).
     pub no_plan: bool,
     /// Wall time of the call, s.
     pub time_s: Real,
@@ -101,7 +101,8 @@ pub fn judge(
             footsteps,
             reached: false,
             valid: false,
-            no_plan: false,
+            no_plan: !crate::planner::has_clear_first_step(robot, scene)
+                || !crate::planner::has_clear_stance(robot, scene),
             time_s,
         };
     }
@@ -249,7 +250,7 @@ pub struct CompareSummary {
     /// Our plans that reach but are invalid (collide or infeasible) in scenes not shown
     /// to have no plan: never reported valid.
     pub reached_invalid: usize,
-    /// Scenes shown to have no plan ([`OursOutcome::no_plan`]).
+    /// Scenes with no plan as far as a dense sample shows ([`OursOutcome::no_plan`]).
     pub no_plan: usize,
     /// Scenes the reference solved.
     pub reference_solved: usize,

@@ -4,8 +4,9 @@
 //! # The search
 //! * **Successors** — a fixed lattice of displacements spanning the feasible set
 //!   ([`step_lattice`]: a 7 × 7 × 9 grid of the action box in ellipsoid-normalised
-//!   units, points outside the ellipsoid moved radially onto it, duplicates merged: about
-//!   300 steps, most on the boundary where the long steps are), placed from the support
+//!   units, points outside the ellipsoid moved radially onto it, then into the robot's
+//!   own step set where that is not the ellipsoid, duplicates merged: about 300 steps,
+//!   most on the boundary where the long steps are), placed from the support
 //!   foot's neutral pose as the environment does, each footstep checked exactly against
 //!   every circle and polygon.
 //! * **Final step** — from every state whose swing foot is the target foot, the step

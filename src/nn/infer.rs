@@ -29,8 +29,9 @@ struct Layer {
     b: Aligned,
 }
 
-/// `f32`s whose first one starts a 64-byte cache line, so that a row of weights loads as
-/// whole vector registers none of which straddles two lines (a `Vec<f32>` is only
+/// `f32`s whose first one starts a 64-byte cache line, so that a layer's weight rows load
+/// as vector registers that do not straddle two lines (every row when its length is a
+/// multiple of 16 floats, as the hidden layers' 64 and 128 are; a `Vec<f32>` is only
 /// 16-byte aligned: the critic's forward took 1.37 µs instead of 1.13 with the same
 /// code, depending on where the allocator had put its weights). A clone re-aligns.
 #[derive(Debug)]

@@ -38,7 +38,8 @@
 //!
 //! Until a first valid plan exists, the roll-outs and the lattice search may use up to
 //! [`FIRST_PLAN_BUDGET_FACTOR`] budgets; once one exists, the loop stops at the budget
-//! (checked inside the roll-outs and the optimizer's iterations).
+//! ([`CLEAR_SCENE_SHARE`] of it in a scene without obstacles; checked inside the
+//! roll-outs and the optimizer's iterations).
 //!
 //! Every plan returned as valid passes [`check_footsteps`](super::check_footsteps): sides
 //! alternate, every displacement is feasible, no footstep meets an obstacle.
@@ -63,7 +64,8 @@ use std::time::{Duration, Instant};
 /// When the anytime planner stops.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Budget {
-    /// Wall-clock time (it may stop earlier: see [`AnytimeOptions::patience`]).
+    /// Wall-clock time (it may stop earlier: see [`AnytimeOptions::patience`]; a scene
+    /// without obstacles stops at [`CLEAR_SCENE_SHARE`] of it).
     Time(Duration),
     /// A number of improvement rounds, whatever the time (deterministic: for tests).
     Rounds(u32),
@@ -163,7 +165,8 @@ pub struct AnytimePlan {
     pub elapsed: Duration,
     /// Which method produced the returned plan: `rollout`, `guided-rollout`,
     /// `perturbed-rollout`, `assistant-rollout` ([`Planner::with_assistant`]),
-    /// `lattice-search`, with `+shortened` when the optimizer shortened it.
+    /// `lattice-search`, with `+tails` when a re-planned tail replaced its rest and
+    /// `+shortened` when the optimizer shortened it.
     pub source: String,
     /// Improvement rounds run.
     pub rounds: u32,
@@ -453,7 +456,8 @@ impl Planner {
         // 6. The lattice search when nothing valid was found.
         let mut exhausted = false;
         if best.is_none() {
-            // The completeness guarantee gets at least one whole budget of its own.
+            // The completeness guarantee gets at least the (scene's) budget of its own,
+            // and in any case up to the FIRST_PLAN_BUDGET_FACTOR deadline.
             let remaining = first_deadline.map(|d| {
                 d.saturating_duration_since(Instant::now()).max(
                     deadline
@@ -490,8 +494,9 @@ impl Planner {
         let mut problems = check_footsteps(&robot, &footsteps, &scene.circles, &scene.polygons);
         if source == "none" && !has_clear_first_step(&robot, scene) {
             problems.push(format!(
-                "the start is trapped: every feasible step of the {} foot from the start \
-                 (sampled densely) meets an obstacle, so no plan exists",
+                "the start looks trapped: every feasible step of the {} foot from the start \
+                 meets an obstacle (on a dense sample of the steps: a narrower clear one \
+                 cannot be ruled out)",
                 scene.start.0.other()
             ));
         }
@@ -771,7 +776,7 @@ mod tests {
             a.plan
                 .problems
                 .iter()
-                .any(|m| m.contains("start is trapped")),
+                .any(|m| m.contains("start looks trapped")),
             "{:?}",
             a.plan.problems
         );

@@ -280,7 +280,8 @@ pub fn has_clear_stance(robot: &crate::robot::RobotConfig, scene: &Scene) -> boo
 /// empty: when it fails the start is trapped (in the paper's FO episodes the start may
 /// stand beside the ball so that every step of the other foot lands in it) and no
 /// planner can leave it. Tested on the same dense sample as [`has_clear_stance`]:
-/// 15 × 15 × 15 actions over the action box, clipped to the feasible set.
+/// 15 × 15 × 15 actions over the action box, clipped to the feasible set (about 0.14 of
+/// the box per axis apart, so a narrower clear step between samples is not ruled out).
 #[must_use]
 pub fn has_clear_first_step(robot: &crate::robot::RobotConfig, scene: &Scene) -> bool {
     let clip = sim::StepClip::new(robot);

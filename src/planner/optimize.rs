@@ -365,6 +365,7 @@ impl Shortener<'_> {
     /// cut. (Windows shorter than 4 steps are not stretched: see the callers.)
     fn stretched_window(&self, footsteps: &[Footstep], a: usize, b: usize) -> Chain {
         let n = footsteps.len() - 1;
+        debug_assert!(b >= a + 4 && b <= n, "window {a}..{b} of {n} steps");
         let (l, m) = ((b - a) as Real, n - 2);
         let mut poses = Vec::with_capacity(m + 1);
         for j in 0..=m {
@@ -379,7 +380,8 @@ impl Shortener<'_> {
             if i0 % 2 != j % 2 {
                 i0 -= 1;
             }
-            let i1 = (i0 + 2).min(n);
+            // The next footstep of the same foot (none past the last: then w is 0).
+            let i1 = if i0 + 2 <= n { i0 + 2 } else { i0 };
             let w = if i1 == i0 {
                 0.0
             } else {
