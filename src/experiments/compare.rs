@@ -141,7 +141,10 @@ pub struct CachedReference {
 /// also records the [`BestKnownConfig`]; it does not know the planner's code or the
 /// model, so after changing either use a fresh `--out` folder (or bump this). 5: the
 /// anytime planner with tails and the stretched-plan polish (its long runs are part of
-/// the reference).
+/// the reference). Version 5 also covers the step lattice and final step taken in the
+/// robot's own step set (`c24c299`): for Sigmaban the lattice is the same and the final
+/// step the same up to rounding, so the committed Sigmaban caches stand; a cache of
+/// another robot written at `4cb50aa`–`c24c299` must be recomputed (none was kept).
 pub const REFERENCE_VERSION: u32 = 5;
 
 /// The reference cache file of a run.
