@@ -101,8 +101,7 @@ pub fn judge(
             footsteps,
             reached: false,
             valid: false,
-            no_plan: !crate::planner::has_clear_first_step(robot, scene)
-                || !crate::planner::has_clear_stance(robot, scene),
+            no_plan: no_plan_sampled(robot, scene),
             time_s,
         };
     }
@@ -111,13 +110,18 @@ pub fn judge(
     let valid = problems.is_empty();
     OursOutcome {
         valid,
-        no_plan: !valid
-            && (!crate::planner::has_clear_first_step(robot, scene)
-                || !crate::planner::has_clear_stance(robot, scene)),
+        no_plan: !valid && no_plan_sampled(robot, scene),
         reached,
         footsteps,
         time_s,
     }
+}
+
+/// [`OursOutcome::no_plan`] for a scene without a valid plan: a trapped start or a
+/// target that cannot be stepped onto, on the planner's dense samples.
+fn no_plan_sampled(robot: &RobotConfig, scene: &Scene) -> bool {
+    !crate::planner::has_clear_first_step(robot, scene)
+        || !crate::planner::has_clear_stance(robot, scene)
 }
 
 /// The reference of one scene as cached: its steps and bound (`None`: none found).

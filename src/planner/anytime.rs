@@ -395,10 +395,10 @@ impl Planner {
         if !blocked {
             if let Some((b, tag)) = best.as_mut() {
                 let sh = shortener(deadline.get());
+                let mut sub = req.clone();
                 let mut k = 1;
                 while k + 3 < b.len() && (k as f64) <= share * b.len() as f64 && !out_of_time() {
                     let rest = b.len() - 1 - k;
-                    let mut sub = req.clone();
                     sub.start = (b[k].foot, b[k].pose);
                     let (t, r) = self.guided_rollout(&sub, None, 0.0, rest, deadline.get(), None);
                     if r && ok(&t, true) {

@@ -239,9 +239,6 @@ pub fn has_clear_stance(robot: &crate::robot::RobotConfig, scene: &Scene) -> boo
             return true;
         }
     }
-    let (_, hi) = robot.action_box();
-    let n = 15;
-    let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
     let foot = scene.target.0.other();
     let (dt, at) = (
         0.7 * robot.distance_tolerance,
@@ -258,12 +255,7 @@ pub fn has_clear_stance(robot: &crate::robot::RobotConfig, scene: &Scene) -> boo
                 if foot_collides_any(robot, g, &scene.circles, &scene.polygons) {
                     continue;
                 }
-                for c in 0..n * n * n {
-                    let a = [
-                        v(c / (n * n)) * hi[0],
-                        v(c / n % n) * hi[1],
-                        v(c % n) * hi[2],
-                    ];
+                for a in dense_actions(robot) {
                     let q = stance_for(robot, g, foot, clip.clip(foot, a));
                     if !foot_collides_any(robot, q, &scene.circles, &scene.polygons) {
                         return true;
@@ -285,19 +277,26 @@ pub fn has_clear_stance(robot: &crate::robot::RobotConfig, scene: &Scene) -> boo
 #[must_use]
 pub fn has_clear_first_step(robot: &crate::robot::RobotConfig, scene: &Scene) -> bool {
     let clip = sim::StepClip::new(robot);
-    let (_, hi) = robot.action_box();
-    let n = 15;
-    let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
     let (foot, pose) = scene.start;
     let (s, c) = pose.theta.sin_cos();
-    (0..n * n * n).any(|k| {
-        let a = [
+    dense_actions(robot).any(|a| {
+        let q = sim::place_foot(robot, pose, s, c, foot, clip.clip(foot, a));
+        !foot_collides_any(robot, q, &scene.circles, &scene.polygons)
+    })
+}
+
+/// The dense sample of [`has_clear_stance`] and [`has_clear_first_step`]: 15 × 15 × 15
+/// raw actions spanning the action box (to be clipped into the feasible set).
+fn dense_actions(robot: &crate::robot::RobotConfig) -> impl Iterator<Item = [Real; 3]> {
+    let (_, hi) = robot.action_box();
+    let n = 15;
+    let v = move |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
+    (0..n * n * n).map(move |k| {
+        [
             v(k / (n * n)) * hi[0],
             v(k / n % n) * hi[1],
             v(k % n) * hi[2],
-        ];
-        let q = sim::place_foot(robot, pose, s, c, foot, clip.clip(foot, a));
-        !foot_collides_any(robot, q, &scene.circles, &scene.polygons)
+        ]
     })
 }
 

@@ -97,6 +97,12 @@ fn poly_pen(pose: Pose2, l: Real, w: Real, p: &ConvexPolygon, margin: Real) -> R
 }
 
 impl Shortener<'_> {
+    /// Has the deadline passed?
+    fn expired(&self) -> bool {
+        self.deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+    }
+
     fn poses(&self, ch: &Chain) -> Vec<(Foot, Pose2)> {
         let mut out = Vec::with_capacity(ch.d.len() + 1);
         let (mut foot, mut pose) = ch.start;
@@ -247,10 +253,7 @@ impl Shortener<'_> {
             if let Some(f) = self.accept(&ch) {
                 return Some(f);
             }
-            if self
-                .deadline
-                .is_some_and(|d| std::time::Instant::now() >= d)
-            {
+            if self.expired() {
                 return None;
             }
             let m = r.len();
@@ -367,7 +370,7 @@ impl Shortener<'_> {
         let n = footsteps.len() - 1;
         debug_assert!(b >= a + 4 && b <= n, "window {a}..{b} of {n} steps");
         let (l, m) = ((b - a) as Real, n - 2);
-        let mut poses = Vec::with_capacity(m + 1);
+        let mut resampled = Vec::with_capacity(m + 1);
         for j in 0..=m {
             let t = if j <= a {
                 j as Real
@@ -388,25 +391,17 @@ impl Shortener<'_> {
                 ((t - i0 as Real) / 2.0).clamp(0.0, 1.0)
             };
             let (p, q) = (footsteps[i0].pose, footsteps[i1].pose);
-            poses.push(Pose2::new(
-                p.x + w * (q.x - p.x),
-                p.y + w * (q.y - p.y),
-                wrap_angle(p.theta + w * wrap_angle(q.theta - p.theta)),
-            ));
+            resampled.push(Footstep {
+                // Same parity as `j`: the feet alternate as before.
+                foot: footsteps[i0].foot,
+                pose: Pose2::new(
+                    p.x + w * (q.x - p.x),
+                    p.y + w * (q.y - p.y),
+                    wrap_angle(p.theta + w * wrap_angle(q.theta - p.theta)),
+                ),
+            });
         }
-        let mut foot = footsteps[0].foot;
-        let d = poses
-            .windows(2)
-            .map(|w| {
-                let u = sim::displacement_between(self.robot, w[0], foot, w[1]);
-                foot = foot.other();
-                u
-            })
-            .collect();
-        Chain {
-            start: (footsteps[0].foot, footsteps[0].pose),
-            d,
-        }
+        Chain::of(self.robot, &resampled)
     }
 
     /// The extended search for a shorter plan, for a polish with time to spare after
@@ -431,10 +426,7 @@ impl Shortener<'_> {
             (2 * n / 3, n),
         ];
         for (a, b) in windows {
-            if self
-                .deadline
-                .is_some_and(|d| std::time::Instant::now() >= d)
-            {
+            if self.expired() {
                 return None;
             }
             if b < a + 4 {
