@@ -653,29 +653,37 @@ pub unsafe extern "C" fn fsn_plan(
         }
         // SAFETY: a live planner, used by one thread.
         let p = unsafe { &mut *planner };
-        let o = if options.is_null() {
-            DEFAULT_OPTIONS
-        } else {
-            // SAFETY: non-null, points to options.
-            unsafe { *options }
-        };
+        // SAFETY: NULL or the caller's options.
+        let o = unsafe { plan_options(options) };
         // SAFETY: the caller's array of n_obstacles circles.
         let obs = circles(unsafe { slice("obstacles", obstacles, n_obstacles) }?)?;
-        let req = PlanRequest {
-            start: footstep("start", start)?,
-            target: footstep("target", target)?,
-            obstacles: obs,
-            polygons: Vec::new(),
-            horizon: (o.horizon > 0).then_some(o.horizon),
-            max_steps: o.max_steps,
-            rollouts: o.rollouts,
-            seed: o.seed,
-            guard: o.guard,
-            allow_start_in_obstacle: o.allow_start_in_obstacle,
-        };
+        let mut req = PlanRequest::new(footstep("start", start)?, footstep("target", target)?);
+        req.obstacles = obs;
+        apply_plan_options(&mut req, &o);
         // SAFETY: the caller's buffers.
         unsafe { rollout_plan(p, &req, footsteps, capacity, result) }
     })
+}
+
+/// The caller's plan options, or [`fsn_plan_options_default`]'s for NULL.
+///
+/// # Safety
+/// `options` must be NULL or point to options.
+unsafe fn plan_options(options: *const FsnPlanOptions) -> FsnPlanOptions {
+    // SAFETY: the caller's contract.
+    unsafe { options.as_ref() }
+        .copied()
+        .unwrap_or(DEFAULT_OPTIONS)
+}
+
+/// The roll-out planner's options of [`fsn_plan`] and [`fsn_plan_scene`] into `req`.
+fn apply_plan_options(req: &mut PlanRequest, o: &FsnPlanOptions) {
+    req.horizon = (o.horizon > 0).then_some(o.horizon);
+    req.max_steps = o.max_steps;
+    req.rollouts = o.rollouts;
+    req.seed = o.seed;
+    req.guard = o.guard;
+    req.allow_start_in_obstacle = o.allow_start_in_obstacle;
 }
 
 /// [`fsn_plan`] and [`fsn_plan_scene`] after reading their arguments.
@@ -728,16 +736,9 @@ pub unsafe extern "C" fn fsn_plan_scene(
             return Err(null("result"));
         }
         // SAFETY: NULL or the caller's options.
-        let o = unsafe { options.as_ref() }
-            .copied()
-            .unwrap_or(DEFAULT_OPTIONS);
+        let o = unsafe { plan_options(options) };
         let mut req = PlanRequest::from_scene(&sc.inner);
-        req.horizon = (o.horizon > 0).then_some(o.horizon);
-        req.max_steps = o.max_steps;
-        req.rollouts = o.rollouts;
-        req.seed = o.seed;
-        req.guard = o.guard;
-        req.allow_start_in_obstacle = o.allow_start_in_obstacle;
+        apply_plan_options(&mut req, &o);
         // SAFETY: the caller's buffers.
         unsafe { rollout_plan(p, &req, footsteps, capacity, result) }
     })
