@@ -10,7 +10,11 @@
 //!    side, which the policy (it sees one obstacle) would walk into. With an assistant
 //!    model ([`Planner::with_assistant`]; the default planner, [`Planner::embedded`], has
 //!    the three-obstacle model), a blocked way also gets its roll-out: that model sees the
-//!    wall the paper's model walks into. The valid roll-outs are offered shortest first.
+//!    wall the paper's model walks into. When the way is clear, guided roll-outs along
+//!    it too (carrots on the straight way, or the way round a ball beside it, each
+//!    facing along it): from a start facing away they turn first and walk forwards, where
+//!    the actor alone may walk backwards and turn late. The valid roll-outs are offered
+//!    shortest first.
 //! 2. **Shortening.** Every new valid plan is shortened two steps at a time by trajectory
 //!    optimization ([`optimize`](super::optimize)): two steps are removed and the others re-optimized
 //!    until the target is reached again with every footstep clear and feasible.
@@ -19,9 +23,8 @@
 //!    shortened in turn. The loop stops early
 //!    after [`AnytimeOptions::patience`] rounds without a shorter plan, and when the way is
 //!    blocked at [`BLOCKED_LOOP_SHARE`] of the budget.
-//! 4. **Tails** (a clear straight way: FO, a robot beside the way, NO). From each
-//!    footstep `k` of the first [`TAIL_SHARE`] of the best plan ([`CLEAR_TAIL_SHARE`]
-//!    without obstacles), the actor's roll-out to the target, shortened once on its own,
+//! 4. **Tails** (obstacles, but a clear straight way: FO, a robot beside the way). From
+//!    each footstep `k` of the first [`TAIL_SHARE`] of the best plan, the actor's roll-out to the target, shortened once on its own,
 //!    replaces the rest of the plan when that is shorter: from a footstep of an optimized
 //!    plan the actor often finds a rest two steps shorter than the optimizer's, which
 //!    cannot leave its basin.
@@ -110,14 +113,6 @@ pub const POLISH_SHARE: f64 = 0.12;
 /// +1.0–1.3 / +0.8–1.1 / +0.5–1.0 % (timing noise), from all of them +1.4 / +1.4 / +1.0 %.
 /// With 100 ms, 10 of the 11 tails that shortened a plan started in its first tenth.
 pub const TAIL_SHARE: f64 = 0.5;
-
-/// In a scene without obstacles (NO) the tails stage re-plans from the first
-/// `CLEAR_TAIL_SHARE` of the plan's footsteps only (its successes concentrate there, and
-/// the scene stops at [`CLEAR_SCENE_SHARE`]). Measured with `experiment compare` on 150
-/// NO scenes (seeds 0–2): +1.30 / +0.48 / +1.22 % over the best known plans without tails,
-/// +1.13 / +0.32 / +1.06 % with them; p95 latency unchanged (1.81–1.82 ms, the deadline),
-/// p50 0.94 → 1.80 ms. With the projected cuts only, or from the first fifth, less gain.
-pub const CLEAR_TAIL_SHARE: f64 = 0.1;
 
 /// Share of the time budget the candidate loop (perturbed and guided roll-outs) may
 /// take when the way is blocked; the polish then runs until the budget's end. Measured
@@ -327,6 +322,18 @@ impl Planner {
         }
         let (f, r) = self.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
         cands.push((f, r, "rollout"));
+        if !blocked {
+            // A clear way: roll-outs towards carrots on it too, each facing along the
+            // way. From a start facing away the actor may walk backwards and turn late
+            // (a slow way for a robot whose backward steps are short); the carrots make
+            // it turn to face the way first, and the shorter of the two is kept.
+            let straight_path = [s_pos, t_pos];
+            let p: &[crate::geom::Vec2] = guide_path.as_deref().unwrap_or(&straight_path);
+            for &l in &carrots[..2] {
+                let (f, r) = self.guided_rollout(&req, Some(p), l, cap0, first_deadline, None);
+                cands.push((f, r, "guided-rollout"));
+            }
+        }
         if let (true, Some(a)) = (blocked, self.assistant.as_deref_mut()) {
             let (f, r) = a.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
             cands.push((f, r, "assistant-rollout"));
@@ -383,21 +390,17 @@ impl Planner {
             }
         }
 
-        // 4a. Tails (a clear way: FO, a robot beside the way, NO): from each footstep `k`
-        // of the first TAIL_SHARE (CLEAR_TAIL_SHARE without obstacles) of the best plan,
+        // 4a. Tails (obstacles but a clear way: FO, a robot beside the way): from each
+        // footstep `k` of the first TAIL_SHARE of the best plan,
         // the actor's roll-out, shortened once on its own, replaces the plan's rest when
         // shorter.
-        let share = if scene.obstacle_count() > 0 {
-            TAIL_SHARE
-        } else {
-            CLEAR_TAIL_SHARE
-        };
-        if !blocked {
+        if !blocked && scene.obstacle_count() > 0 {
             if let Some((b, tag)) = best.as_mut() {
                 let sh = shortener(deadline.get());
                 let mut sub = req.clone();
                 let mut k = 1;
-                while k + 3 < b.len() && (k as f64) <= share * b.len() as f64 && !out_of_time() {
+                while k + 3 < b.len() && (k as f64) <= TAIL_SHARE * b.len() as f64 && !out_of_time()
+                {
                     let rest = b.len() - 1 - k;
                     sub.start = (b[k].foot, b[k].pose);
                     let (t, r) = self.guided_rollout(&sub, None, 0.0, rest, deadline.get(), None);
@@ -500,16 +503,20 @@ impl Planner {
                 scene.start.0.other()
             ));
         }
-        if !reached && !has_clear_stance(&robot, scene) {
+        // No valid plan: say why, as far as known (the attempt returned may still reach the
+        // target through an obstacle).
+        if source == "none" && !has_clear_stance(&robot, scene) {
             problems.push(format!(
                 "the target cannot be stepped onto: every {} footstep from which one feasible \
                  step lands the {} foot on the target (sampled densely) meets an obstacle",
                 scene.target.0.other(),
                 scene.target.0
             ));
-        } else if !reached {
+        } else if source == "none" {
             problems.push(if exhausted {
                 "no plan exists in the planner's search space (the lattice search explored all of it)".to_string()
+            } else if reached {
+                "no valid plan found within the budget".to_string()
             } else {
                 "target not reached within the budget".to_string()
             });
@@ -662,12 +669,13 @@ mod tests {
             budget: Budget::Rounds(2),
             ..AnytimeOptions::default()
         };
-        let (mut tails, mut clear_tails) = (0, 0);
+        let mut tails = 0;
         for i in 14..32 {
+            // No tails without obstacles (module docs, 4).
             let c = generate(SceneKind::No, p.robot(), 0, i);
             let a = p.plan_anytime(&c, &opts).unwrap();
             assert!(a.plan.valid, "NO scene {i}: {:?}", a.plan.problems);
-            clear_tails += usize::from(a.source.contains("+tails"));
+            assert!(!a.source.contains("+tails"), "NO scene {i}: {}", a.source);
         }
         for i in 0..16 {
             let s = generate(SceneKind::Fo, p.robot(), 0, i);
@@ -677,10 +685,6 @@ mod tests {
             tails += usize::from(a.source.contains("+tails"));
         }
         assert!(tails > 0, "no FO plan was shortened by a re-planned tail");
-        assert!(
-            clear_tails > 0,
-            "no NO plan was shortened by a re-planned tail"
-        );
     }
 
     #[test]
@@ -700,9 +704,17 @@ mod tests {
             ..AnytimeOptions::default()
         };
         let a = p.plan_anytime(&s, &opts).unwrap();
-        assert!(!a.plan.valid && !a.plan.reached);
-        assert!(!a.plan.problems.is_empty());
+        // The attempt returned may reach the target by stepping through the ring.
+        assert!(!a.plan.valid);
         assert_eq!(a.source, "none");
+        assert!(
+            a.plan
+                .problems
+                .iter()
+                .any(|m| m.contains("within the budget") || m.contains("no plan exists")),
+            "{:?}",
+            a.plan.problems
+        );
     }
 
     #[test]
