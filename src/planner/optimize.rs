@@ -263,7 +263,7 @@ impl Shortener<'_> {
                 nrm[k] = (gauge(a) - gauge(b)) / (2.0 * h);
             }
             let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
-            if !(len > 1e-12) {
+            if len.is_nan() || len <= 1e-12 {
                 continue;
             }
             let nrm = nrm.map(|v| v / len);
