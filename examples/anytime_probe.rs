@@ -16,7 +16,8 @@
 //! cargo run --release --example anytime_probe -- gaps FO 0 results/compare_s0/reference_FO_s0_b2000.json
 //! ```
 //!
-//! `MODEL=DIR` plans with that model alone (e.g. `MODEL=models/nao-like`).
+//! `MODEL=DIR` plans with that model and its `assistant/` if any, as `--model DIR`
+//! (e.g. `MODEL=models/nao-like`).
 //!
 //! Situations: NO, AO, FO, WALL, CLUTTER, POLY, BORDER
 //! (`footstepnet::experiments::scenes`). Latencies are wall-clock: on a shared machine
@@ -36,11 +37,9 @@ fn main() -> Result<()> {
             .with_context(|| format!("{what} must be a whole number"))
     };
     let kind = SceneKind::parse(a.get(1).map_or("", String::as_str))?;
-    // MODEL=DIR plans with that model alone (its robot's scenes), as `--model DIR` does.
+    // MODEL=DIR plans with that model (and its assistant/ when it has one), as `--model DIR` does.
     let mut planner = match std::env::var("MODEL") {
-        Ok(dir) => Planner::new(&footstepnet::model::Model::load(std::path::Path::new(
-            &dir,
-        ))?),
+        Ok(dir) => Planner::load(std::path::Path::new(&dir))?,
         Err(_) => Planner::embedded()?,
     };
     match a.first().map(String::as_str) {

@@ -173,6 +173,22 @@ impl ModelMeta {
     }
 }
 
+/// The folder inside a model folder that holds its assistant model
+/// ([`Model::load_assistant`]).
+pub const ASSISTANT_DIR: &str = "assistant";
+
+/// Where the assistant of the model at `path` (a model folder, or either of its files)
+/// is: `DIR/assistant` ([`Model::load_assistant`]).
+#[must_use]
+pub fn assistant_path(path: &Path) -> std::path::PathBuf {
+    let dir = if path.is_dir() {
+        path
+    } else {
+        path.parent().unwrap_or(Path::new("."))
+    };
+    dir.join(ASSISTANT_DIR)
+}
+
 impl Model {
     /// The model embedded in the binary (trained on the `general` scene for Sigmaban).
     ///
@@ -219,6 +235,22 @@ impl Model {
             critic1,
             critic2,
         })
+    }
+
+    /// The assistant of the model at `path` (a model folder or either of its files): the
+    /// model in its `assistant/` folder ([`assistant_path`]), `None` when there is none.
+    /// The default planner of a model folder rolls it out where the way is blocked
+    /// ([`crate::planner::Planner::load`]).
+    ///
+    /// # Errors
+    /// As [`Model::load`], for an `assistant/` folder that is not a readable model.
+    pub fn load_assistant(path: &Path) -> Result<Option<Model>> {
+        let a = assistant_path(path);
+        if a.exists() {
+            Model::load(&a).map(Some)
+        } else {
+            Ok(None)
+        }
     }
 
     /// Loads a model folder (or either of its two files' paths).

@@ -257,6 +257,28 @@ impl Planner {
         Planner::new(&Model::embedded()?).with_embedded_assistant()
     }
 
+    /// The planner of a model folder (as [`Model::load`]), with the folder's
+    /// `assistant/` model as its assistant ([`Planner::with_assistant`]) when the folder
+    /// holds one (`models/nao-like/assistant`, the NAO-like robot's three-obstacle
+    /// model): what `--model DIR` plans with.
+    ///
+    /// # Errors
+    /// As [`Model::load`] for either model (an `assistant` folder that is not a model of
+    /// the same robot is an error, not ignored).
+    pub fn load(path: &std::path::Path) -> crate::error::Result<Self> {
+        let p = Planner::new(&Model::load(path)?);
+        match Model::load_assistant(path)? {
+            Some(a) => p.with_assistant(&a).map_err(|e| match e {
+                crate::Error::InvalidInput(m) => crate::Error::Model(format!(
+                    "{}: {m}",
+                    crate::model::assistant_path(path).display()
+                )),
+                other => other,
+            }),
+            None => Ok(p),
+        }
+    }
+
     /// [`Planner::with_assistant`] with the embedded three-obstacle model (for a planner
     /// of the embedded default model, already loaded).
     ///
@@ -770,6 +792,37 @@ pub(crate) fn check_plan_with(
 mod tests {
     use super::*;
     use crate::model::Model;
+
+    #[test]
+    fn a_model_folder_plans_with_its_assistant() {
+        let dir = std::path::Path::new("models/nao-like");
+        let p = Planner::load(dir).unwrap();
+        let a = p.assistant.as_ref().expect("models/nao-like/assistant");
+        assert_eq!(a.view_obstacles(), 3);
+        assert_eq!(a.robot(), p.robot());
+        // A folder without one plans alone.
+        assert!(Planner::load(std::path::Path::new("models/clutter"))
+            .unwrap()
+            .assistant
+            .is_none());
+        // An assistant for another robot is an error naming it, not ignored.
+        let tmp = crate::testutil::temp_dir("assistant");
+        Model::embedded().unwrap().save(&tmp).unwrap();
+        Model::load(dir)
+            .unwrap()
+            .save(&tmp.join("assistant"))
+            .unwrap();
+        let e = Planner::load(&tmp).unwrap_err().to_string();
+        assert!(
+            e.contains("assistant") && e.contains("another robot"),
+            "{e}"
+        );
+        // So is a corrupt one.
+        std::fs::write(tmp.join("assistant/model.json"), "{").unwrap();
+        let e = Planner::load(&tmp).unwrap_err().to_string();
+        assert!(e.contains("assistant"), "{e}");
+        std::fs::remove_dir_all(&tmp).unwrap();
+    }
 
     #[test]
     fn more_rollouts_never_plan_longer() {

@@ -204,7 +204,8 @@ const char *fsn_version(void);
 // `out` must be a valid pointer to write to.
 FsnStatus fsn_model_new_default(FsnModel **out);
 
-// Loads a model folder (`model.safetensors` + `model.json`) into `*out`.
+// Loads a model folder (`model.safetensors` + `model.json`, and its `assistant/` model
+// folder if it has one) into `*out`.
 //
 // # Safety
 // `dir` must be a NUL-terminated string and `out` a valid pointer to write to.
@@ -216,7 +217,8 @@ FsnStatus fsn_model_load(const char *dir, FsnModel **out);
 // `model` must come from `fsn_model_new_default`/`fsn_model_load` and not be used after.
 void fsn_model_free(FsnModel *model);
 
-// A planner for `model` into `*out` (the model may be freed afterwards).
+// A planner for `model` into `*out` (the model may be freed afterwards), with the
+// model folder's `assistant/` model when `fsn_model_load` found one (as `--model DIR`).
 //
 // # Safety
 // `model` must be a live model and `out` a valid pointer to write to.

@@ -266,20 +266,33 @@ pub fn scene(preset: &str, collision: &str, robot: Option<&PathBuf>) -> Result<E
     Ok(cfg)
 }
 
-/// The planner of a command: the model's, and for the embedded default model (no
-/// `--model`) with the embedded three-obstacle assistant ([`Planner::embedded`]).
+/// The planner of a command: the model's, with its folder's `assistant/` model when it
+/// has one ([`Planner::load`]), and for the embedded default model (no `--model`) with
+/// the embedded three-obstacle assistant ([`Planner::embedded`]).
 ///
 /// [`Planner::embedded`]: footstepnet::planner::Planner::embedded
+/// [`Planner::load`]: footstepnet::planner::Planner::load
 pub fn planner_for(
     path: Option<&PathBuf>,
     model: &footstepnet::model::Model,
 ) -> Result<footstepnet::planner::Planner> {
     let p = footstepnet::planner::Planner::new(model);
-    if path.is_some() {
-        return Ok(p);
+    match path {
+        Some(dir) => {
+            let assistant = footstepnet::model::assistant_path(dir);
+            match footstepnet::model::Model::load_assistant(dir)
+                .with_context(|| format!("loading the assistant {}", assistant.display()))?
+            {
+                Some(a) => p
+                    .with_assistant(&a)
+                    .with_context(|| format!("the assistant {}", assistant.display())),
+                None => Ok(p),
+            }
+        }
+        None => p
+            .with_embedded_assistant()
+            .context("loading the embedded assistant"),
     }
-    p.with_embedded_assistant()
-        .context("loading the embedded assistant")
 }
 
 pub fn load_model(path: Option<&PathBuf>) -> Result<footstepnet::model::Model> {

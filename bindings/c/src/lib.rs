@@ -228,6 +228,8 @@ pub struct FsnScene {
 /// A trained model (opaque).
 pub struct FsnModel {
     inner: Model,
+    /// The folder's `assistant/` model, when it has one (`Model::load_assistant`).
+    assistant: Option<Model>,
 }
 
 /// A planner: the model's actor and critic ready for inference (opaque; not for
@@ -460,6 +462,7 @@ pub unsafe extern "C" fn fsn_model_new_default(out: *mut *mut FsnModel) -> FsnSt
         }
         let m = Box::new(FsnModel {
             inner: Model::embedded()?,
+            assistant: None,
         });
         // SAFETY: checked non-null; the caller owns the location.
         unsafe { *out = Box::into_raw(m) };
@@ -467,7 +470,8 @@ pub unsafe extern "C" fn fsn_model_new_default(out: *mut *mut FsnModel) -> FsnSt
     })
 }
 
-/// Loads a model folder (`model.safetensors` + `model.json`) into `*out`.
+/// Loads a model folder (`model.safetensors` + `model.json`, and its `assistant/` model
+/// folder if it has one) into `*out`.
 ///
 /// # Safety
 /// `dir` must be a NUL-terminated string and `out` a valid pointer to write to.
@@ -486,6 +490,7 @@ pub unsafe extern "C" fn fsn_model_load(dir: *const c_char, out: *mut *mut FsnMo
             .map_err(|_| invalid("dir is not UTF-8"))?;
         let m = Box::new(FsnModel {
             inner: Model::load(Path::new(d))?,
+            assistant: Model::load_assistant(Path::new(d))?,
         });
         // SAFETY: checked non-null.
         unsafe { *out = Box::into_raw(m) };
@@ -518,7 +523,8 @@ pub unsafe extern "C" fn fsn_model_free(model: *mut FsnModel) {
     unsafe { free_handle(model) };
 }
 
-/// A planner for `model` into `*out` (the model may be freed afterwards).
+/// A planner for `model` into `*out` (the model may be freed afterwards), with the
+/// model folder's `assistant/` model when `fsn_model_load` found one (as `--model DIR`).
 ///
 /// # Safety
 /// `model` must be a live model and `out` a valid pointer to write to.
@@ -536,8 +542,12 @@ pub unsafe extern "C" fn fsn_planner_new(
         }
         // SAFETY: a live model from this crate.
         let m = unsafe { &*model };
+        let mut p = Planner::new(&m.inner);
+        if let Some(a) = &m.assistant {
+            p = p.with_assistant(a)?;
+        }
         // SAFETY: the caller's location.
-        unsafe { give(out, FsnPlanner::new(Planner::new(&m.inner))) }
+        unsafe { give(out, FsnPlanner::new(p)) }
     })
 }
 

@@ -862,7 +862,8 @@ fn scene_and_anytime_statuses() {
             ),
             FsnStatus::Ok
         );
-        assert!(!r.valid && !r.reached && r.n_problems > 0);
+        // No valid plan (the attempt returned may reach the target through the ring).
+        assert!(!r.valid && r.n_problems > 0);
         assert_eq!(CStr::from_ptr(r.source).to_str().unwrap(), "none");
         assert!(r.first_valid_ms < 0.0);
         assert!(!fsn_planner_problem(planner, 0).is_null());

@@ -603,6 +603,8 @@ fn json_to_py<'py>(py: Python<'py>, s: &str) -> PyResult<Bound<'py, PyAny>> {
 #[pyclass(module = "footstepnet._footstepnet", name = "Model")]
 struct PyModel {
     inner: Model,
+    /// The folder's `assistant/` model, when it has one (`Model::load_assistant`).
+    assistant: Option<Model>,
 }
 
 #[pymethods]
@@ -612,11 +614,11 @@ impl PyModel {
     #[pyo3(signature = (path = None))]
     fn new(path: Option<PathBuf>) -> PyResult<Self> {
         guard(|| {
-            let inner = match path {
-                None => Model::embedded().py()?,
-                Some(p) => Model::load(&p).py()?,
+            let (inner, assistant) = match path {
+                None => (Model::embedded().py()?, None),
+                Some(p) => (Model::load(&p).py()?, Model::load_assistant(&p).py()?),
             };
-            Ok(Self { inner })
+            Ok(Self { inner, assistant })
         })
     }
 
@@ -793,10 +795,13 @@ impl PyPlanner {
             }
             // The embedded model plans with the embedded three-obstacle assistant, as the
             // CLI does (Planner::embedded).
-            let inner = if model.is_none() {
-                Planner::new(m).with_embedded_assistant().py()?
-            } else {
-                Planner::new(m)
+            // A loaded folder's own assistant/ model, as `--model DIR`.
+            let inner = match &model {
+                None => Planner::new(m).with_embedded_assistant().py()?,
+                Some(pm) => match &pm.assistant {
+                    Some(a) => Planner::new(m).with_assistant(a).py()?,
+                    None => Planner::new(m),
+                },
             };
             Ok(Self { inner })
         })

@@ -115,6 +115,7 @@ pub(crate) fn train(
         match r {
             Ok(m) => Ok(PyModel {
                 inner: m.map_err(to_py_err)?,
+                assistant: None,
             }),
             Err(p) => match obs.error.take() {
                 Some(e) => Err(e),
