@@ -463,6 +463,21 @@ impl Shortener<'_> {
         Chain::of(self.robot, &resampled)
     }
 
+    /// The windows of old footsteps that [`Self::stretched_window`] resamples, likeliest
+    /// first: the whole plan, then its thirds, two-thirds and halves.
+    fn windows(n: usize) -> [(usize, usize); 8] {
+        [
+            (0, n),
+            (0, n / 3),
+            (0, 2 * n / 3),
+            (n / 3, n),
+            (0, n / 2),
+            (n / 2, n),
+            (n / 3, 2 * n / 3),
+            (2 * n / 3, n),
+        ]
+    }
+
     /// The extended search for a shorter plan, for a polish with time to spare after
     /// [`Self::shorten`] failed: the soft solve from the plan stretched to two steps
     /// fewer over the whole plan, then over its thirds, two-thirds and halves
@@ -474,17 +489,7 @@ impl Shortener<'_> {
         if n < 4 {
             return None;
         }
-        let windows = [
-            (0, n),
-            (0, n / 3),
-            (0, 2 * n / 3),
-            (n / 3, n),
-            (0, n / 2),
-            (n / 2, n),
-            (n / 3, 2 * n / 3),
-            (2 * n / 3, n),
-        ];
-        for (a, b) in windows {
+        for (a, b) in Self::windows(n) {
             if self.expired() {
                 return None;
             }
