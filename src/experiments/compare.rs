@@ -149,7 +149,12 @@ pub struct CachedReference {
 /// robot's own step set (`c24c299`): for Sigmaban the lattice is the same and the final
 /// step the same up to rounding, so the committed Sigmaban caches stand; a cache of
 /// another robot written at `4cb50aa`–`c24c299` must be recomputed (none was kept).
-pub const REFERENCE_VERSION: u32 = 5;
+/// 6: the anytime planner with the optimizer's active set and guided roll-outs along a
+/// clear way (session 7; its long runs find shorter plans). The version-5 caches of
+/// `results/compare_s0`–`s2` and `results/compare_nao-like_s0` were kept as they were
+/// (docs/results.md, "Session 7": read with version 5, they compare the new planner
+/// with session 6's reference); `results/compare_s3` is version 6.
+pub const REFERENCE_VERSION: u32 = 6;
 
 /// The reference cache file of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
