@@ -393,6 +393,22 @@ impl StepGeometry {
             )
     }
 
+    /// The separation of the swing foot from the support foot (grown by the clearance)
+    /// for the canonical step `d` ([`rects_separation`]): positive when clear; `+∞` for a
+    /// set that cannot self-collide.
+    #[inline]
+    #[must_use]
+    pub fn support_separation(&self, d: [Real; 3]) -> Real {
+        if !self.can_self_collide {
+            return Real::INFINITY;
+        }
+        rects_separation(
+            self.support_half,
+            Pose2::new(d[0], self.spacing + d[1], d[2]),
+            [self.half_length, self.half_width],
+        )
+    }
+
     /// The environment's and the planner's step: [`StepGeometry::clip`], then, if the
     /// swing foot would land on the support foot, moved off it (module docs, "The feasible
     /// clip"). Always feasible; a feasible step is returned unchanged; for a set that
@@ -497,6 +513,22 @@ pub fn rects_overlap(a: [Real; 2], pose: Pose2, b: [Real; 2]) -> bool {
         return false;
     }
     oy < b[1] + a[0] * s + a[1] * c
+}
+
+/// The separation of the rectangles of [`rects_overlap`]: the largest gap between them
+/// along the four axes of the two rectangles, positive exactly when they do not overlap
+/// (then a lower bound on their distance), negative when they do (minus the smallest
+/// of the four overlaps). Continuous in the pose; what the shortener keeps positive.
+#[must_use]
+pub fn rects_separation(a: [Real; 2], pose: Pose2, b: [Real; 2]) -> Real {
+    let (sn, cs) = pose.theta.sin_cos();
+    let (s, c) = (sn.abs(), cs.abs());
+    let ox = (cs * pose.x + sn * pose.y).abs();
+    let oy = (-sn * pose.x + cs * pose.y).abs();
+    (pose.x.abs() - (a[0] + b[0] * c + b[1] * s))
+        .max(pose.y.abs() - (a[1] + b[0] * s + b[1] * c))
+        .max(ox - (b[0] + a[0] * c + a[1] * s))
+        .max(oy - (b[1] + a[0] * s + a[1] * c))
 }
 
 /// Do two `length × width` foot rectangles at world poses `a` and `b` overlap, the first
@@ -910,6 +942,25 @@ mod tests {
         r.feet_clearance = 0.006;
         let g = StepGeometry::new(&r);
         assert!(g.self_collides([0.0, -0.005, 0.0]));
+    }
+
+    #[test]
+    fn rects_separation_is_positive_exactly_when_clear() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let (a, b) = ([0.08, 0.045], [0.07, 0.04]);
+        for _ in 0..20_000 {
+            let pose = Pose2::new(
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-3.2..3.2),
+            );
+            let sep = rects_separation(a, pose, b);
+            assert_eq!(sep <= 0.0, rects_overlap(a, pose, b), "{pose:?}: {sep}");
+        }
+        // A lateral gap is the separation itself.
+        let sep = rects_separation(a, Pose2::new(0.0, 0.1, 0.0), b);
+        assert!((sep - (0.1 - 0.085)).abs() < 1e-12);
     }
 
     #[test]

@@ -28,6 +28,11 @@ use crate::robot::RobotConfig;
 /// Distance the optimizer keeps between a foot and an obstacle, m.
 pub const CLEARANCE: Real = 0.008;
 
+/// A step whose swing foot is closer than this to the support foot (m, the separation of
+/// [`crate::stepset::rects_separation`]) has the support foot as a possible active
+/// constraint (`Shortener::restrict_to_boundary`).
+const SUPPORT_NEAR: Real = 0.002;
+
 /// Weight of the feasibility penalty (per unit of normalised step outside the set).
 const FEAS_WEIGHT: Real = 30.0;
 
@@ -233,13 +238,15 @@ impl Shortener<'_> {
         }
     }
 
-    /// The active set of the projected solve: a step on the set's boundary whose descent
-    /// direction (`−Jᵀr`) points out of the set keeps to the boundary's tangent plane
-    /// (its three columns of `jac` lose their component along the outward normal). The
-    /// Gauss–Newton step then slides such steps along the boundary instead of pushing
-    /// them out, where the projection would undo it: without this, plans whose steps
-    /// sit on the boundary (most of a shortened plan's) converged in 60–80 iterations or
-    /// not at all (the NAO-like robot's asymmetric set), with it in a few.
+    /// The active set of the projected solve: a step on the set's boundary, or with its
+    /// swing foot within [`SUPPORT_NEAR`] of the support foot, whose descent direction
+    /// (`−Jᵀr`) points out through that constraint keeps to its tangent plane (its three
+    /// columns of `jac` lose their components along the orthonormalised outward
+    /// normals). The Gauss–Newton step then slides such steps along the boundary instead
+    /// of pushing them out, where the projection (the clip, and its move off the support
+    /// foot) would undo it: without this, plans whose steps sit on the boundary (most of
+    /// a roll-out's) converged in 60–80 iterations or not at all (the NAO-like robot's
+    /// asymmetric set, whose turning steps also graze the support foot), with it in a few.
     fn restrict_to_boundary(&self, ch: &Chain, jac: &mut [Real], r: &[Real], s: [Real; 3]) {
         let n = ch.d.len();
         let m = r.len();
@@ -248,39 +255,57 @@ impl Shortener<'_> {
         for (j, d) in ch.d.iter().enumerate() {
             let sg = foot.sigma();
             foot = foot.other();
-            let gauge = |e: [Real; 3]| geo.gauge([e[0], sg * e[1], sg * e[2]]);
-            let g0 = gauge(*d);
-            if g0 < 1.0 - 1e-3 {
-                continue;
+            let canonical = |e: [Real; 3]| [e[0], sg * e[1], sg * e[2]];
+            // The constraints met at this step, as outward normals in the scaled
+            // variables (central differences): the set's boundary (gauge 1), and the
+            // support foot (separation 0, the outward normal pointing into it).
+            let mut normals: Vec<[Real; 3]> = Vec::new();
+            let grad = |f: &dyn Fn([Real; 3]) -> Real| -> [Real; 3] {
+                std::array::from_fn(|k| {
+                    let h = 1e-6;
+                    let (mut a, mut b) = (*d, *d);
+                    a[k] += h * s[k];
+                    b[k] -= h * s[k];
+                    (f(a) - f(b)) / (2.0 * h)
+                })
+            };
+            if geo.gauge(canonical(*d)) >= 1.0 - 1e-3 {
+                normals.push(grad(&|e| geo.gauge(canonical(e))));
             }
-            // Outward normal in the scaled variables (central differences of the gauge).
-            let mut nrm = [0.0; 3];
-            for k in 0..3 {
-                let h = 1e-6;
-                let (mut a, mut b) = (*d, *d);
-                a[k] += h * s[k];
-                b[k] -= h * s[k];
-                nrm[k] = (gauge(a) - gauge(b)) / (2.0 * h);
+            if geo.support_separation(canonical(*d)) < SUPPORT_NEAR {
+                normals.push(grad(&|e| -geo.support_separation(canonical(e))));
             }
-            let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
-            if len.is_nan() || len <= 1e-12 {
-                continue;
+            // Active: the descent direction leads out through it. Orthonormalised, then
+            // projected out of the step's three columns.
+            let mut basis: Vec<[Real; 3]> = Vec::new();
+            for mut nrm in normals {
+                let mut gn = 0.0;
+                for p in 0..m {
+                    let row = &jac[p * 3 * n + 3 * j..p * 3 * n + 3 * j + 3];
+                    gn += r[p] * (row[0] * nrm[0] + row[1] * nrm[1] + row[2] * nrm[2]);
+                }
+                if gn >= 0.0 {
+                    continue; // descent leads inside: not blocking
+                }
+                for q in &basis {
+                    let v = nrm[0] * q[0] + nrm[1] * q[1] + nrm[2] * q[2];
+                    for k in 0..3 {
+                        nrm[k] -= v * q[k];
+                    }
+                }
+                let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
+                if len.is_nan() || len <= 1e-9 {
+                    continue;
+                }
+                basis.push(nrm.map(|v| v / len));
             }
-            let nrm = nrm.map(|v| v / len);
-            // Gradient of ½‖r‖² along the normal.
-            let mut gn = 0.0;
-            for p in 0..m {
-                let row = &jac[p * 3 * n + 3 * j..p * 3 * n + 3 * j + 3];
-                gn += r[p] * (row[0] * nrm[0] + row[1] * nrm[1] + row[2] * nrm[2]);
-            }
-            if gn >= 0.0 {
-                continue; // descent leads inside: the step is free
-            }
-            for p in 0..m {
-                let row = &mut jac[p * 3 * n + 3 * j..p * 3 * n + 3 * j + 3];
-                let v = row[0] * nrm[0] + row[1] * nrm[1] + row[2] * nrm[2];
-                for k in 0..3 {
-                    row[k] -= v * nrm[k];
+            for q in &basis {
+                for p in 0..m {
+                    let row = &mut jac[p * 3 * n + 3 * j..p * 3 * n + 3 * j + 3];
+                    let v = row[0] * q[0] + row[1] * q[1] + row[2] * q[2];
+                    for k in 0..3 {
+                        row[k] -= v * q[k];
+                    }
                 }
             }
         }
@@ -503,6 +528,27 @@ impl Shortener<'_> {
         None
     }
 
+    /// The cuts [`Self::shorten`] tries, likeliest first: the weakest consecutive pair
+    /// (smallest normalised displacements), the last, the first and the middle pair.
+    fn cuts(&self, ch: &Chain) -> Vec<usize> {
+        let n = ch.d.len();
+        let s = [
+            self.robot.max_forward,
+            self.robot.max_lateral,
+            self.robot.max_rotation(),
+        ];
+        let norm = |d: &[Real; 3]| (0..3).map(|k| (d[k] / s[k]) * (d[k] / s[k])).sum::<Real>();
+        let weakest = (0..n - 1)
+            .min_by(|&a, &b| {
+                (norm(&ch.d[a]) + norm(&ch.d[a + 1]))
+                    .total_cmp(&(norm(&ch.d[b]) + norm(&ch.d[b + 1])))
+            })
+            .unwrap_or(0);
+        let mut cuts = vec![weakest, n - 2, 0, n / 2 - 1];
+        cuts.dedup();
+        cuts
+    }
+
     /// Tries to shorten a valid plan by two steps (several ways of removing two
     /// consecutive steps); `None` when none converges. With `hard`, each cut is tried
     /// with projection after every iteration; with `soft`, then (or only, without `hard`:
@@ -514,21 +560,7 @@ impl Shortener<'_> {
         if n < 3 {
             return None;
         }
-        let s = [
-            self.robot.max_forward,
-            self.robot.max_lateral,
-            self.robot.max_rotation(),
-        ];
-        let norm = |d: &[Real; 3]| (0..3).map(|k| (d[k] / s[k]) * (d[k] / s[k])).sum::<Real>();
-        // The weakest consecutive pair, the last, the first and the middle pair.
-        let weakest = (0..n - 1)
-            .min_by(|&a, &b| {
-                (norm(&ch.d[a]) + norm(&ch.d[a + 1]))
-                    .total_cmp(&(norm(&ch.d[b]) + norm(&ch.d[b + 1])))
-            })
-            .unwrap_or(0);
-        let mut cuts = vec![weakest, n - 2, 0, n / 2 - 1];
-        cuts.dedup();
+        let cuts = self.cuts(&ch);
         let mut seen = Vec::new();
         for &k in &cuts {
             if seen.contains(&k) {
@@ -640,15 +672,23 @@ mod tests {
     /// inward limit), removing any two consecutive steps and re-solving with the
     /// default 30 iterations finds a plan two steps shorter for nearly every cut.
     /// Before the active set ([`Shortener::restrict_to_boundary`]) none of the 19 did.
+    /// The second start's roll-out turns with its swing foot grazing the support foot:
+    /// 1 of its 43 cuts converged with the set's boundary alone in the active set,
+    /// most do with the support foot in it too.
     #[test]
     fn projected_solves_slide_along_the_boundary() {
+        for start in [
+            Pose2::new(-0.471_042_8, -0.561_531_2, -3.069_615_6),
+            Pose2::new(-1.332_046_5, -1.711_289_5, -1.987_755_1),
+        ] {
+            shortens_most_cuts((Foot::Right, start));
+        }
+    }
+
+    fn shortens_most_cuts(start: (Foot, Pose2)) {
         let m = crate::model::Model::load(std::path::Path::new("models/nao-like")).unwrap();
         let mut p = crate::planner::Planner::new(&m);
         let circles = [Circle::new(0.31, 0.0, 0.25)];
-        let start = (
-            Foot::Right,
-            Pose2::new(-0.471_042_8, -0.561_531_2, -3.069_615_6),
-        );
         let target = (Foot::Right, Pose2::new(0.0, 0.0, 0.0));
         let mut req = crate::planner::PlanRequest::new(start, target);
         req.obstacles = circles.to_vec();
