@@ -13,8 +13,9 @@
 //!   and chained analytically through the footstep kinematics.
 //!
 //! After each step every displacement is clipped back into the feasible set (the
-//! environment's clip). A step on the set's boundary that the descent direction pushes
-//! outwards is held to the boundary's tangent plane for the next step (an active set,
+//! environment's clip). A step on the set's boundary (or grazing the support foot) that
+//! the descent direction pushes outwards is held to that boundary's tangent plane for
+//! the next step (an active set,
 //! `Shortener::restrict_to_boundary`), so that it slides along the boundary instead of
 //! being pushed out and clipped back. A candidate is accepted only when the exact plan check passes
 //! and the target is reached within 90 % of the tolerances, so the optimizer can never
