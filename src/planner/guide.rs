@@ -164,10 +164,18 @@ impl Guide {
     /// Geodesic distance from `p` to the target (∞ when walled off), from the nearest
     /// reachable cell among `p`'s cell and its neighbours.
     pub fn distance(&self, p: Vec2) -> Real {
+        // A plain loop with `sqrt` (the lattice search's hot path: as an iterator chain
+        // with `hypot` it took 40 % of the search).
         let (i, j) = self.cell_of(p);
-        self.around(i, j, 1)
-            .map(|k| self.dist[k] + (self.center(k % self.nx, k / self.nx) - p).norm())
-            .fold(Real::INFINITY, Real::min)
+        let mut best = Real::INFINITY;
+        for b in j.saturating_sub(1)..=(j + 1).min(self.ny - 1) {
+            for a in i.saturating_sub(1)..=(i + 1).min(self.nx - 1) {
+                let c = self.center(a, b);
+                let (dx, dy) = (c.x - p.x, c.y - p.y);
+                best = best.min(self.dist[b * self.nx + a] + (dx * dx + dy * dy).sqrt());
+            }
+        }
+        best
     }
 
     /// Is the straight segment `a`–`b` clear of every obstacle inflated by `inflate`?
