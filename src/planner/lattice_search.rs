@@ -8,7 +8,6 @@ use crate::geom::{wrap_angle, Foot, Pose2, Real};
 use crate::scene::{foot_collides_any, Scene};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
 use std::time::{Duration, Instant};
 
 /// Cell sizes of the closed set: position (m) and heading (rad).
@@ -138,7 +137,9 @@ impl Planner {
             g: 0,
             parent: u32::MAX,
         }];
-        let mut closed: HashSet<_, BuildHasherDefault<CellHasher>> = HashSet::default();
+        // Hashed with ARA*'s Fx hasher: the closed set is the search's hot path (two
+        // lookups per successor, 125 successors per expansion), where SipHash took 7 %.
+        let mut closed: HashSet<_, crate::search::ara::FxBuild> = HashSet::default();
         let mut heap = BinaryHeap::new();
         heap.push(Reverse((ord(WEIGHT * h(scene.start.1)), 0u32)));
         let rebuild = |nodes: &[Node], mut k: u32, last: Option<Footstep>| {
@@ -322,42 +323,6 @@ fn stance_for(
 fn ord(v: Real) -> i64 {
     // Priorities to 1e-6 steps; ties broken by insertion order through the index.
     (v * 1e6) as i64
-}
-
-/// The hasher of the search's closed set: the multiply-rotate mix of rustc's `FxHasher`
-/// over the cell's integers. The closed set is the search's hot path (two lookups per
-/// successor, 125 successors per expansion), where std's SipHash (a DoS-resistant hash,
-/// not needed for keys we make ourselves) took 7 % of the search; one hand-written
-/// function instead of a dependency.
-#[derive(Default)]
-struct CellHasher(u64);
-
-impl CellHasher {
-    #[inline]
-    fn mix(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-
-impl Hasher for CellHasher {
-    #[inline]
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    #[inline]
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.mix(u64::from(b));
-        }
-    }
-    #[inline]
-    fn write_u8(&mut self, v: u8) {
-        self.mix(u64::from(v));
-    }
-    #[inline]
-    fn write_i64(&mut self, v: i64) {
-        self.mix(v as u64);
-    }
 }
 
 #[cfg(test)]

@@ -48,10 +48,11 @@ const TIME_CHECK_INTERVAL: usize = 16;
 const EPS_SNAP: f64 = 1e-9;
 
 /// Small, fast, non-cryptographic hasher (the "Fx" hash used by rustc) for
-/// the state index. Search states are not attacker-controlled, so `HashDoS`
-/// resistance is not needed; `SipHash` made whole searches markedly slower.
+/// the state index (and the planner's lattice search's closed set). Search states are
+/// not attacker-controlled, so `HashDoS` resistance is not needed; `SipHash` made whole
+/// searches markedly slower.
 #[derive(Default, Clone, Copy)]
-struct FxHasher {
+pub(crate) struct FxHasher {
     hash: u64,
 }
 
@@ -110,7 +111,8 @@ impl Hasher for FxHasher {
     }
 }
 
-type FxBuild = BuildHasherDefault<FxHasher>;
+/// The [`FxHasher`] for hash maps and sets.
+pub(crate) type FxBuild = BuildHasherDefault<FxHasher>;
 
 /// Configuration of an ARA* search.
 #[derive(Debug, Clone, PartialEq)]
