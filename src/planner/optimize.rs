@@ -691,6 +691,20 @@ fn solve_spd(a: &mut [Real], b: &[Real], m: usize) -> Option<Vec<Real>> {
 mod tests {
     use super::*;
 
+    /// A shortener in a scene without obstacles, target 1 m ahead (for the tests of
+    /// its kinematics, which do not solve).
+    fn open_shortener(robot: &RobotConfig) -> Shortener<'_> {
+        Shortener {
+            robot,
+            clip: StepClip::new(robot),
+            circles: &[],
+            polygons: &[],
+            target: (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
+            iterations: 30,
+            deadline: None,
+        }
+    }
+
     /// The projected solve slides steps along the step set's boundary: from a roll-out
     /// of the NAO-like model (an asymmetric set: most of its steps end on the toe-in or
     /// inward limit), removing any two consecutive steps and re-solving with the
@@ -747,15 +761,7 @@ mod tests {
     #[test]
     fn a_cut_moves_the_rest_of_the_plan_rigidly() {
         let robot = RobotConfig::default();
-        let sh = Shortener {
-            robot: &robot,
-            clip: StepClip::new(&robot),
-            circles: &[],
-            polygons: &[],
-            target: (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
-            iterations: 30,
-            deadline: None,
-        };
+        let sh = open_shortener(&robot);
         let d: Vec<[Real; 3]> = (0..9)
             .map(|i| {
                 let x = f64::from(i);
@@ -788,15 +794,7 @@ mod tests {
     #[test]
     fn chain_jacobian_matches_finite_differences() {
         let robot = RobotConfig::default();
-        let sh = Shortener {
-            robot: &robot,
-            clip: StepClip::new(&robot),
-            circles: &[],
-            polygons: &[],
-            target: (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
-            iterations: 10,
-            deadline: None,
-        };
+        let sh = open_shortener(&robot);
         let ch = Chain {
             start: (Foot::Left, Pose2::new(0.1, -0.2, 0.7)),
             d: vec![
@@ -878,16 +876,7 @@ mod tests {
     #[test]
     fn stretched_windows_keep_the_ends_and_drop_two_steps() {
         let robot = RobotConfig::default();
-        let clip = StepClip::new(&robot);
-        let sh = Shortener {
-            robot: &robot,
-            clip: clip.clone(),
-            circles: &[],
-            polygons: &[],
-            target: (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
-            iterations: 10,
-            deadline: None,
-        };
+        let sh = open_shortener(&robot);
         // A curving plan of 20 steps.
         let mut ch = Chain {
             start: (Foot::Left, Pose2::new(0.0, 0.0, 0.3)),
