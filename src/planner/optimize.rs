@@ -260,7 +260,7 @@ impl Shortener<'_> {
             // The constraints met at this step, as outward normals in the scaled
             // variables (central differences): the set's boundary (gauge 1), and the
             // support foot (separation 0, the outward normal pointing into it).
-            let mut normals: Vec<[Real; 3]> = Vec::new();
+            let (mut normals, mut n_normals) = ([[0.0; 3]; 2], 0);
             let grad = |f: &dyn Fn([Real; 3]) -> Real| -> [Real; 3] {
                 std::array::from_fn(|k| {
                     let h = 1e-6;
@@ -271,15 +271,18 @@ impl Shortener<'_> {
                 })
             };
             if geo.gauge(canonical(*d)) >= 1.0 - 1e-3 {
-                normals.push(grad(&|e| geo.gauge(canonical(e))));
+                normals[n_normals] = grad(&|e| geo.gauge(canonical(e)));
+                n_normals += 1;
             }
             if geo.support_separation(canonical(*d)) < SUPPORT_NEAR {
-                normals.push(grad(&|e| -geo.support_separation(canonical(e))));
+                normals[n_normals] = grad(&|e| -geo.support_separation(canonical(e)));
+                n_normals += 1;
             }
             // Active: the descent direction leads out through it. Orthonormalised, then
-            // projected out of the step's three columns.
-            let mut basis: Vec<[Real; 3]> = Vec::new();
-            for mut nrm in normals {
+            // projected out of the step's three columns. (Fixed arrays: this runs for
+            // every step of every iteration.)
+            let (mut basis, mut n_basis) = ([[0.0; 3]; 2], 0);
+            for mut nrm in normals.into_iter().take(n_normals) {
                 let mut gn = 0.0;
                 for p in 0..m {
                     let row = &jac[p * 3 * n + 3 * j..p * 3 * n + 3 * j + 3];
@@ -288,7 +291,7 @@ impl Shortener<'_> {
                 if gn >= 0.0 {
                     continue; // descent leads inside: not blocking
                 }
-                for q in &basis {
+                for q in &basis[..n_basis] {
                     let v = nrm[0] * q[0] + nrm[1] * q[1] + nrm[2] * q[2];
                     for k in 0..3 {
                         nrm[k] -= v * q[k];
@@ -298,9 +301,10 @@ impl Shortener<'_> {
                 if len.is_nan() || len <= 1e-9 {
                     continue;
                 }
-                basis.push(nrm.map(|v| v / len));
+                basis[n_basis] = nrm.map(|v| v / len);
+                n_basis += 1;
             }
-            for q in &basis {
+            for q in &basis[..n_basis] {
                 for p in 0..m {
                     let row = &mut jac[p * 3 * n + 3 * j..p * 3 * n + 3 * j + 3];
                     let v = row[0] * q[0] + row[1] * q[1] + row[2] * q[2];
