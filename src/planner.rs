@@ -266,16 +266,26 @@ impl Planner {
     /// As [`Model::load`] for either model (an `assistant` folder that is not a model of
     /// the same robot is an error, not ignored).
     pub fn load(path: &std::path::Path) -> crate::error::Result<Self> {
-        let p = Planner::new(&Model::load(path)?);
+        Planner::new(&Model::load(path)?).with_assistant_of(path)
+    }
+
+    /// [`Planner::with_assistant`] with the `assistant/` model of the model folder at
+    /// `path` when it has one ([`Model::load_assistant`]), else unchanged: for a planner
+    /// of that folder's model, already loaded.
+    ///
+    /// # Errors
+    /// As [`Model::load`] for the assistant; [`crate::Error::Model`] naming its folder
+    /// when it was trained for another robot.
+    pub fn with_assistant_of(self, path: &std::path::Path) -> crate::error::Result<Self> {
         match Model::load_assistant(path)? {
-            Some(a) => p.with_assistant(&a).map_err(|e| match e {
+            Some(a) => self.with_assistant(&a).map_err(|e| match e {
                 crate::Error::InvalidInput(m) => crate::Error::Model(format!(
                     "{}: {m}",
                     crate::model::assistant_path(path).display()
                 )),
                 other => other,
             }),
-            None => Ok(p),
+            None => Ok(self),
         }
     }
 

@@ -267,28 +267,20 @@ pub fn scene(preset: &str, collision: &str, robot: Option<&PathBuf>) -> Result<E
 }
 
 /// The planner of a command: the model's, with its folder's `assistant/` model when it
-/// has one ([`Planner::load`]), and for the embedded default model (no `--model`) with
+/// has one ([`Planner::with_assistant_of`]), and for the embedded default model (no `--model`) with
 /// the embedded three-obstacle assistant ([`Planner::embedded`]).
 ///
 /// [`Planner::embedded`]: footstepnet::planner::Planner::embedded
-/// [`Planner::load`]: footstepnet::planner::Planner::load
+/// [`Planner::with_assistant_of`]: footstepnet::planner::Planner::with_assistant_of
 pub fn planner_for(
     path: Option<&PathBuf>,
     model: &footstepnet::model::Model,
 ) -> Result<footstepnet::planner::Planner> {
     let p = footstepnet::planner::Planner::new(model);
     match path {
-        Some(dir) => {
-            let assistant = footstepnet::model::assistant_path(dir);
-            match footstepnet::model::Model::load_assistant(dir)
-                .with_context(|| format!("loading the assistant {}", assistant.display()))?
-            {
-                Some(a) => p
-                    .with_assistant(&a)
-                    .with_context(|| format!("the assistant {}", assistant.display())),
-                None => Ok(p),
-            }
-        }
+        Some(dir) => p
+            .with_assistant_of(dir)
+            .context("loading the model's assistant"),
         None => p
             .with_embedded_assistant()
             .context("loading the embedded assistant"),
