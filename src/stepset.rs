@@ -394,7 +394,7 @@ impl StepGeometry {
     }
 
     /// The separation of the swing foot from the support foot (grown by the clearance)
-    /// for the canonical step `d` ([`rects_separation`]): positive when clear; `+∞` for a
+    /// for the canonical step `d` ([`rects_separation`]): non-negative when clear; `+∞` for a
     /// set that cannot self-collide.
     #[inline]
     #[must_use]
@@ -516,9 +516,10 @@ pub fn rects_overlap(a: [Real; 2], pose: Pose2, b: [Real; 2]) -> bool {
 }
 
 /// The separation of the rectangles of [`rects_overlap`]: the largest gap between them
-/// along the four axes of the two rectangles, positive exactly when they do not overlap
-/// (then a lower bound on their distance), negative when they do (minus the smallest
-/// of the four overlaps). Continuous in the pose; what the shortener keeps positive.
+/// along the four axes of the two rectangles: non-negative exactly when they do not
+/// overlap (then a lower bound on their distance; 0 when they touch, which
+/// [`rects_overlap`] does not count), negative when they do (minus the smallest of the
+/// four overlaps). Continuous in the pose; what the shortener keeps positive.
 #[must_use]
 pub fn rects_separation(a: [Real; 2], pose: Pose2, b: [Real; 2]) -> Real {
     let (sn, cs) = pose.theta.sin_cos();
@@ -945,7 +946,7 @@ mod tests {
     }
 
     #[test]
-    fn rects_separation_is_positive_exactly_when_clear() {
+    fn rects_separation_is_negative_exactly_when_they_overlap() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
         let (a, b) = ([0.08, 0.045], [0.07, 0.04]);
@@ -956,7 +957,7 @@ mod tests {
                 rng.random_range(-3.2..3.2),
             );
             let sep = rects_separation(a, pose, b);
-            assert_eq!(sep <= 0.0, rects_overlap(a, pose, b), "{pose:?}: {sep}");
+            assert_eq!(sep < 0.0, rects_overlap(a, pose, b), "{pose:?}: {sep}");
         }
         // A lateral gap is the separation itself.
         let sep = rects_separation(a, Pose2::new(0.0, 0.1, 0.0), b);
