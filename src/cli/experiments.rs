@@ -42,7 +42,11 @@ pub enum ExperimentCmd {
         /// fair comparison on a shared or loaded machine).
         #[arg(long, default_value = "wall")]
         ara_clock: String,
-        /// Output folder (per-episode CSV, tables, figures).
+        /// Output folder (per-episode CSV, tables, figures) and its ARA* cache
+        /// (`ara_cache.jsonl`): ARA*'s result for each episode is appended there as it
+        /// arrives, and a later run with the same seed, time limit, clock and robot
+        /// reuses it, so a long run that is stopped goes on where it was (FootstepNet
+        /// itself is rerun each time: it takes milliseconds).
         #[arg(long, default_value = "results/table1")]
         out: PathBuf,
         /// Model folder (default: the embedded model).
@@ -169,6 +173,41 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             std::fs::create_dir_all(out.join("figures"))
                 .with_context(|| format!("creating {}", out.display()))?;
             let started = Instant::now();
+            let settings = table1::Table1Settings {
+                episodes,
+                seed,
+                ara_limit: table1::AraBudget {
+                    time: Duration::from_secs_f64(ara_time_limit),
+                    clock,
+                },
+            };
+            // ARA* first, for every situation, from where an earlier run stopped.
+            let cache_path = out.join(table1::ARA_CACHE_FILE);
+            let (cache, dropped) = table1::AraCache::open(&cache_path)?;
+            if dropped > 0 {
+                eprintln!(
+                    "{}: dropped {dropped} unreadable line(s) (a run killed mid-write); recomputing them",
+                    cache_path.display()
+                );
+            }
+            let jobs: Vec<(SceneKind, f64)> = kinds
+                .iter()
+                .map(|&k| (k, k.paper().map_or(0.0, |p| p.1)))
+                .collect();
+            let missing = table1::missing_ara(planner.robot(), &jobs, &settings, &cache)?;
+            if !missing.is_empty() {
+                eprintln!(
+                    "ARA*: {} of {} episodes cached in {}; running the other {} (2 plans of up to {ara_time_limit} s each)",
+                    jobs.len() * episodes - missing.len(),
+                    jobs.len() * episodes,
+                    cache_path.display(),
+                    missing.len()
+                );
+                let b = bar(missing.len() as u64, "Table I: ARA* A and B");
+                let inc = || b.inc(1);
+                table1::fill_ara_cache(planner.robot(), &missing, &settings, &cache, &inc)?;
+                b.finish_and_clear();
+            }
             let mut columns = Vec::new();
             let mut rows = Vec::new();
             for sit in kinds {
@@ -188,18 +227,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                 }
                 let b = bar(episodes as u64, &format!("Table I {} r={r}", sit.name()));
                 let inc = || b.inc(1);
-                let eps = table1::run_situation(
-                    &planner,
-                    sit,
-                    r,
-                    episodes,
-                    seed,
-                    table1::AraBudget {
-                        time: Duration::from_secs_f64(ara_time_limit),
-                        clock,
-                    },
-                    &inc,
-                );
+                let eps = table1::run_situation(&planner, sit, r, &settings, &cache, &inc)?;
                 b.finish_and_clear();
                 for (i, e) in eps.iter().enumerate() {
                     rows.push(table1::csv_row(i, r, e));

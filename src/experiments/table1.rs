@@ -21,8 +21,13 @@ use crate::robot::RobotConfig;
 use crate::scene::Scene;
 use crate::search::ara::Clock;
 use crate::search::lattice::{plan_ara_scene, AraPlannerConfig, FootstepSet};
+use crate::{Error, Result};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Duration;
 
 /// One ARA* attempt.
@@ -149,7 +154,7 @@ pub struct AraBudget {
     pub clock: Clock,
 }
 
-fn ara(ep: &Scene, planner: &Planner, set: FootstepSet, limit: AraBudget) -> AraOutcome {
+fn ara(ep: &Scene, robot: &RobotConfig, set: FootstepSet, limit: AraBudget) -> AraOutcome {
     let mut cfg = AraPlannerConfig {
         set,
         ..AraPlannerConfig::default()
@@ -162,12 +167,12 @@ fn ara(ep: &Scene, planner: &Planner, set: FootstepSet, limit: AraBudget) -> Ara
         eps_bound: None,
         footsteps: Vec::new(),
     };
-    let Some(goal) = super::reference::goal_pose(planner.robot(), ep) else {
+    let Some(goal) = super::reference::goal_pose(robot, ep) else {
         return failed;
     };
     let mut scene = ep.clone();
     scene.target.1 = goal;
-    match plan_ara_scene(&scene, planner.robot(), &cfg) {
+    match plan_ara_scene(&scene, robot, &cfg) {
         Ok(Some(p)) => AraOutcome {
             steps: Some(p.steps()),
             time_s: p.elapsed.as_secs_f64(),
@@ -178,48 +183,407 @@ fn ara(ep: &Scene, planner: &Planner, set: FootstepSet, limit: AraBudget) -> Ara
     }
 }
 
-/// Runs `episodes` episodes of one of the paper's situations (NO, AO, FO: the radius of
-/// [`COLUMNS`]; a generated kind runs [`run_scenes`]).
+/// The scene of episode `i` of a situation: one of the paper's (NO, AO, FO with obstacle
+/// radius `radius`, [`super::sample_episode`]) or a generated kind ([`generate`]; `radius`
+/// unused).
+#[must_use]
+pub fn episode_scene(
+    situation: SceneKind,
+    radius: Real,
+    robot: &RobotConfig,
+    seed: u64,
+    i: u64,
+) -> Scene {
+    match situation.paper() {
+        Some((paper, _)) => {
+            let e = super::sample_episode(paper, radius, robot, &mut super::episode_rng(seed, i));
+            let mut s = Scene::new(e.start, e.target);
+            s.circles = e.obstacles;
+            s
+        }
+        None => generate(situation, robot, seed, i),
+    }
+}
+
+/// Version of the ARA* results an [`AraCache`] holds; lines written by another version are
+/// not used. Bump it when the ARA* search, its footstep sets or [`ara_goal`] change.
+pub const ARA_CACHE_VERSION: u32 = 1;
+
+/// The ARA* cache's file name in a Table I output folder (`experiment table1 --out`).
+pub const ARA_CACHE_FILE: &str = "ara_cache.jsonl";
+
+/// Episodes whose ARA* footsteps the cache keeps (the figures draw episodes `0..3`); the
+/// others keep steps, time and ε only, so that a 7 000-episode run stays a few MB.
+const CACHED_FOOTSTEPS: u64 = 3;
+
+/// One ARA* attempt as cached.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct CachedAra {
+    steps: Option<usize>,
+    time_s: Real,
+    eps_bound: Option<Real>,
+    footsteps: Vec<(crate::geom::Foot, Pose2)>,
+}
+
+impl CachedAra {
+    fn new(o: &AraOutcome, keep_footsteps: bool) -> Self {
+        Self {
+            steps: o.steps,
+            time_s: o.time_s,
+            eps_bound: o.eps_bound,
+            footsteps: if keep_footsteps {
+                o.footsteps.clone()
+            } else {
+                Vec::new()
+            },
+        }
+    }
+
+    fn outcome(self) -> AraOutcome {
+        AraOutcome {
+            steps: self.steps,
+            time_s: self.time_s,
+            eps_bound: self.eps_bound,
+            footsteps: self.footsteps,
+        }
+    }
+}
+
+/// One line of an ARA* cache file: everything ARA*'s result depends on, and the result.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct CacheLine {
+    version: u32,
+    situation: SceneKind,
+    radius: Real,
+    seed: u64,
+    episode: u64,
+    time_limit_s: Real,
+    clock: String,
+    /// The robot's JSON.
+    robot: String,
+    /// The scene's JSON ([`Scene::to_json`]): a changed generator is not read.
+    scene: String,
+    a: CachedAra,
+    b: CachedAra,
+}
+
+impl CacheLine {
+    fn key(&self) -> String {
+        format!(
+            "{}|{}|{:?}|{}|{}|{:?}|{}|{}|{}",
+            self.version,
+            self.situation.name(),
+            self.radius,
+            self.seed,
+            self.episode,
+            self.time_limit_s,
+            self.clock,
+            self.robot,
+            self.scene
+        )
+    }
+}
+
+/// What a Table I run does in each situation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Table1Settings {
+    /// Episodes `0..episodes` per situation.
+    pub episodes: usize,
+    /// Seed of the episodes.
+    pub seed: u64,
+    /// ARA*'s time limit per plan.
+    pub ara_limit: AraBudget,
+}
+
+/// One ARA* job: an episode of a situation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AraJob {
+    /// The situation.
+    pub situation: SceneKind,
+    /// Its obstacle radius (the paper's situations; 0 for generated ones).
+    pub radius: Real,
+    /// The episode index.
+    pub episode: u64,
+}
+
+/// ARA*'s results (sets A′ and B′) per episode, kept across runs: Table I at the paper's
+/// protocol spends 2 × 10 s of ARA* per episode (about 39 h of one core for 1 000 episodes
+/// of seven situations), so a run that is stopped keeps what it computed and the next run
+/// with the same settings goes on from there. The file (JSON lines, one per episode) is
+/// appended to as each result arrives; a line cut short by a kill is dropped (and
+/// recomputed) when the file is next opened. FootstepNet is not cached: it takes
+/// milliseconds, and each run measures the current planner.
+#[derive(Debug, Default)]
+pub struct AraCache {
+    entries: Mutex<HashMap<String, (AraOutcome, AraOutcome)>>,
+    file: Option<(PathBuf, Mutex<std::fs::File>)>,
+}
+
+impl AraCache {
+    /// A cache kept in memory only.
+    #[must_use]
+    pub fn in_memory() -> Self {
+        Self::default()
+    }
+
+    /// Opens (or creates) the cache file at `path`. Lines that cannot be read (a line cut
+    /// short when a run was killed) are dropped: the file is rewritten without them
+    /// (atomically) and their episodes are recomputed. Returns the cache and the number of
+    /// lines dropped.
+    ///
+    /// # Errors
+    /// [`Error::Io`] reading, rewriting or opening the file.
+    pub fn open(path: &Path) -> Result<(Self, usize)> {
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+            Err(e) => return Err(Error::io(path, e)),
+        };
+        let mut entries = HashMap::new();
+        let (mut kept, mut dropped) = (String::new(), 0usize);
+        for line in text.lines().filter(|l| !l.trim().is_empty()) {
+            match serde_json::from_str::<CacheLine>(line) {
+                Ok(l) => {
+                    let key = l.key();
+                    entries.insert(key, (l.a.outcome(), l.b.outcome()));
+                    kept.push_str(line);
+                    kept.push('\n');
+                }
+                Err(_) => dropped += 1,
+            }
+        }
+        if dropped > 0 || (!text.is_empty() && !text.ends_with('\n')) {
+            crate::error::write_atomic(path, kept.as_bytes())?;
+        }
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(|e| Error::io(path, e))?;
+        Ok((
+            Self {
+                entries: Mutex::new(entries),
+                file: Some((path.to_path_buf(), Mutex::new(file))),
+            },
+            dropped,
+        ))
+    }
+
+    /// Episodes held.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.entries.lock().map_or(0, |e| e.len())
+    }
+
+    /// Whether it holds none.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn get(&self, key: &str) -> Option<(AraOutcome, AraOutcome)> {
+        self.entries.lock().ok()?.get(key).cloned()
+    }
+
+    fn put(&self, line: &CacheLine) -> Result<()> {
+        if let Some((path, file)) = &self.file {
+            let mut text = serde_json::to_string(line)
+                .map_err(|e| Error::InvalidInput(format!("ARA* cache line: {e}")))?;
+            text.push('\n');
+            let mut f = file
+                .lock()
+                .map_err(|_| Error::InvalidInput("ARA* cache: a writer panicked".into()))?;
+            f.write_all(text.as_bytes())
+                .and_then(|()| f.flush())
+                .map_err(|e| Error::io(path, e))?;
+        }
+        let outcomes = (line.a.clone().outcome(), line.b.clone().outcome());
+        if let Ok(mut e) = self.entries.lock() {
+            e.insert(line.key(), outcomes);
+        }
+        Ok(())
+    }
+}
+
+fn clock_name(c: Clock) -> &'static str {
+    match c {
+        Clock::Wall => "wall",
+        Clock::ThreadCpu => "cpu",
+    }
+}
+
+/// What ARA*'s result for one episode depends on.
+struct AraQuery {
+    line: CacheLine,
+    scene: Scene,
+}
+
+impl AraQuery {
+    fn new(
+        robot: &RobotConfig,
+        robot_json: &str,
+        job: AraJob,
+        seed: u64,
+        limit: AraBudget,
+    ) -> Self {
+        let scene = episode_scene(job.situation, job.radius, robot, seed, job.episode);
+        let empty = CachedAra {
+            steps: None,
+            time_s: 0.0,
+            eps_bound: None,
+            footsteps: Vec::new(),
+        };
+        let line = CacheLine {
+            version: ARA_CACHE_VERSION,
+            situation: job.situation,
+            radius: job.radius,
+            seed,
+            episode: job.episode,
+            time_limit_s: limit.time.as_secs_f64(),
+            clock: clock_name(limit.clock).into(),
+            robot: robot_json.into(),
+            scene: scene.to_json(),
+            a: empty.clone(),
+            b: empty,
+        };
+        Self { line, scene }
+    }
+
+    /// The cached outcomes, or ARA* run now (and cached).
+    fn outcomes(
+        mut self,
+        robot: &RobotConfig,
+        limit: AraBudget,
+        cache: &AraCache,
+    ) -> Result<(AraOutcome, AraOutcome)> {
+        if let Some(o) = cache.get(&self.line.key()) {
+            return Ok(o);
+        }
+        let a = ara(&self.scene, robot, FootstepSet::A, limit);
+        let b = ara(&self.scene, robot, FootstepSet::B, limit);
+        let keep = self.line.episode < CACHED_FOOTSTEPS;
+        self.line.a = CachedAra::new(&a, keep);
+        self.line.b = CachedAra::new(&b, keep);
+        cache.put(&self.line)?;
+        Ok((a, b))
+    }
+}
+
+fn robot_json(robot: &RobotConfig) -> Result<String> {
+    serde_json::to_string(robot).map_err(|e| Error::InvalidInput(format!("robot: {e}")))
+}
+
+/// The jobs `cache` does not hold among episodes `0..episodes` of each `(situation,
+/// radius)`, episode-major (episode 0 of every situation, then episode 1, ...): a run
+/// stopped part-way leaves the same number of episodes done in every situation.
+///
+/// # Errors
+/// The robot cannot be written as JSON (not for a validated robot).
+pub fn missing_ara(
+    robot: &RobotConfig,
+    situations: &[(SceneKind, Real)],
+    run: &Table1Settings,
+    cache: &AraCache,
+) -> Result<Vec<AraJob>> {
+    let rj = robot_json(robot)?;
+    let (seed, limit) = (run.seed, run.ara_limit);
+    let mut jobs = Vec::new();
+    for episode in 0..run.episodes as u64 {
+        for &(situation, radius) in situations {
+            let job = AraJob {
+                situation,
+                radius,
+                episode,
+            };
+            let q = AraQuery::new(robot, &rj, job, seed, limit);
+            if cache.get(&q.line.key()).is_none() {
+                jobs.push(job);
+            }
+        }
+    }
+    Ok(jobs)
+}
+
+/// Runs ARA* (sets A′ and B′) for `jobs` in parallel, in their order, adding each result
+/// to `cache` as it completes; `progress` is called once per job.
+///
+/// # Errors
+/// [`Error::Io`] appending to the cache file.
+pub fn fill_ara_cache(
+    robot: &RobotConfig,
+    jobs: &[AraJob],
+    run: &Table1Settings,
+    cache: &AraCache,
+    progress: ProgressFn<'_>,
+) -> Result<()> {
+    let rj = robot_json(robot)?;
+    let (seed, limit) = (run.seed, run.ara_limit);
+    jobs.par_iter().with_max_len(1).try_for_each(|&job| {
+        AraQuery::new(robot, &rj, job, seed, limit).outcomes(robot, limit, cache)?;
+        progress();
+        Ok(())
+    })
+}
+
+/// Runs episodes `0..run.episodes` of a situation: FootstepNet now, ARA* from `cache` where it
+/// holds the episode (else run now, and cached).
+///
+/// In the paper's situations (NO, AO, FO with obstacle radius `radius`) FootstepNet is the
+/// paper's single roll-out, with our planner's 16 roll-outs and guard beside it. In a
+/// generated situation ([`generate`] with `seed`, scene `i`) it is our planner
+/// ([`super::compare::ours`], every plan checked against every circle and polygon), and
+/// ARA* plans on the whole scene; `footstepnet16` repeats our planner's result.
+///
+/// # Errors
+/// [`Error::Io`] appending to the cache file.
 pub fn run_situation(
     planner: &Planner,
     situation: SceneKind,
     radius: Real,
-    episodes: usize,
-    seed: u64,
-    ara_limit: AraBudget,
+    run: &Table1Settings,
+    cache: &AraCache,
     progress: ProgressFn<'_>,
-) -> Vec<Table1Episode> {
+) -> Result<Vec<Table1Episode>> {
     let robot = planner.robot().clone();
-    let Some(paper) = situation.paper().map(|p| p.0) else {
-        return run_scenes(planner, situation, episodes, seed, ara_limit, progress);
-    };
-    (0..episodes as u64)
+    let rj = robot_json(&robot)?;
+    let (seed, ara_limit) = (run.seed, run.ara_limit);
+    (0..run.episodes as u64)
         .into_par_iter()
         .map_init(
             || planner.clone(),
             |pl, i| {
-                let e =
-                    super::sample_episode(paper, radius, &robot, &mut super::episode_rng(seed, i));
-                let mut ep = Scene::new(e.start, e.target);
-                ep.circles = e.obstacles;
-                let mut req = PlanRequest::new(ep.start, ep.target);
-                req.obstacles.clone_from(&ep.circles);
-                req.guard = false; // the paper's plain roll-out
-                let t = std::time::Instant::now();
-                let plan = pl.plan(&req).ok();
-                let footstepnet_time_s = t.elapsed().as_secs_f64();
-                let footstepnet = plan.as_ref().filter(|p| p.valid).map(|p| p.steps);
-                let footstepnet_plan = plan
-                    .map(|p| p.footsteps.iter().map(|f| (f.foot, f.pose)).collect())
-                    .unwrap_or_default();
-                req.rollouts = 16;
-                req.seed = i;
-                req.guard = true; // our planner: 16 roll-outs and the collision guard
-                let footstepnet16 = pl.plan(&req).ok().filter(|p| p.valid).map(|p| p.steps);
-                let ara_a = ara(&ep, pl, FootstepSet::A, ara_limit);
-                let ara_b = ara(&ep, pl, FootstepSet::B, ara_limit);
+                let job = AraJob {
+                    situation,
+                    radius,
+                    episode: i,
+                };
+                let q = AraQuery::new(&robot, &rj, job, seed, ara_limit);
+                let ep = q.scene.clone();
+                let (footstepnet, footstepnet_time_s, footstepnet_plan, footstepnet16) =
+                    if situation.paper().is_some() {
+                        let mut req = PlanRequest::new(ep.start, ep.target);
+                        req.obstacles.clone_from(&ep.circles);
+                        req.guard = false; // the paper's plain roll-out
+                        let t = std::time::Instant::now();
+                        let plan = pl.plan(&req).ok();
+                        let time_s = t.elapsed().as_secs_f64();
+                        let steps = plan.as_ref().filter(|p| p.valid).map(|p| p.steps);
+                        let footsteps = plan
+                            .map(|p| p.footsteps.iter().map(|f| (f.foot, f.pose)).collect())
+                            .unwrap_or_default();
+                        req.rollouts = 16;
+                        req.seed = i;
+                        req.guard = true; // our planner: 16 roll-outs and the collision guard
+                        let s16 = pl.plan(&req).ok().filter(|p| p.valid).map(|p| p.steps);
+                        (steps, time_s, footsteps, s16)
+                    } else {
+                        let o = super::compare::ours(pl, &ep, i);
+                        let s = o.steps();
+                        (s, o.time_s, o.footsteps, s)
+                    };
+                let (ara_a, ara_b) = q.outcomes(&robot, ara_limit, cache)?;
                 progress();
-                Table1Episode {
+                Ok(Table1Episode {
                     situation,
                     episode: ep,
                     footstepnet,
@@ -228,45 +592,7 @@ pub fn run_situation(
                     footstepnet16,
                     ara_a,
                     ara_b,
-                }
-            },
-        )
-        .collect()
-}
-
-/// Runs `episodes` scenes of a generated situation ([`generate`] with `seed`, scene `i`):
-/// our planner ([`super::compare::ours`], every plan checked against every circle and
-/// polygon) and ARA* with sets A′ and B′ on the whole scene. `footstepnet16` repeats our
-/// planner's result (the column of the paper's situations only).
-pub fn run_scenes(
-    planner: &Planner,
-    kind: SceneKind,
-    episodes: usize,
-    seed: u64,
-    ara_limit: AraBudget,
-    progress: ProgressFn<'_>,
-) -> Vec<Table1Episode> {
-    let robot = planner.robot().clone();
-    (0..episodes as u64)
-        .into_par_iter()
-        .map_init(
-            || planner.clone(),
-            |pl, i| {
-                let ep = generate(kind, &robot, seed, i);
-                let o = super::compare::ours(pl, &ep, i);
-                let ara_a = ara(&ep, pl, FootstepSet::A, ara_limit);
-                let ara_b = ara(&ep, pl, FootstepSet::B, ara_limit);
-                progress();
-                Table1Episode {
-                    situation: kind,
-                    footstepnet: o.steps(),
-                    footstepnet_time_s: o.time_s,
-                    footstepnet16: o.steps(),
-                    footstepnet_plan: o.footsteps,
-                    episode: ep,
-                    ara_a,
-                    ara_b,
-                }
+                })
             },
         )
         .collect()
@@ -364,4 +690,110 @@ pub fn csv_row(i: usize, radius: Real, e: &Table1Episode) -> String {
         e.ara_b.time_s,
         f(e.ara_b.eps_bound),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limit(ms: u64) -> AraBudget {
+        AraBudget {
+            time: Duration::from_millis(ms),
+            clock: Clock::ThreadCpu,
+        }
+    }
+
+    fn run(seed: u64, ara_limit: AraBudget) -> Table1Settings {
+        Table1Settings {
+            episodes: 2,
+            seed,
+            ara_limit,
+        }
+    }
+
+    #[test]
+    fn the_ara_cache_goes_on_after_a_kill_and_keeps_settings_apart() {
+        let robot = RobotConfig::default();
+        let dir = crate::testutil::temp_dir("table1_cache");
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(ARA_CACHE_FILE);
+        let sits = [(SceneKind::No, 0.0), (SceneKind::Wall, 0.0)];
+        let (cache, dropped) = AraCache::open(&path).unwrap();
+        assert_eq!((dropped, cache.len()), (0, 0));
+        let jobs = missing_ara(&robot, &sits, &run(7, limit(40)), &cache).unwrap();
+        // Episode-major: episode 0 of both situations first.
+        let order: Vec<(SceneKind, u64)> = jobs.iter().map(|j| (j.situation, j.episode)).collect();
+        assert_eq!(
+            order,
+            [
+                (SceneKind::No, 0),
+                (SceneKind::Wall, 0),
+                (SceneKind::No, 1),
+                (SceneKind::Wall, 1)
+            ]
+        );
+        fill_ara_cache(&robot, &jobs[..3], &run(7, limit(40)), &cache, &|| {}).unwrap();
+        let first = cache.get(
+            &AraQuery::new(&robot, &robot_json(&robot).unwrap(), jobs[1], 7, limit(40))
+                .line
+                .key(),
+        );
+        assert!(first.is_some());
+        drop(cache);
+        // A run killed while writing leaves a line cut short.
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .unwrap();
+        f.write_all(br#"{"version":1,"situation":"WA"#).unwrap();
+        drop(f);
+        let (cache, dropped) = AraCache::open(&path).unwrap();
+        assert_eq!((dropped, cache.len()), (1, 3));
+        // The file was rewritten whole: it reads back without a drop.
+        assert_eq!(AraCache::open(&path).unwrap().1, 0);
+        let left = missing_ara(&robot, &sits, &run(7, limit(40)), &cache).unwrap();
+        assert_eq!(left, [jobs[3]]);
+        // Reused outcomes are the ones computed (times included: nothing rerun).
+        let again = cache.get(
+            &AraQuery::new(&robot, &robot_json(&robot).unwrap(), jobs[1], 7, limit(40))
+                .line
+                .key(),
+        );
+        assert_eq!(first, again);
+        // Another seed, limit, clock or robot is not read from it.
+        assert_eq!(
+            missing_ara(&robot, &sits, &run(8, limit(40)), &cache)
+                .unwrap()
+                .len(),
+            4
+        );
+        assert_eq!(
+            missing_ara(&robot, &sits, &run(7, limit(41)), &cache)
+                .unwrap()
+                .len(),
+            4
+        );
+        let wall = AraBudget {
+            clock: Clock::Wall,
+            ..limit(40)
+        };
+        assert_eq!(
+            missing_ara(&robot, &sits, &run(7, wall), &cache)
+                .unwrap()
+                .len(),
+            4
+        );
+        let other = RobotConfig {
+            max_forward: robot.max_forward * 0.9,
+            ..robot.clone()
+        };
+        assert_eq!(
+            missing_ara(&other, &sits, &run(7, limit(40)), &cache)
+                .unwrap()
+                .len(),
+            4
+        );
+        // Footsteps are kept for the figures' episodes only.
+        assert!(first.unwrap().0.footsteps.len() > 1);
+    }
 }
