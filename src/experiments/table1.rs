@@ -794,6 +794,15 @@ mod tests {
             4
         );
         // Footsteps are kept for the figures' episodes only.
-        assert!(first.unwrap().0.footsteps.len() > 1);
+        let o = AraOutcome {
+            steps: Some(2),
+            time_s: 0.5,
+            eps_bound: Some(1.0),
+            footsteps: vec![(crate::geom::Foot::Left, Pose2::new(0.1, 0.0, 0.0)); 2],
+        };
+        assert_eq!(CachedAra::new(&o, true).outcome(), o);
+        let lean = CachedAra::new(&o, false).outcome();
+        assert!(lean.footsteps.is_empty());
+        assert_eq!((lean.steps, lean.eps_bound), (o.steps, o.eps_bound));
     }
 }
