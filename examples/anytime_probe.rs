@@ -14,7 +14,13 @@
 //! cargo run --release --example anytime_probe -- scene WALL 0 7
 //! # per scene: the default plan's steps against a `experiment compare` reference cache
 //! cargo run --release --example anytime_probe -- gaps FO 0 results/compare_s0/reference_FO_s0_b2000.json
+//! # per scene: the default plan's steps (compare two builds scene by scene)
+//! cargo run --release --example anytime_probe -- steps FO 4 0 100
 //! ```
+//!
+//! `gaps` and `steps` take `BUDGET_MS=N` (with `PATIENCE=P`) for another time budget,
+//! or `ROUNDS=N` for a rounds budget (deterministic: the same plans whatever the CPU, to
+//! tell a change of speed from a change of what the planner does).
 //!
 //! `MODEL=DIR` plans with that model and its `assistant/` if any, as `--model DIR`
 //! (e.g. `MODEL=models/nao-like`).
@@ -57,8 +63,14 @@ fn main() -> Result<()> {
             Ok(())
         }
         Some("gaps") => gaps(&mut planner, kind, num(2, "seed")?, a.get(3).context("missing reference cache")?),
+        Some("steps") => steps(
+            &mut planner,
+            kind,
+            num(2, "seed")?,
+            num(3, "first scene")?..num(4, "end scene")?,
+        ),
         Some("detail") => detail(&mut planner, kind, num(2, "seed")?, num(3, "scene")?),
-        _ => bail!("usage: anytime_probe validity SITUATION SEEDS SCENES | budget SITUATION LO HI LONG_MS SEED | detail SITUATION SEED SCENE | gaps SITUATION SEED CACHE.json | scene SITUATION SEED SCENE"),
+        _ => bail!("usage: anytime_probe validity SITUATION SEEDS SCENES | budget SITUATION LO HI LONG_MS SEED | detail SITUATION SEED SCENE | gaps SITUATION SEED CACHE.json | scene SITUATION SEED SCENE | steps SITUATION SEED LO HI"),
     }
 }
 
@@ -184,18 +196,64 @@ fn detail(planner: &mut Planner, kind: SceneKind, seed: u64, i: u64) -> Result<(
     Ok(())
 }
 
+/// The options of `gaps` and `steps`: the default, or `BUDGET_MS` (and `PATIENCE`), or
+/// `ROUNDS`.
+fn env_options() -> Result<AnytimeOptions> {
+    Ok(match (std::env::var("BUDGET_MS"), std::env::var("ROUNDS")) {
+        (_, Ok(rounds)) => AnytimeOptions {
+            budget: Budget::Rounds(rounds.parse()?),
+            ..AnytimeOptions::default()
+        },
+        (Ok(ms), _) => AnytimeOptions {
+            patience: std::env::var("PATIENCE").map_or(Ok(6), |p| p.parse())?,
+            ..with_budget(ms.parse()?)
+        },
+        _ => AnytimeOptions::default(),
+    })
+}
+
+/// Per scene: the plan's steps (`-` when not valid), then the mean over valid plans and
+/// the latency: two builds' lines give paired differences without a reference.
+fn steps(
+    planner: &mut Planner,
+    kind: SceneKind,
+    seed: u64,
+    range: std::ops::Range<u64>,
+) -> Result<()> {
+    let opts = env_options()?;
+    let (mut sum, mut n) = (0usize, 0u32);
+    let mut lat = Vec::new();
+    let mut per = Vec::new();
+    for i in range.clone() {
+        let s = generate(kind, planner.robot(), seed, i);
+        let t = Instant::now();
+        let d = planner.plan_anytime(&s, &opts)?;
+        lat.push(t.elapsed().as_secs_f64() * 1e3);
+        if d.plan.valid {
+            sum += d.plan.steps;
+            n += 1;
+            per.push(d.plan.steps.to_string());
+        } else {
+            per.push("-".into());
+        }
+    }
+    println!("steps {}", per.join(" "));
+    println!(
+        "{} s{seed} scenes {range:?}: {n} valid, mean steps {:.3}; latency p50 {:.2} p95 {:.2} ms",
+        kind.name(),
+        sum as f64 / f64::from(n.max(1)),
+        percentile(&mut lat, 0.5),
+        percentile(&mut lat, 0.95)
+    );
+    Ok(())
+}
+
 fn gaps(planner: &mut Planner, kind: SceneKind, seed: u64, cache: &str) -> Result<()> {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(cache)?)?;
     let scenes = v["scenes"].as_array().context("no scenes in the cache")?;
     let (mut ours, mut best, mut n) = (0, 0, 0);
     let mut lat = Vec::new();
-    let opts = match std::env::var("BUDGET_MS") {
-        Ok(ms) => AnytimeOptions {
-            patience: std::env::var("PATIENCE").map_or(Ok(6), |p| p.parse())?,
-            ..with_budget(ms.parse()?)
-        },
-        Err(_) => AnytimeOptions::default(),
-    };
+    let opts = env_options()?;
     for (i, r) in scenes.iter().enumerate() {
         let s = generate(kind, planner.robot(), seed, i as u64);
         let t = Instant::now();

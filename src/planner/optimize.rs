@@ -73,7 +73,8 @@ impl Chain {
         }
     }
 
-    /// The footsteps.
+    /// The footsteps (the solver takes them from the poses it has computed).
+    #[cfg(test)]
     pub fn footsteps(&self, robot: &RobotConfig) -> Vec<Footstep> {
         let mut out = Vec::with_capacity(self.d.len() + 1);
         let (mut foot, mut pose) = self.start;
@@ -113,11 +114,19 @@ impl Shortener<'_> {
     }
 
     fn poses(&self, ch: &Chain) -> Vec<(Foot, Pose2)> {
+        self.poses_trig(ch, &mut Vec::new())
+    }
+
+    /// [`Self::poses`], with `trig[j]` = (sin, cos) of pose `j`'s heading for `j < n` (what
+    /// the chain Jacobian needs: computed once here instead of again per iteration).
+    fn poses_trig(&self, ch: &Chain, trig: &mut Vec<(Real, Real)>) -> Vec<(Foot, Pose2)> {
         let mut out = Vec::with_capacity(ch.d.len() + 1);
+        trig.clear();
         let (mut foot, mut pose) = ch.start;
         out.push((foot, pose));
         for d in &ch.d {
             let (s, c) = pose.theta.sin_cos();
+            trig.push((s, c));
             pose = sim::place_foot(self.robot, pose, s, c, foot, *d);
             foot = foot.other();
             out.push((foot, pose));
@@ -146,10 +155,10 @@ impl Shortener<'_> {
         let mut rows = Vec::new();
         let (l, w) = (self.robot.foot_length, self.robot.foot_width);
         let k = 1.0 / CLEARANCE;
+        let reach = 0.5 * l.hypot(w) + CLEARANCE;
         for (i, &(_, p)) in poses.iter().enumerate().skip(1) {
-            let reach = 0.5 * l.hypot(w) + CLEARANCE;
             for c in self.circles {
-                if (c.center - p.position()).norm() > c.radius + reach {
+                if (c.center - p.position()).norm_squared() > (c.radius + reach).powi(2) {
                     continue;
                 }
                 let pen = circle_pen(p, l, w, c, CLEARANCE);
@@ -160,7 +169,7 @@ impl Shortener<'_> {
             }
             for poly in self.polygons {
                 let b = poly.bounding_circle();
-                if (b.center - p.position()).norm() > b.radius + reach {
+                if (b.center - p.position()).norm_squared() > (b.radius + reach).powi(2) {
                     continue;
                 }
                 let pen = poly_pen(p, l, w, poly, CLEARANCE);
@@ -206,9 +215,8 @@ impl Shortener<'_> {
         (r, rows)
     }
 
-    /// Does the chain reach the target within the margin?
-    fn reaches(&self, ch: &Chain) -> bool {
-        let poses = self.poses(ch);
+    /// Do these poses (a chain's) reach the target within the margin?
+    fn reaches(&self, poses: &[(Foot, Pose2)]) -> bool {
         let (foot, last) = poses[poses.len() - 1];
         let t = self.target.1;
         foot == self.target.0
@@ -220,11 +228,28 @@ impl Shortener<'_> {
     pub fn accept(&self, ch: &Chain) -> Option<Vec<Footstep>> {
         let mut ch = ch.clone();
         self.project(&mut ch);
-        let ch = &ch;
-        if !self.reaches(ch) {
+        self.accept_posed(&self.poses(&ch))
+    }
+
+    /// [`Self::accept`] for a chain that its projection leaves unchanged, given its poses
+    /// (the chain's footsteps are its poses).
+    fn accept_projected(&self, ch: &Chain, poses: &[(Foot, Pose2)]) -> Option<Vec<Footstep>> {
+        let mut p = ch.clone();
+        self.project(&mut p);
+        if p.d != ch.d {
+            return self.accept(ch);
+        }
+        self.accept_posed(poses)
+    }
+
+    fn accept_posed(&self, poses: &[(Foot, Pose2)]) -> Option<Vec<Footstep>> {
+        if !self.reaches(poses) {
             return None;
         }
-        let f = ch.footsteps(self.robot);
+        let f: Vec<Footstep> = poses
+            .iter()
+            .map(|&(foot, pose)| Footstep { foot, pose })
+            .collect();
         check_footsteps(self.robot, &f, self.circles, self.polygons)
             .is_empty()
             .then_some(f)
@@ -258,8 +283,9 @@ impl Shortener<'_> {
             foot = foot.other();
             let canonical = |e: [Real; 3]| [e[0], sg * e[1], sg * e[2]];
             // The constraints met at this step, as outward normals in the scaled
-            // variables (central differences): the set's boundary (gauge 1), and the
-            // support foot (separation 0, the outward normal pointing into it).
+            // variables: the set's boundary (gauge 1; its exact gradient), and the
+            // support foot (separation 0, the outward normal pointing into it; central
+            // differences).
             let (mut normals, mut n_normals) = ([[0.0; 3]; 2], 0);
             let grad = |f: &dyn Fn([Real; 3]) -> Real| -> [Real; 3] {
                 std::array::from_fn(|k| {
@@ -270,11 +296,14 @@ impl Shortener<'_> {
                     (f(a) - f(b)) / (2.0 * h)
                 })
             };
-            if geo.gauge(canonical(*d)) >= 1.0 - 1e-3 {
-                normals[n_normals] = grad(&|e| geo.gauge(canonical(e)));
+            let cd = canonical(*d);
+            if geo.gauge(cd) >= 1.0 - 1e-3 {
+                // The gauge's exact gradient, in the step's scaled variables.
+                let g = geo.gauge_gradient(cd);
+                normals[n_normals] = [g[0] * s[0], sg * g[1] * s[1], sg * g[2] * s[2]];
                 n_normals += 1;
             }
-            if geo.support_separation(canonical(*d)) < SUPPORT_NEAR {
+            if geo.support_separation(cd) < SUPPORT_NEAR {
                 normals[n_normals] = grad(&|e| -geo.support_separation(canonical(e)));
                 n_normals += 1;
             }
@@ -330,13 +359,21 @@ impl Shortener<'_> {
             self.robot.max_rotation(),
         ];
         let mut lambda = 1e-2;
-        let mut poses = self.poses(&ch);
+        let mut trig = Vec::with_capacity(n);
+        let mut trial_trig = Vec::with_capacity(n);
+        let mut poses = self.poses_trig(&ch, &mut trig);
         let (mut r, mut rows) = self.residuals(&poses);
         let (fr, mut frows) = self.feas_residuals(&ch, s, soft);
         r.extend(fr);
         let mut cost: Real = r.iter().map(|v| v * v).sum();
         for _ in 0..self.iterations {
-            if let Some(f) = self.accept(&ch) {
+            // Not soft: `ch` is projected already (above, and each accepted trial).
+            let accepted = if soft {
+                self.accept(&ch)
+            } else {
+                self.accept_projected(&ch, &poses)
+            };
+            if let Some(f) = accepted {
                 return Some(f);
             }
             if self.expired() {
@@ -348,9 +385,8 @@ impl Shortener<'_> {
             let (sd, sa) = self.goal_scale();
             let last = poses[n].1;
             for j in 1..=n {
-                let prev = poses[j - 1].1;
                 let pj = poses[j].1;
-                let (sn, cs) = prev.theta.sin_cos();
+                let (sn, cs) = trig[j - 1];
                 let base = 3 * (j - 1);
                 // Goal rows: d pose_n / d u_j.
                 let cols = pose_jac(last, pj, sn, cs, s);
@@ -424,7 +460,7 @@ impl Shortener<'_> {
                 if !soft {
                     self.project(&mut trial);
                 }
-                let tp = self.poses(&trial);
+                let tp = self.poses_trig(&trial, &mut trial_trig);
                 let (mut tr, trows) = self.residuals(&tp);
                 let (tfr, tfrows) = self.feas_residuals(&trial, s, soft);
                 tr.extend(tfr);
@@ -432,6 +468,7 @@ impl Shortener<'_> {
                 if tc < cost {
                     ch = trial;
                     poses = tp;
+                    std::mem::swap(&mut trig, &mut trial_trig);
                     r = tr;
                     rows = trows;
                     frows = tfrows;
