@@ -199,17 +199,19 @@ fn detail(planner: &mut Planner, kind: SceneKind, seed: u64, i: u64) -> Result<(
 /// The options of `gaps` and `steps`: the default, or `BUDGET_MS` (and `PATIENCE`), or
 /// `ROUNDS`.
 fn env_options() -> Result<AnytimeOptions> {
-    Ok(match (std::env::var("BUDGET_MS"), std::env::var("ROUNDS")) {
-        (_, Ok(rounds)) => AnytimeOptions {
-            budget: Budget::Rounds(rounds.parse()?),
-            ..AnytimeOptions::default()
+    Ok(
+        match (std::env::var("BUDGET_MS"), std::env::var("ROUNDS")) {
+            (_, Ok(rounds)) => AnytimeOptions {
+                budget: Budget::Rounds(rounds.parse()?),
+                ..AnytimeOptions::default()
+            },
+            (Ok(ms), _) => AnytimeOptions {
+                patience: std::env::var("PATIENCE").map_or(Ok(6), |p| p.parse())?,
+                ..with_budget(ms.parse()?)
+            },
+            _ => AnytimeOptions::default(),
         },
-        (Ok(ms), _) => AnytimeOptions {
-            patience: std::env::var("PATIENCE").map_or(Ok(6), |p| p.parse())?,
-            ..with_budget(ms.parse()?)
-        },
-        _ => AnytimeOptions::default(),
-    })
+    )
 }
 
 /// Per scene: the plan's steps (`-` when not valid), then the mean over valid plans and

@@ -334,14 +334,13 @@ impl StepGeometry {
             } => ellipsoid(octant_axes(inv_pos, inv_neg, d)),
             Kind::Polytope { n, b } => {
                 let u = self.to_scaled(d);
-                let best = n
-                    .iter()
-                    .zip(b)
-                    .map(|(n, b)| (dot(n, &u) / b, n, b))
-                    .fold(None, |acc: Option<(Real, &[Real; 3], &Real)>, x| match acc {
+                let best = n.iter().zip(b).map(|(n, b)| (dot(n, &u) / b, n, b)).fold(
+                    None,
+                    |acc: Option<(Real, &[Real; 3], &Real)>, x| match acc {
                         Some(a) if a.0 >= x.0 => Some(a),
                         _ => Some(x),
-                    });
+                    },
+                );
                 match best {
                     Some((g, n, b)) if g > 0.0 => {
                         std::array::from_fn(|k| n[k] / (b * self.scale[k]))
