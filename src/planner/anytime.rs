@@ -14,7 +14,12 @@
 //!    it too (carrots on the straight way, or the way round a ball beside it, each
 //!    facing along it): from a start facing away they turn first and walk forwards, where
 //!    the actor alone may walk backwards and turn late. The valid roll-outs are offered
-//!    shortest first.
+//!    shortest first. Up to [`COMPLETE_TRIES`] of those that stopped short of the target
+//!    (the actor circling near a target it cannot quite reach, tight between obstacles)
+//!    are then *completed*: cut where they first came nearest, and pulled onto the
+//!    target by the optimizer with a few more steps (`Shortener::complete`). On the
+//!    NAO-like robot's cluttered scenes this turned a 39-step plan (every roll-out
+//!    trapped; the assistant's late one, shortened) into 27 (best known 25).
 //! 2. **Shortening.** Every new valid plan is shortened two steps at a time by trajectory
 //!    optimization ([`optimize`](super::optimize)): two steps are removed and the others re-optimized
 //!    until the target is reached again with every footstep clear and feasible.
@@ -57,10 +62,11 @@
 
 use super::guide::{carrot, path_length, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
-use super::optimize::Shortener;
+use super::optimize::{cut_for_completion, steps_left, Shortener};
 use super::{check_footsteps, Footstep, Plan, PlanRequest, Planner};
 use crate::error::Result;
 use crate::geom::{Pose2, Real};
+use crate::robot::RobotConfig;
 use crate::scene::Scene;
 use std::time::{Duration, Instant};
 
@@ -73,6 +79,11 @@ pub enum Budget {
     /// A number of improvement rounds, whatever the time (deterministic: for tests).
     Rounds(u32),
 }
+
+/// Roll-outs that stopped short of the target that the planner tries to complete
+/// (`Shortener::complete`), the most promising first (a completion that converges takes
+/// well under a millisecond; one that fails, up to three solves).
+pub const COMPLETE_TRIES: usize = 2;
 
 /// The default time budget of [`AnytimeOptions`], ms.
 pub const DEFAULT_BUDGET_MS: u64 = 6;
@@ -168,6 +179,13 @@ pub struct AnytimePlan {
     /// Whether the lattice search (when it ran) explored its whole space: with no plan
     /// found, `true` means there is none in the search space.
     pub exhausted: bool,
+}
+
+/// For footsteps that stop short of the target: the steps a completion
+/// (`Shortener::complete`) would at least take: to its cut, then [`steps_left`].
+fn stopped_short(robot: &RobotConfig, f: &[Footstep], target: Pose2) -> Option<Real> {
+    let k = cut_for_completion(robot, f, target)?;
+    Some(k as Real + steps_left(robot, f[k].pose, target))
 }
 
 impl Planner {
@@ -338,8 +356,40 @@ impl Planner {
             let (f, r) = a.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
             cands.push((f, r, "assistant-rollout"));
         }
-        for (v, f, tag) in rank(cands) {
+        let ranked = rank(cands);
+        let mut short: Vec<(Real, Vec<Footstep>, &'static str)> = Vec::new();
+        for (v, f, tag) in ranked {
+            if !v {
+                if let Some(e) = stopped_short(&robot, &f, scene.target.1) {
+                    short.push((e, f.clone(), tag));
+                }
+            }
             offer(f, v, tag, &mut best, &mut fallback);
+        }
+        // 2. Roll-outs that stopped short of the target, completed by the solver
+        // (Shortener::complete), the most promising first.
+        short.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (e, f, tag) in short.into_iter().take(COMPLETE_TRIES) {
+            let bl = best
+                .as_ref()
+                .map_or(Real::INFINITY, |b| (b.0.len() - 1) as Real);
+            if e + 2.0 > bl {
+                continue;
+            }
+            let dl = if best.is_some() {
+                deadline.get()
+            } else {
+                first_deadline
+            };
+            if let Some(g) = shortener(dl).complete(&f) {
+                offer(
+                    g,
+                    true,
+                    &format!("{tag}+completed"),
+                    &mut best,
+                    &mut fallback,
+                );
+            }
         }
 
         // 3. Perturbed roll-outs; round a blocked way only for BLOCKED_LOOP_SHARE of the

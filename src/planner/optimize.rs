@@ -40,6 +40,31 @@ const FEAS_WEIGHT: Real = 30.0;
 /// Fraction of the distance and angle tolerances a shortened plan must reach within.
 const GOAL_MARGIN: Real = 0.95;
 
+/// A lower estimate of the steps from a footstep to the target: the larger of the
+/// straight strides and the turns left.
+pub(crate) fn steps_left(robot: &RobotConfig, from: Pose2, target: Pose2) -> Real {
+    let stride = robot.max_forward.max(robot.max_lateral).max(1e-3);
+    let d = ((from.position() - target.position()).norm() - robot.distance_tolerance).max(0.0);
+    let a = (wrap_angle(from.theta - target.theta).abs() - robot.angle_tolerance()).max(0.0);
+    (d / stride).max(a / robot.max_rotation().max(1e-3))
+}
+
+/// Where [`Shortener::complete`] cuts a plan that stopped short: its first footstep
+/// within one step of the nearest it came to the target ([`steps_left`]), so that the
+/// steps it spent circling there are dropped.
+pub(crate) fn cut_for_completion(
+    robot: &RobotConfig,
+    footsteps: &[Footstep],
+    target: Pose2,
+) -> Option<usize> {
+    let left: Vec<Real> = footsteps
+        .iter()
+        .map(|f| steps_left(robot, f.pose, target))
+        .collect();
+    let nearest = left.iter().copied().fold(Real::INFINITY, Real::min);
+    left.iter().position(|&l| l <= nearest + 1.0)
+}
+
 /// Shortens plans in one scene.
 pub(crate) struct Shortener<'a> {
     pub robot: &'a RobotConfig,
@@ -614,6 +639,41 @@ impl Shortener<'_> {
         cuts
     }
 
+    /// Completes a roll-out that stopped short of the target (the actor circling near a
+    /// target it cannot quite reach: tight between obstacles, or behind it): the plan is
+    /// cut after its footstep `k` ([`cut_for_completion`]: where it first came about as
+    /// near as it ever came), `m` neutral steps are appended (`m` the steps left by
+    /// [`steps_left`], with the parity that ends on the target foot; then `m + 2`,
+    /// `m + 4`), and the projected solve pulls the whole chain onto the target. Returns
+    /// the first valid plan; `None` when none converges.
+    pub fn complete(&self, footsteps: &[Footstep]) -> Option<Vec<Footstep>> {
+        if footsteps.len() < 2 {
+            return None;
+        }
+        let ch = Chain::of(self.robot, footsteps);
+        let k = cut_for_completion(self.robot, footsteps, self.target.1)?;
+        let left = |i: usize| steps_left(self.robot, footsteps[i].pose, self.target.1);
+        let same = footsteps[k].foot == self.target.0;
+        let mut m = (left(k).ceil() as usize).max(1);
+        if (m % 2 == 0) != same {
+            m += 1;
+        }
+        for extra in [0, 2, 4] {
+            if self.expired() {
+                return None;
+            }
+            let mut c = Chain {
+                start: ch.start,
+                d: ch.d[..k].to_vec(),
+            };
+            c.d.resize(k + m + extra, [0.0; 3]);
+            if let Some(f) = self.solve(c, false) {
+                return Some(f);
+            }
+        }
+        None
+    }
+
     /// Tries to shorten a valid plan by two steps (several ways of removing two
     /// consecutive steps); `None` when none converges. With `hard`, each cut is tried
     /// with projection after every iteration; with `soft`, then (or only, without `hard`:
@@ -799,6 +859,71 @@ mod tests {
 
     /// The end pose `cuts` predicts for removing steps `k, k + 1` (the rest moved
     /// rigidly from footstep `k + 2` onto footstep `k`) is the removed chain's end pose.
+    /// A plan that circles near the target instead of reaching it (its last footsteps
+    /// replaced by steps on the spot, 4–16 cm short) is completed into a valid plan
+    /// that reaches it, no longer than the original plan plus the few steps added.
+    #[test]
+    fn a_plan_that_stops_short_is_completed() {
+        let m = crate::model::Model::load(std::path::Path::new("models/nao-like")).unwrap();
+        let mut p = crate::planner::Planner::new(&m);
+        let circles = [Circle::new(0.31, 0.0, 0.25)];
+        let target = (Foot::Right, Pose2::new(0.0, 0.0, 0.0));
+        let mut completed = 0;
+        for start in [
+            (Foot::Left, Pose2::new(-1.2, 0.5, 0.3)),
+            (Foot::Right, Pose2::new(-0.9, -0.8, 1.2)),
+            (Foot::Left, Pose2::new(-1.5, 0.2, -0.4)),
+        ] {
+            let mut req = crate::planner::PlanRequest::new(start, target);
+            req.obstacles = circles.to_vec();
+            let plan = p.plan(&req).unwrap();
+            assert!(plan.valid, "{plan:?}");
+            // Cut where the plan is still 4–16 cm away, then mark time there.
+            let far = |f: &Footstep| (f.pose.position() - target.1.position()).norm();
+            let Some(k) = plan
+                .footsteps
+                .iter()
+                .rposition(|f| far(f) > 0.04 && far(f) < 0.16)
+            else {
+                continue;
+            };
+            let mut stuck = plan.footsteps[..=k].to_vec();
+            for _ in 0..20 {
+                let last = stuck[stuck.len() - 1];
+                let (s, c) = last.pose.theta.sin_cos();
+                let pose = sim::place_foot(&p.robot, last.pose, s, c, last.foot, [0.0; 3]);
+                stuck.push(Footstep {
+                    foot: last.foot.other(),
+                    pose,
+                });
+            }
+            let sh = Shortener {
+                robot: &p.robot,
+                clip: p.clip.clone(),
+                circles: &circles,
+                polygons: &[],
+                target,
+                iterations: 30,
+                deadline: None,
+            };
+            let f = sh.complete(&stuck).expect("completed");
+            assert!(check_footsteps(&p.robot, &f, &circles, &[]).is_empty());
+            let end = f[f.len() - 1];
+            assert_eq!(end.foot, target.0);
+            assert!(
+                (end.pose.position() - target.1.position()).norm() < p.robot.distance_tolerance
+            );
+            assert!(
+                f.len() <= plan.footsteps.len() + 4,
+                "{} against {}",
+                f.len(),
+                plan.footsteps.len()
+            );
+            completed += 1;
+        }
+        assert!(completed >= 2, "{completed} plans cut and completed");
+    }
+
     #[test]
     fn a_cut_moves_the_rest_of_the_plan_rigidly() {
         let robot = RobotConfig::default();
