@@ -183,10 +183,10 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             };
             // ARA* first, for every situation, from where an earlier run stopped.
             let cache_path = out.join(table1::ARA_CACHE_FILE);
-            let (cache, dropped) = table1::AraCache::open(&cache_path)?;
-            if dropped > 0 {
+            let (cache, skipped) = table1::AraCache::open(&cache_path)?;
+            if skipped > 0 {
                 eprintln!(
-                    "{}: dropped {dropped} unreadable line(s) (a run killed mid-write); recomputing them",
+                    "{}: skipped {skipped} unreadable line(s) (a run killed mid-write); their episodes are recomputed",
                     cache_path.display()
                 );
             }

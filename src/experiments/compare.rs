@@ -154,7 +154,10 @@ pub struct CachedReference {
 /// `results/compare_s0`–`s2` and `results/compare_nao-like_s0` were kept as they were
 /// (docs/results.md, "Session 7": read with version 5, they compare the new planner
 /// with session 6's reference); `results/compare_s3` is version 6.
-pub const REFERENCE_VERSION: u32 = 6;
+/// 7: the anytime planner completes roll-outs that stop short of the target (session 8,
+/// `Shortener::complete`). `results/compare_s4` is version 7; `results/compare_nao-like_s2`
+/// and `_s3` (FO and CLUTTER) were computed just before that change and are version 6.
+pub const REFERENCE_VERSION: u32 = 7;
 
 /// The reference cache file of a run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

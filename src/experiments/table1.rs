@@ -310,8 +310,9 @@ pub struct AraJob {
 /// protocol spends 2 × 10 s of ARA* per episode (about 39 h of one core for 1 000 episodes
 /// of seven situations), so a run that is stopped keeps what it computed and the next run
 /// with the same settings goes on from there. The file (JSON lines, one per episode) is
-/// appended to as each result arrives; a line cut short by a kill is dropped (and
-/// recomputed) when the file is next opened. FootstepNet is not cached: it takes
+/// appended to as each result arrives; a line cut short by a kill is skipped (and its
+/// episode recomputed) when the file is next opened. The file is locked while a run uses
+/// it. FootstepNet is not cached: it takes
 /// milliseconds, and each run measures the current planner.
 #[derive(Debug, Default)]
 pub struct AraCache {
@@ -326,46 +327,59 @@ impl AraCache {
         Self::default()
     }
 
-    /// Opens (or creates) the cache file at `path`. Lines that cannot be read (a line cut
-    /// short when a run was killed) are dropped: the file is rewritten without them
-    /// (atomically) and their episodes are recomputed. Returns the cache and the number of
-    /// lines dropped.
+    /// Opens (or creates) the cache file at `path` and locks it: a second run on the same
+    /// folder is an error until the first one ends. Lines that cannot be read (a line cut
+    /// short when a run was killed) are skipped, and their episodes recomputed; a cut
+    /// last line is ended with a newline first, so what is appended next starts a line of
+    /// its own. Nothing is rewritten: what a killed run saved stays. Returns the cache and
+    /// the number of lines skipped.
     ///
     /// # Errors
-    /// [`Error::Io`] reading, rewriting or opening the file.
+    /// [`Error::InvalidInput`] when another run holds the file; [`Error::Io`] opening,
+    /// reading or appending to it.
     pub fn open(path: &Path) -> Result<(Self, usize)> {
-        let text = match std::fs::read_to_string(path) {
-            Ok(t) => t,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
-            Err(e) => return Err(Error::io(path, e)),
-        };
+        use std::io::Read;
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .read(true)
+            .append(true)
+            .open(path)
+            .map_err(|e| Error::io(path, e))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(Error::InvalidInput(format!(
+                    "{}: another `experiment table1` run is using this ARA* cache; wait for it to end or use another --out",
+                    path.display()
+                )))
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(Error::io(path, e)),
+        }
+        let mut text = String::new();
+        file.read_to_string(&mut text)
+            .map_err(|e| Error::io(path, e))?;
         let mut entries = HashMap::new();
-        let (mut kept, mut dropped) = (String::new(), 0usize);
+        let mut skipped = 0usize;
         for line in text.lines().filter(|l| !l.trim().is_empty()) {
             match serde_json::from_str::<CacheLine>(line) {
                 Ok(l) => {
                     let key = l.key();
                     entries.insert(key, (l.a.outcome(), l.b.outcome()));
-                    kept.push_str(line);
-                    kept.push('\n');
                 }
-                Err(_) => dropped += 1,
+                Err(_) => skipped += 1,
             }
         }
-        if dropped > 0 || (!text.is_empty() && !text.ends_with('\n')) {
-            crate::error::write_atomic(path, kept.as_bytes())?;
+        if !text.is_empty() && !text.ends_with('\n') {
+            file.write_all(b"\n")
+                .and_then(|()| file.flush())
+                .map_err(|e| Error::io(path, e))?;
         }
-        let file = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(path)
-            .map_err(|e| Error::io(path, e))?;
         Ok((
             Self {
                 entries: Mutex::new(entries),
                 file: Some((path.to_path_buf(), Mutex::new(file))),
             },
-            dropped,
+            skipped,
         ))
     }
 
@@ -712,14 +726,14 @@ mod tests {
     }
 
     #[test]
-    fn the_ara_cache_goes_on_after_a_kill_and_keeps_settings_apart() {
+    fn the_ara_cache_goes_on_after_a_kill_is_locked_and_keeps_settings_apart() {
         let robot = RobotConfig::default();
         let dir = crate::testutil::temp_dir("table1_cache");
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join(ARA_CACHE_FILE);
         let sits = [(SceneKind::No, 0.0), (SceneKind::Wall, 0.0)];
-        let (cache, dropped) = AraCache::open(&path).unwrap();
-        assert_eq!((dropped, cache.len()), (0, 0));
+        let (cache, skipped) = AraCache::open(&path).unwrap();
+        assert_eq!((skipped, cache.len()), (0, 0));
         let jobs = missing_ara(&robot, &sits, &run(7, limit(40)), &cache).unwrap();
         // Episode-major: episode 0 of both situations first.
         let order: Vec<(SceneKind, u64)> = jobs.iter().map(|j| (j.situation, j.episode)).collect();
@@ -747,12 +761,18 @@ mod tests {
             .unwrap();
         f.write_all(br#"{"version":1,"situation":"WA"#).unwrap();
         drop(f);
-        let (cache, dropped) = AraCache::open(&path).unwrap();
-        assert_eq!((dropped, cache.len()), (1, 3));
-        // The file was rewritten whole: it reads back without a drop.
-        assert_eq!(AraCache::open(&path).unwrap().1, 0);
+        let (cache, skipped) = AraCache::open(&path).unwrap();
+        assert_eq!((skipped, cache.len()), (1, 3));
+        // A second run on the same file is refused while this one holds it.
+        let busy = AraCache::open(&path).unwrap_err().to_string();
+        assert!(busy.contains("another `experiment table1` run"), "{busy}");
         let left = missing_ara(&robot, &sits, &run(7, limit(40)), &cache).unwrap();
         assert_eq!(left, [jobs[3]]);
+        // What is appended after the cut line is read back (it starts a line of its own).
+        fill_ara_cache(&robot, &left, &run(7, limit(40)), &cache, &|| {}).unwrap();
+        drop(cache);
+        let (cache, skipped) = AraCache::open(&path).unwrap();
+        assert_eq!((skipped, cache.len()), (1, 4));
         // Reused outcomes are the ones computed (times included: nothing rerun).
         let again = cache.get(
             &AraQuery::new(&robot, &robot_json(&robot).unwrap(), jobs[1], 7, limit(40))
