@@ -205,7 +205,7 @@ pub fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
     }
     for p in &a.polygon {
         let parts: Vec<&str> = p.split(',').map(str::trim).collect();
-        if parts.len() < 6 || parts.len() % 2 != 0 {
+        if parts.len() < 6 || !parts.len().is_multiple_of(2) {
             anyhow::bail!(
                 "--polygon {p:?}: expected X1,Y1,X2,Y2,X3,Y3[,...] (an even count of at least 6 numbers), got {}",
                 parts.len()

@@ -655,7 +655,7 @@ impl Shortener<'_> {
         let left = |i: usize| steps_left(self.robot, footsteps[i].pose, self.target.1);
         let same = footsteps[k].foot == self.target.0;
         let mut m = (left(k).ceil() as usize).max(1);
-        if (m % 2 == 0) != same {
+        if m.is_multiple_of(2) != same {
             m += 1;
         }
         for extra in [0, 2, 4] {

@@ -445,7 +445,10 @@ impl Td3 {
         let (l1, l2) = rayon::join(|| c1.regress(input, y, lr), || c2.regress(input, y, lr));
         self.n_updates += 1;
         let mut actor_loss = None;
-        if self.n_updates % u64::from(self.config.policy_delay) == 0 {
+        if self
+            .n_updates
+            .is_multiple_of(u64::from(self.config.policy_delay))
+        {
             actor_loss = Some(self.actor_update(&batch.obs, n, lr));
             let tau = self.config.tau;
             let (c1, c2) = (&mut self.critic1, &mut self.critic2);

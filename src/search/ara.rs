@@ -864,7 +864,7 @@ where
             {
                 return RoundEnd::OutOfBudget;
             }
-            if self.stats.expansions % TIME_CHECK_INTERVAL == 0 && self.out_of_time() {
+            if self.stats.expansions.is_multiple_of(TIME_CHECK_INTERVAL) && self.out_of_time() {
                 return RoundEnd::OutOfBudget;
             }
             self.open.pop();
