@@ -272,21 +272,8 @@ impl StepGeometry {
     #[must_use]
     pub fn gauge(&self, d: [Real; 3]) -> Real {
         match &self.kind {
-            Kind::Reference {
-                inv_fwd,
-                inv_bwd,
-                inv_lat,
-                inv_rot,
-                ..
-            } => {
-                let ifx = if d[0] >= 0.0 { *inv_fwd } else { *inv_bwd };
-                let u = [d[0] * ifx, d[1] * inv_lat, d[2] * inv_rot];
-                (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt()
-            }
-            Kind::Ellipsoid {
-                inv_pos, inv_neg, ..
-            } => {
-                let w = octant_axes(inv_pos, inv_neg, d);
+            Kind::Reference { .. } | Kind::Ellipsoid { .. } => {
+                let w = self.ellipsoid_weights(d);
                 let u = [d[0] * w[0], d[1] * w[1], d[2] * w[2]];
                 (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt()
             }
@@ -300,6 +287,29 @@ impl StepGeometry {
         }
     }
 
+    /// For the two ellipsoids, the inverse semi-axes (per metre, metre, radian) of the
+    /// octant of `d`: the gauge is `‖d ∘ w‖`. (Zero for the polytope, which has none.)
+    #[inline]
+    fn ellipsoid_weights(&self, d: [Real; 3]) -> [Real; 3] {
+        match &self.kind {
+            Kind::Reference {
+                inv_fwd,
+                inv_bwd,
+                inv_lat,
+                inv_rot,
+                ..
+            } => [
+                if d[0] >= 0.0 { *inv_fwd } else { *inv_bwd },
+                *inv_lat,
+                *inv_rot,
+            ],
+            Kind::Ellipsoid {
+                inv_pos, inv_neg, ..
+            } => octant_axes(inv_pos, inv_neg, d),
+            Kind::Polytope { .. } => [0.0; 3],
+        }
+    }
+
     /// The gradient of [`StepGeometry::gauge`] at a canonical step (per metre, metre and
     /// radian), exact: for the ellipsoids `d_k w_k² / g` with `w_k` the inverse semi-axis
     /// of `d`'s octant (continuous across octants: the term vanishes where `d_k` changes
@@ -308,30 +318,17 @@ impl StepGeometry {
     #[inline]
     #[must_use]
     pub fn gauge_gradient(&self, d: [Real; 3]) -> [Real; 3] {
-        let ellipsoid = |w: [Real; 3]| {
-            let u = [d[0] * w[0], d[1] * w[1], d[2] * w[2]];
-            let g = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
-            if g > 0.0 {
-                std::array::from_fn(|k| u[k] * w[k] / g)
-            } else {
-                [0.0; 3]
-            }
-        };
         match &self.kind {
-            Kind::Reference {
-                inv_fwd,
-                inv_bwd,
-                inv_lat,
-                inv_rot,
-                ..
-            } => ellipsoid([
-                if d[0] >= 0.0 { *inv_fwd } else { *inv_bwd },
-                *inv_lat,
-                *inv_rot,
-            ]),
-            Kind::Ellipsoid {
-                inv_pos, inv_neg, ..
-            } => ellipsoid(octant_axes(inv_pos, inv_neg, d)),
+            Kind::Reference { .. } | Kind::Ellipsoid { .. } => {
+                let w = self.ellipsoid_weights(d);
+                let u = [d[0] * w[0], d[1] * w[1], d[2] * w[2]];
+                let g = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+                if g > 0.0 {
+                    std::array::from_fn(|k| u[k] * w[k] / g)
+                } else {
+                    [0.0; 3]
+                }
+            }
             Kind::Polytope { n, b } => {
                 let u = self.to_scaled(d);
                 let best = n.iter().zip(b).map(|(n, b)| (dot(n, &u) / b, n, b)).fold(

@@ -794,6 +794,23 @@ mod tests {
 
     /// A shortener in a scene without obstacles, target 1 m ahead (for the tests of
     /// its kinematics, which do not solve).
+    /// A planner's shortener among circles, 30 iterations, no deadline.
+    fn planner_shortener<'a>(
+        p: &'a crate::planner::Planner,
+        circles: &'a [Circle],
+        target: (Foot, Pose2),
+    ) -> Shortener<'a> {
+        Shortener {
+            robot: &p.robot,
+            clip: p.clip.clone(),
+            circles,
+            polygons: &[],
+            target,
+            iterations: 30,
+            deadline: None,
+        }
+    }
+
     fn open_shortener(robot: &RobotConfig) -> Shortener<'_> {
         Shortener {
             robot,
@@ -833,15 +850,7 @@ mod tests {
         req.obstacles = circles.to_vec();
         let plan = p.plan(&req).unwrap();
         assert!(plan.valid && plan.steps >= 12, "{plan:?}");
-        let sh = Shortener {
-            robot: &p.robot,
-            clip: p.clip.clone(),
-            circles: &circles,
-            polygons: &[],
-            target,
-            iterations: 30,
-            deadline: None,
-        };
+        let sh = planner_shortener(&p, &circles, target);
         let ch = Chain::of(&p.robot, &plan.footsteps);
         let n = ch.d.len();
         let mut shortened = 0;
@@ -897,15 +906,7 @@ mod tests {
                     pose,
                 });
             }
-            let sh = Shortener {
-                robot: &p.robot,
-                clip: p.clip.clone(),
-                circles: &circles,
-                polygons: &[],
-                target,
-                iterations: 30,
-                deadline: None,
-            };
+            let sh = planner_shortener(&p, &circles, target);
             let f = sh.complete(&stuck).expect("completed");
             assert!(check_footsteps(&p.robot, &f, &circles, &[]).is_empty());
             let end = f[f.len() - 1];
