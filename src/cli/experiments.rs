@@ -210,8 +210,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             }
             let mut columns = Vec::new();
             let mut rows = Vec::new();
-            for sit in kinds {
-                let r = sit.paper().map_or(0.0, |p| p.1);
+            for &(sit, r) in &jobs {
                 if let Some((paper, _)) = sit.paper() {
                     let fig = footstepnet::experiments::situation_svg(
                         paper,

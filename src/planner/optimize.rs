@@ -652,9 +652,9 @@ impl Shortener<'_> {
         }
         let ch = Chain::of(self.robot, footsteps);
         let k = cut_for_completion(self.robot, footsteps, self.target.1)?;
-        let left = |i: usize| steps_left(self.robot, footsteps[i].pose, self.target.1);
         let same = footsteps[k].foot == self.target.0;
-        let mut m = (left(k).ceil() as usize).max(1);
+        let left = steps_left(self.robot, footsteps[k].pose, self.target.1);
+        let mut m = (left.ceil() as usize).max(1);
         if m.is_multiple_of(2) != same {
             m += 1;
         }
@@ -792,8 +792,6 @@ fn solve_spd(a: &mut [Real], b: &[Real], m: usize) -> Option<Vec<Real>> {
 mod tests {
     use super::*;
 
-    /// A shortener in a scene without obstacles, target 1 m ahead (for the tests of
-    /// its kinematics, which do not solve).
     /// A planner's shortener among circles, 30 iterations, no deadline.
     fn planner_shortener<'a>(
         p: &'a crate::planner::Planner,
@@ -811,6 +809,8 @@ mod tests {
         }
     }
 
+    /// A shortener in a scene without obstacles, target 1 m ahead (for the tests of
+    /// its kinematics, which do not solve).
     fn open_shortener(robot: &RobotConfig) -> Shortener<'_> {
         Shortener {
             robot,
@@ -866,8 +866,6 @@ mod tests {
         assert!(2 * shortened > n - 1, "{shortened} of {} cuts", n - 1);
     }
 
-    /// The end pose `cuts` predicts for removing steps `k, k + 1` (the rest moved
-    /// rigidly from footstep `k + 2` onto footstep `k`) is the removed chain's end pose.
     /// A plan that circles near the target instead of reaching it (its last footsteps
     /// replaced by steps on the spot, 4–16 cm short) is completed into a valid plan
     /// that reaches it, no longer than the original plan plus the few steps added.
@@ -925,6 +923,8 @@ mod tests {
         assert!(completed >= 2, "{completed} plans cut and completed");
     }
 
+    /// The end pose `cuts` predicts for removing steps `k, k + 1` (the rest moved
+    /// rigidly from footstep `k + 2` onto footstep `k`) is the removed chain's end pose.
     #[test]
     fn a_cut_moves_the_rest_of_the_plan_rigidly() {
         let robot = RobotConfig::default();
