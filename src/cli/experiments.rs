@@ -603,7 +603,15 @@ fn table1_markdown(
     s.push_str(&row("ARA* failures / FootstepNet failures", &|c| {
         format!("{} / {}", c.ara_failures, c.footstepnet_failures)
     }));
-    s.push_str(&row("ARA* mean time [s]", &|c| fmt(c.ara_mean_time_s, 2)));
+    s.push_str(&row("ARA* mean wall time [s]", &|c| {
+        fmt(c.ara_mean_time_s, 2)
+    }));
+    s.push_str(&row("ARA* mean CPU time [s] (episodes)", &|c| {
+        c.ara_mean_cpu_s.map_or_else(
+            || "—".to_string(),
+            |t| format!("{} ({})", fmt(t, 2), c.ara_cpu_episodes),
+        )
+    }));
     s.push_str(&row("FootstepNet mean time [ms]", &|c| {
         fmt(c.footstepnet_mean_time_ms, 2)
     }));

@@ -37,6 +37,9 @@ pub struct AraOutcome {
     pub steps: Option<usize>,
     /// Wall time of the call, s.
     pub time_s: Real,
+    /// The call's CPU time (what a `--ara-clock cpu` limit counts), s; `None` with the wall
+    /// clock, and in cache lines written before this field existed.
+    pub cpu_s: Option<Real>,
     /// ε bound of the returned plan.
     pub eps_bound: Option<Real>,
     /// The plan's footsteps.
@@ -94,6 +97,11 @@ pub struct Table1Column {
     pub footstepnet_failures: usize,
     /// Mean ARA* wall time per episode, s.
     pub ara_mean_time_s: Real,
+    /// Mean ARA* CPU time per episode, s, over the episodes whose CPU time is known
+    /// ([`AraOutcome::cpu_s`]); `None` if none is.
+    pub ara_mean_cpu_s: Option<Real>,
+    /// Episodes in `ara_mean_cpu_s`.
+    pub ara_cpu_episodes: usize,
     /// Mean FootstepNet wall time per episode, ms.
     pub footstepnet_mean_time_ms: Real,
     /// FootstepNet with 16 roll-outs: mean steps over the episodes where it and ARA*
@@ -161,9 +169,11 @@ fn ara(ep: &Scene, robot: &RobotConfig, set: FootstepSet, limit: AraBudget) -> A
     };
     cfg.ara.time_limit = Some(limit.time);
     cfg.ara.clock = limit.clock;
+    let cpu = limit.clock == Clock::ThreadCpu;
     let failed = AraOutcome {
         steps: None,
         time_s: limit.time.as_secs_f64(),
+        cpu_s: cpu.then(|| limit.time.as_secs_f64()),
         eps_bound: None,
         footsteps: Vec::new(),
     };
@@ -176,6 +186,7 @@ fn ara(ep: &Scene, robot: &RobotConfig, set: FootstepSet, limit: AraBudget) -> A
         Ok(Some(p)) => AraOutcome {
             steps: Some(p.steps()),
             time_s: p.elapsed.as_secs_f64(),
+            cpu_s: cpu.then(|| p.clock_elapsed.as_secs_f64()),
             eps_bound: p.eps_bound,
             footsteps: p.footsteps,
         },
@@ -221,6 +232,10 @@ const CACHED_FOOTSTEPS: u64 = 3;
 struct CachedAra {
     steps: Option<usize>,
     time_s: Real,
+    /// Added after the paper-protocol run had begun: absent (read as `None`) in its first
+    /// lines, so the cache version did not change.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    cpu_s: Option<Real>,
     eps_bound: Option<Real>,
     footsteps: Vec<(crate::geom::Foot, Pose2)>,
 }
@@ -230,6 +245,7 @@ impl CachedAra {
         Self {
             steps: o.steps,
             time_s: o.time_s,
+            cpu_s: o.cpu_s,
             eps_bound: o.eps_bound,
             footsteps: if keep_footsteps {
                 o.footsteps.clone()
@@ -243,6 +259,7 @@ impl CachedAra {
         AraOutcome {
             steps: self.steps,
             time_s: self.time_s,
+            cpu_s: self.cpu_s,
             eps_bound: self.eps_bound,
             footsteps: self.footsteps,
         }
@@ -444,6 +461,7 @@ impl AraQuery {
         let empty = CachedAra {
             steps: None,
             time_s: 0.0,
+            cpu_s: None,
             eps_bound: None,
             footsteps: Vec::new(),
         };
@@ -646,6 +664,7 @@ pub fn summarize(situation: SceneKind, radius: Real, eps: &[Table1Episode]) -> [
         let (ara_steps, fsn_steps, better, ara_fail, fsn_fail) = compare(&|e| e.footstepnet, pick);
         let (a16, f16, better16, _, _) = compare(&|e| e.footstepnet16, pick);
         let time: Real = eps.iter().map(|e| pick(e).time_s).sum();
+        let cpu: Vec<Real> = eps.iter().filter_map(|e| pick(e).cpu_s).collect();
         let (am, asd) = mean_sd(&ara_steps);
         let (fm, fsd) = mean_sd(&fsn_steps);
         let (am16, _) = mean_sd(&a16);
@@ -664,6 +683,8 @@ pub fn summarize(situation: SceneKind, radius: Real, eps: &[Table1Episode]) -> [
             ara_failures: ara_fail,
             footstepnet_failures: fsn_fail,
             ara_mean_time_s: time / n,
+            ara_mean_cpu_s: (!cpu.is_empty()).then(|| cpu.iter().sum::<Real>() / cpu.len() as Real),
+            ara_cpu_episodes: cpu.len(),
             footstepnet_mean_time_ms: 1000.0
                 * eps.iter().map(|e| e.footstepnet_time_s).sum::<Real>()
                 / n,
@@ -676,16 +697,17 @@ pub fn summarize(situation: SceneKind, radius: Real, eps: &[Table1Episode]) -> [
 }
 
 /// The per-episode CSV header.
-pub const CSV_HEADER: &str = "situation,obstacle_radius,episode,start_foot,start_x,start_y,start_theta,target_foot,target_x,target_y,target_theta,footstepnet_steps,footstepnet16_steps,ara_a_steps,ara_a_time_s,ara_a_eps,ara_b_steps,ara_b_time_s,ara_b_eps";
+pub const CSV_HEADER: &str = "situation,obstacle_radius,episode,start_foot,start_x,start_y,start_theta,target_foot,target_x,target_y,target_theta,footstepnet_steps,footstepnet16_steps,ara_a_steps,ara_a_time_s,ara_a_eps,ara_b_steps,ara_b_time_s,ara_b_eps,ara_a_cpu_s,ara_b_cpu_s";
 
 /// One CSV row of an episode.
 #[must_use]
 pub fn csv_row(i: usize, radius: Real, e: &Table1Episode) -> String {
     let o = |v: Option<usize>| v.map_or(String::new(), |x| x.to_string());
     let f = |v: Option<Real>| v.map_or(String::new(), |x| format!("{x:.2}"));
+    let t3 = |v: Option<Real>| v.map_or(String::new(), |x| format!("{x:.3}"));
     let (s, t) = (e.episode.start, e.episode.target);
     format!(
-        "{},{radius},{i},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.4},{},{},{},{:.3},{},{},{:.3},{}",
+        "{},{radius},{i},{},{:.4},{:.4},{:.4},{},{:.4},{:.4},{:.4},{},{},{},{:.3},{},{},{:.3},{},{},{}",
         e.situation.name(),
         s.0,
         s.1.x,
@@ -703,6 +725,8 @@ pub fn csv_row(i: usize, radius: Real, e: &Table1Episode) -> String {
         o(e.ara_b.steps),
         e.ara_b.time_s,
         f(e.ara_b.eps_bound),
+        t3(e.ara_a.cpu_s),
+        t3(e.ara_b.cpu_s),
     )
 }
 
@@ -752,7 +776,13 @@ mod tests {
                 .line
                 .key(),
         );
-        assert!(first.is_some());
+        // The CPU clock's time is kept: what the limit counted, within the limit (plus the
+        // last expansion's overshoot).
+        let (a, b) = first.clone().unwrap();
+        for o in [a, b] {
+            let cpu = o.cpu_s.unwrap();
+            assert!(cpu > 0.0 && cpu < 0.1, "{cpu}");
+        }
         drop(cache);
         // A run killed while writing leaves a line cut short.
         let mut f = std::fs::OpenOptions::new()
@@ -817,6 +847,7 @@ mod tests {
         let o = AraOutcome {
             steps: Some(2),
             time_s: 0.5,
+            cpu_s: Some(0.25),
             eps_bound: Some(1.0),
             footsteps: vec![(crate::geom::Foot::Left, Pose2::new(0.1, 0.0, 0.0)); 2],
         };
@@ -824,5 +855,15 @@ mod tests {
         let lean = CachedAra::new(&o, false).outcome();
         assert!(lean.footsteps.is_empty());
         assert_eq!((lean.steps, lean.eps_bound), (o.steps, o.eps_bound));
+        // Lines written before `cpu_s` existed read back without it, and a line without a
+        // CPU time is written as they were.
+        let old: CachedAra =
+            serde_json::from_str(r#"{"steps":2,"time_s":0.5,"eps_bound":1.0,"footsteps":[]}"#)
+                .unwrap();
+        assert_eq!((old.steps, old.cpu_s), (Some(2), None));
+        assert!(!serde_json::to_string(&old).unwrap().contains("cpu_s"));
+        assert!(serde_json::to_string(&CachedAra::new(&o, false))
+            .unwrap()
+            .contains(r#""cpu_s":0.25"#));
     }
 }

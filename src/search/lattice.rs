@@ -429,9 +429,13 @@ pub struct AraPlan {
     pub eps_bound: Option<f64>,
     /// ARA* expansions.
     pub expansions: usize,
-    /// Whole call, heuristic set-up included.
+    /// Whole call, heuristic set-up included (wall clock).
     pub elapsed: Duration,
-    /// Heuristic set-up (grid, Dijkstra) and lattice tables.
+    /// Whole call on the configured clock ([`super::ara::AraConfig::clock`]): the thread's
+    /// CPU time for [`super::ara::Clock::ThreadCpu`] (what the time limit counts), else
+    /// `elapsed`.
+    pub clock_elapsed: Duration,
+    /// Heuristic set-up (grid, Dijkstra) and lattice tables, on the configured clock.
     pub setup: Duration,
     /// Every completed round with a solution, in order (first = first solution).
     pub history: Vec<AraImprovement>,
@@ -1352,7 +1356,8 @@ fn plan_ara_polygons(
                 eps_bound: Some(1.0),
                 expansions: 0,
                 elapsed,
-                setup: elapsed,
+                clock_elapsed: clock.elapsed(),
+                setup: clock.elapsed(),
                 history: vec![AraImprovement {
                     eps: 1.0,
                     cost: 0,
@@ -1531,6 +1536,7 @@ fn plan_ara_polygons(
         eps_bound: solution.eps_bound,
         expansions: stats.expansions,
         elapsed: began.elapsed(),
+        clock_elapsed: clock.elapsed(),
         setup,
         history,
     }))
