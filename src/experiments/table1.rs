@@ -173,7 +173,7 @@ fn ara(ep: &Scene, robot: &RobotConfig, set: FootstepSet, limit: AraBudget) -> A
     let failed = AraOutcome {
         steps: None,
         time_s: limit.time.as_secs_f64(),
-        cpu_s: cpu.then(|| limit.time.as_secs_f64()),
+        cpu_s: cpu.then_some(limit.time.as_secs_f64()),
         eps_bound: None,
         footsteps: Vec::new(),
     };
@@ -186,7 +186,7 @@ fn ara(ep: &Scene, robot: &RobotConfig, set: FootstepSet, limit: AraBudget) -> A
         Ok(Some(p)) => AraOutcome {
             steps: Some(p.steps()),
             time_s: p.elapsed.as_secs_f64(),
-            cpu_s: cpu.then(|| p.clock_elapsed.as_secs_f64()),
+            cpu_s: cpu.then_some(p.clock_elapsed.as_secs_f64()),
             eps_bound: p.eps_bound,
             footsteps: p.footsteps,
         },
