@@ -1350,14 +1350,16 @@ fn plan_ara_polygons(
         let a = wrap_angle(start_pose.theta - target_pose.theta).abs();
         if d < robot.distance_tolerance && a < robot.angle_tolerance() {
             let elapsed = began.elapsed();
+            // The whole call was set-up: one reading of the clock for both.
+            let on_clock = clock.elapsed();
             return Ok(Some(AraPlan {
                 footsteps: vec![start],
                 cost: 0,
                 eps_bound: Some(1.0),
                 expansions: 0,
                 elapsed,
-                clock_elapsed: clock.elapsed(),
-                setup: clock.elapsed(),
+                clock_elapsed: on_clock,
+                setup: on_clock,
                 history: vec![AraImprovement {
                     eps: 1.0,
                     cost: 0,
