@@ -17,6 +17,7 @@
 //! ```
 
 mod anytime;
+mod funnel;
 mod guide;
 mod lattice_search;
 mod optimize;

@@ -348,6 +348,46 @@ impl StepGeometry {
         }
     }
 
+    /// A lower bound on [`StepGeometry::gauge`] over the box of canonical steps
+    /// `lo ≤ d ≤ hi`: when it exceeds `1 + tol`, no step of the box is in the set. Exact
+    /// for the ellipsoids (each octant's norm grows with every `|d_k|`, so the minimum is
+    /// at the box's point nearest to zero coordinate by coordinate); for the polytope the
+    /// largest of the half-spaces' minima over the box (each linear, so exact per
+    /// half-space), which is at most the minimum of their maximum.
+    #[must_use]
+    pub fn gauge_lower_bound(&self, lo: [Real; 3], hi: [Real; 3]) -> Real {
+        match &self.kind {
+            Kind::Reference { .. } | Kind::Ellipsoid { .. } => {
+                self.gauge(std::array::from_fn(|k| 0.0_f64.clamp(lo[k], hi[k])))
+            }
+            Kind::Polytope { n, b } => {
+                let (l, h) = (self.to_scaled(lo), self.to_scaled(hi));
+                n.iter()
+                    .zip(b)
+                    .map(|(n, b)| (0..3).map(|k| (n[k] * l[k]).min(n[k] * h[k])).sum::<Real>() / b)
+                    .fold(0.0, Real::max)
+            }
+        }
+    }
+
+    /// Does every swing foot within `margin` of the canonical step `d` overlap the
+    /// support foot (grown by the clearance)? Tested with the swing foot's rectangle
+    /// shrunk by `margin` on every side: a rectangle within `margin` (position plus
+    /// rotation times the half-diagonal) of `d`'s contains the shrunk one. `false` when the
+    /// set cannot self-collide or `margin` swallows the foot.
+    #[must_use]
+    pub fn self_collides_all_within(&self, d: [Real; 3], margin: Real) -> bool {
+        let (hl, hw) = (self.half_length - margin, self.half_width - margin);
+        self.can_self_collide
+            && hl > 0.0
+            && hw > 0.0
+            && rects_overlap(
+                self.support_half,
+                Pose2::new(d[0], self.spacing + d[1], d[2]),
+                [hl, hw],
+            )
+    }
+
     /// Is the canonical step inside the set with a relative slack `tol` on the gauge?
     #[inline]
     #[must_use]
@@ -1284,6 +1324,56 @@ mod tests {
                 if !g.self_collides(c) {
                     prop_assert_eq!(p, c);
                 }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+
+        /// The gauge's lower bound over a box is at most the gauge at every point of the
+        /// box (sampled), and for the ellipsoids attained at the box's point nearest zero.
+        #[test]
+        fn gauge_lower_bound_bounds_the_box(
+            x in -0.12f64..0.12, y in -0.1f64..0.1, t in -0.8f64..0.8,
+            hx in 0.0f64..0.05, hy in 0.0f64..0.05, ht in 0.0f64..0.4,
+        ) {
+            use rand::{Rng, SeedableRng};
+            let (lo, hi) = ([x - hx, y - hy, t - ht], [x + hx, y + hy, t + ht]);
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(9);
+            for r in [RobotConfig::default(), nao_asym(), poly()] {
+                let g = StepGeometry::new(&r);
+                let lb = g.gauge_lower_bound(lo, hi);
+                for _ in 0..200 {
+                    let d: [Real; 3] = std::array::from_fn(|k| rng.random_range(lo[k]..=hi[k]));
+                    prop_assert!(g.gauge(d) >= lb - 1e-12, "{:?}: {} < {}", r.step_set, g.gauge(d), lb);
+                }
+                if !matches!(r.step_set, StepSet::Polytope { .. }) {
+                    let near: [Real; 3] = std::array::from_fn(|k| 0.0_f64.clamp(lo[k], hi[k]));
+                    prop_assert!((g.gauge(near) - lb).abs() < 1e-12);
+                }
+            }
+        }
+
+        /// A step whose shrunk foot overlaps the support foot has every step within the
+        /// margin overlapping it (sampled, position and rotation).
+        #[test]
+        fn self_collision_within_a_margin_holds_for_every_nearby_step(
+            x in -0.05f64..0.05, y in -0.06f64..0.02, t in -0.5f64..0.5, m in 0.0f64..0.02,
+        ) {
+            use rand::{Rng, SeedableRng};
+            let g = StepGeometry::new(&nao_asym());
+            prop_assume!(g.self_collides_all_within([x, y, t], m));
+            let rho = g.half_length.hypot(g.half_width);
+            let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(10);
+            for _ in 0..200 {
+                // Split the margin between position and rotation.
+                let share: Real = rng.random_range(0.0..=1.0);
+                let (r, a) = (share * m, (1.0 - share) * m / rho);
+                let phi: Real = rng.random_range(0.0..std::f64::consts::TAU);
+                let e = [r * phi.cos(), r * phi.sin(), a * if rng.random_bool(0.5) { 1.0 } else { -1.0 }];
+                let d = [x + e[0], y + e[1], t + e[2]];
+                prop_assert!(g.self_collides(d), "{:?} within {} of {:?}", d, m, [x, y, t]);
             }
         }
     }

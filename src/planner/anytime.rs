@@ -60,6 +60,7 @@
 //! exists there and the budget allows the search to finish, it is found; when the budget
 //! ends first, the result says so (`exhausted: false`).
 
+use super::funnel::Funnel;
 use super::guide::{carrot, path_length, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
 use super::optimize::{cut_for_completion, steps_left, Shortener};
@@ -358,11 +359,13 @@ impl Planner {
         }
         let ranked = rank(cands);
         let mut short: Vec<(Real, Vec<Footstep>, &'static str)> = Vec::new();
+        let mut attempts: Vec<(Vec<Footstep>, &'static str)> = Vec::new();
         for (v, f, tag) in ranked {
             if !v {
                 if let Some(e) = stopped_short(&robot, &f, scene.target.1) {
                     short.push((e, f.clone(), tag));
                 }
+                attempts.push((f.clone(), tag));
             }
             offer(f, v, tag, &mut best, &mut fallback);
         }
@@ -390,6 +393,23 @@ impl Planner {
                     &mut fallback,
                 );
             }
+        }
+
+        // 2b. Still nothing valid: the target's funnel (footsteps a few steps before it,
+        // searched backwards), joined by the roll-outs' valid prefixes. A target flanked
+        // by obstacles may be reachable only through a keyhole no roll-out lands in.
+        let mut funnel: Option<Funnel> = None;
+        if best.is_none() {
+            let fu = Funnel::build(&robot, &clip, scene, first_deadline);
+            let joined = attempts
+                .iter()
+                .filter_map(|(f, tag)| Some((fu.join_attempt(&robot, &clip, scene, f)?, *tag)))
+                .min_by_key(|(g, _)| g.len());
+            if let Some((g, tag)) = joined {
+                let v = ok(&g, true);
+                offer(g, v, &format!("{tag}+funnel"), &mut best, &mut fallback);
+            }
+            funnel = Some(fu);
         }
 
         // 3. Perturbed roll-outs; round a blocked way only for BLOCKED_LOOP_SHARE of the
@@ -428,7 +448,15 @@ impl Planner {
                 cands.push((f, r, "assistant-rollout"));
             }
             for (v, f, tag) in rank(cands) {
+                let joined = match (&funnel, v || best.is_some()) {
+                    (Some(fu), false) => fu.join_attempt(&robot, &clip, scene, &f),
+                    _ => None,
+                };
                 improved |= offer(f, v, tag, &mut best, &mut fallback);
+                if let Some(g) = joined {
+                    let v = ok(&g, true);
+                    improved |= offer(g, v, &format!("{tag}+funnel"), &mut best, &mut fallback);
+                }
             }
             if improved {
                 idle = 0;
@@ -518,7 +546,8 @@ impl Planner {
                         .map_or(Duration::ZERO, |e| e.saturating_duration_since(t0)),
                 )
             });
-            let (found, ex) = self.lattice_search(scene, opts.max_steps, remaining);
+            let (found, ex) =
+                self.lattice_search(scene, opts.max_steps, remaining, funnel.as_ref());
             exhausted = ex;
             if let Some(f) = found {
                 let v = ok(&f, true);
@@ -790,6 +819,29 @@ mod tests {
         assert!(Planner::new(&Model::embedded().unwrap())
             .with_assistant(&other)
             .is_err());
+    }
+
+    #[test]
+    fn a_target_reached_only_through_a_keyhole_is_planned_through_the_funnel() {
+        // NAO-like CLUTTER scene 56 of seed 7: the target's last stances lie in a narrow
+        // gap beside a ball; every roll-out circles short of it, and before the funnel
+        // neither the lattice search nor ARA* (30 s, either set) found a plan.
+        use crate::experiments::scenes::{generate, SceneKind};
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/nao-like");
+        let mut p = Planner::load(&dir).unwrap();
+        let s = generate(SceneKind::Clutter, p.robot(), 7, 56);
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(2),
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        assert!(a.plan.valid, "{:?}", a.plan.problems);
+        assert!(a.source.contains("+funnel"), "{}", a.source);
+        let robot = p.robot().clone();
+        assert!(crate::planner::check_scene_plan(&robot, &a.plan.footsteps, &s).is_empty());
+        let end = a.plan.footsteps[a.plan.footsteps.len() - 1];
+        assert_eq!(end.foot, s.target.0);
+        assert!((end.pose.position() - s.target.1.position()).norm() < robot.distance_tolerance);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The anytime planner's last resort: weighted best-first search over a footstep
 //! lattice with an exact final step (see [`super::anytime`] for its search space).
 
+use super::funnel::{stance_for, Funnel};
 use super::guide::Guide;
 use super::{action_lattice, Footstep, Planner};
 use crate::env::sim;
@@ -33,6 +34,7 @@ impl Planner {
         scene: &Scene,
         max_steps: usize,
         time: Option<Duration>,
+        funnel: Option<&Funnel>,
     ) -> (Option<Vec<Footstep>>, bool) {
         let t0 = Instant::now();
         let robot = &self.robot;
@@ -99,6 +101,10 @@ impl Planner {
                     stances.push(q.position());
                 }
             }
+        }
+        if let Some(fu) = funnel {
+            // The funnel's stances: a keyhole target's only approach.
+            stances.extend(fu.stance_positions(stance_foot));
         }
         if stances.is_empty() {
             stances.push(target.1.position());
@@ -175,6 +181,15 @@ impl Planner {
             }
             if g as usize >= max_steps {
                 continue;
+            }
+            // A step into the target's funnel (its chain ends on the target).
+            if let Some(fu) = funnel {
+                let here = Footstep { foot, pose };
+                if let Some((_, j)) = fu.join(robot, &self.clip, here) {
+                    let mut plan = rebuild(&nodes, k, None);
+                    plan.extend(fu.chain(j));
+                    return (Some(plan), false);
+                }
             }
             // A final step onto the target, or onto a pose within 80 % of the
             // tolerances (a target between obstacles may be reachable only off-centre).
@@ -302,24 +317,6 @@ fn dense_actions(robot: &crate::robot::RobotConfig) -> impl Iterator<Item = [Rea
     })
 }
 
-/// The pose of a `foot` support from which displacement `d` lands the other foot on
-/// `landing` (the inverse of [`sim::place_foot`]).
-fn stance_for(
-    robot: &crate::robot::RobotConfig,
-    landing: Pose2,
-    foot: Foot,
-    d: [Real; 3],
-) -> Pose2 {
-    let theta = wrap_angle(landing.theta - d[2]);
-    let (s, c) = theta.sin_cos();
-    let (u, v) = (d[0], d[1] + foot.sigma() * robot.feet_spacing);
-    Pose2::new(
-        landing.x - (c * u - s * v),
-        landing.y - (s * u + c * v),
-        theta,
-    )
-}
-
 fn ord(v: Real) -> i64 {
     // Priorities to 1e-6 steps; ties broken by insertion order through the index.
     (v * 1e6) as i64
@@ -394,7 +391,7 @@ mod tests {
                 0.5 * (start.y + target.y),
                 0.08,
             ));
-            let (f, _) = p.lattice_search(&s, 200, None);
+            let (f, _) = p.lattice_search(&s, 200, None, None);
             let f = f.expect("a plan");
             let problems = super::super::check_footsteps(&p.robot, &f, &s.circles, &s.polygons);
             assert!(problems.is_empty(), "{problems:?}");
