@@ -17,6 +17,7 @@
 //! ```
 
 mod anytime;
+pub mod certify;
 mod funnel;
 mod guide;
 mod lattice_search;

@@ -60,6 +60,7 @@
 //! exists there and the budget allows the search to finish, it is found; when the budget
 //! ends first, the result says so (`exhausted: false`).
 
+use super::certify::{self, Proof};
 use super::funnel::Funnel;
 use super::guide::{carrot, path_length, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
@@ -177,8 +178,9 @@ pub struct AnytimePlan {
     pub source: String,
     /// Improvement rounds run.
     pub rounds: u32,
-    /// Whether the lattice search (when it ran) explored its whole space: with no plan
-    /// found, `true` means there is none in the search space.
+    /// Whether the lattice search (when it ran) explored its whole space, or a proof
+    /// ([`certify`](super::certify)) showed that the scene has no plan at all: with no
+    /// plan found, `true` means there is none in the search space.
     pub exhausted: bool,
 }
 
@@ -187,6 +189,15 @@ pub struct AnytimePlan {
 fn stopped_short(robot: &RobotConfig, f: &[Footstep], target: Pose2) -> Option<Real> {
     let k = cut_for_completion(robot, f, target)?;
     Some(k as Real + steps_left(robot, f[k].pose, target))
+}
+
+/// The problem reported for a start proved trapped ([`certify::prove_first_step`]).
+fn trapped_start(scene: &Scene) -> String {
+    format!(
+        "no plan exists: the start is trapped: every feasible step of the {} foot from it \
+         meets an obstacle or the support foot (proved over the whole step set)",
+        scene.start.0.other()
+    )
 }
 
 impl Planner {
@@ -203,6 +214,36 @@ impl Planner {
         req.max_steps = opts.max_steps;
         req.allow_start_in_obstacle = opts.allow_start_in_obstacle;
         req.validate(&self.robot)?;
+        // A trapped start is proved in microseconds (and an open one found in fewer):
+        // no need to search.
+        let already_there = {
+            let obs = self.observe(scene.start, scene.target, &[]);
+            scene.start.0 == scene.target.0 && self.is_reached(&obs)
+        };
+        let start_proof = if already_there || scene.obstacle_count() == 0 {
+            Proof::Open
+        } else {
+            certify::prove_first_step(&self.robot, self.clip.geometry(), scene)
+        };
+        if start_proof == Proof::Blocked {
+            return Ok(AnytimePlan {
+                plan: Plan {
+                    steps: 0,
+                    footsteps: vec![Footstep {
+                        foot: scene.start.0,
+                        pose: scene.start.1,
+                    }],
+                    reached: false,
+                    valid: false,
+                    problems: vec![trapped_start(scene)],
+                },
+                first_valid: None,
+                elapsed: t0.elapsed(),
+                source: "none".to_string(),
+                rounds: 0,
+                exhausted: true,
+            });
+        }
         // The deadline moves once: a first valid plan found after it gets
         // LATE_PLAN_GRACE budgets of shortening (below, in `offer`).
         // A scene without obstacles stops at CLEAR_SCENE_SHARE of the budget.
@@ -534,9 +575,26 @@ impl Planner {
             }
         }
 
-        // 6. The lattice search when nothing valid was found.
+        // 6. Nothing valid: first the proof that no plan exists at all (the target's
+        // stances all blocked), then the lattice search.
         let mut exhausted = false;
+        let mut proved: Option<String> = None;
+        // (The start was proved open or undecided above.)
+        let mut stance_proof = Proof::Unknown;
         if best.is_none() {
+            stance_proof = certify::prove_stance(&robot, clip.geometry(), scene);
+            if stance_proof == Proof::Blocked {
+                proved = Some(format!(
+                    "no plan exists: the target cannot be stepped onto: every footstep of the \
+                     {} foot from which one feasible step lands the {} foot within the \
+                     tolerances of the target meets an obstacle (proved over the whole step set)",
+                    scene.target.0.other(),
+                    scene.target.0
+                ));
+            }
+            exhausted = proved.is_some();
+        }
+        if best.is_none() && proved.is_none() {
             // The completeness guarantee gets at least the (scene's) budget of its own,
             // and in any case up to the FIRST_PLAN_BUDGET_FACTOR deadline.
             let remaining = first_deadline.map(|d| {
@@ -574,25 +632,28 @@ impl Planner {
             }
         };
         let mut problems = check_footsteps(&robot, &footsteps, &scene.circles, &scene.polygons);
-        if source == "none" && !has_clear_first_step(&robot, scene) {
-            problems.push(format!(
-                "the start looks trapped: every feasible step of the {} foot from the start \
-                 meets an obstacle (on a dense sample of the steps: a narrower clear one \
-                 cannot be ruled out)",
-                scene.start.0.other()
-            ));
-        }
         // No valid plan: say why, as far as known (the attempt returned may still reach the
         // target through an obstacle).
-        if source == "none" && !has_clear_stance(&robot, scene) {
-            problems.push(format!(
-                "the target cannot be stepped onto: every {} footstep from which one feasible \
-                 step lands the {} foot on the target (sampled densely) meets an obstacle",
-                scene.target.0.other(),
-                scene.target.0
-            ));
+        if let Some(p) = proved {
+            problems.push(p);
         } else if source == "none" {
-            problems.push(if exhausted {
+            if start_proof == Proof::Unknown && !has_clear_first_step(&robot, scene) {
+                problems.push(format!(
+                    "the start looks trapped: every feasible step of the {} foot from the start \
+                     meets an obstacle (on a dense sample of the steps: a narrower clear one \
+                     cannot be ruled out)",
+                    scene.start.0.other()
+                ));
+            }
+            problems.push(if stance_proof == Proof::Unknown && !has_clear_stance(&robot, scene) {
+                format!(
+                    "the target cannot be stepped onto: every {} footstep from which one \
+                     feasible step lands the {} foot on the target (sampled densely) meets an \
+                     obstacle",
+                    scene.target.0.other(),
+                    scene.target.0
+                )
+            } else if exhausted {
                 "no plan exists in the planner's search space (the lattice search explored all of it)".to_string()
             } else if reached {
                 "no valid plan found within the budget".to_string()
@@ -890,10 +951,12 @@ mod tests {
             a.plan
                 .problems
                 .iter()
-                .any(|m| m.contains("start looks trapped")),
+                .any(|m| m.starts_with("no plan exists: the start is trapped")),
             "{:?}",
             a.plan.problems
         );
+        // Proved, so the lattice search was not run.
+        assert!(a.exhausted);
     }
 
     #[test]

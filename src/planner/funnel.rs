@@ -18,7 +18,7 @@
 //! is feasible by construction (the clip) and every chain footstep clear (checked), so a
 //! joined plan is valid when its forward part is.
 
-use super::Footstep;
+use super::{certify, Footstep};
 use crate::env::sim;
 use crate::geom::{wrap_angle, Foot, Pose2, Real};
 use crate::robot::RobotConfig;
@@ -36,7 +36,10 @@ const MAX_SAMPLES: usize = 120_000;
 const SAMPLES_PER_NODE: (usize, usize) = (24, 600);
 /// Share of the distance and angle tolerances within which level 0's landings lie (a
 /// plan is reached within the tolerances; the margin keeps it so under rounding).
-const LANDING_SHARE: Real = 0.9;
+const LANDING_SHARE: Real = 0.98;
+/// Stances the stance proof's subdivision adds to level 1, and its box budget.
+const WITNESSES: usize = 48;
+const WITNESS_BOXES: usize = 150_000;
 /// Merge cells: position (m) and heading (rad).
 const CELL_XY: Real = 0.01;
 const CELL_TH: Real = 0.04;
@@ -146,6 +149,34 @@ impl Funnel {
             }
         }
         let mut frontier: Vec<u32> = (0..nodes.len() as u32).collect();
+        // Level 1 from the stance proof's subdivision too: where the stances are a
+        // keyhole (a landing near the tolerances' edge, one narrow step) the sample of
+        // steps below misses them; the subdivision finds them (coarse to fine).
+        let mut witnesses = Vec::new();
+        for (q, g) in
+            certify::stance_witnesses(robot, clip.geometry(), scene, WITNESSES, WITNESS_BOXES)
+        {
+            let near = (g.position() - scene.target.1.position()).norm()
+                < LANDING_SHARE * robot.distance_tolerance
+                && wrap_angle(g.theta - scene.target.1.theta).abs()
+                    < LANDING_SHARE * robot.angle_tolerance();
+            if !near || !seen.insert(key(scene.target.0.other(), q)) {
+                continue;
+            }
+            nodes.push(Node {
+                foot: scene.target.0,
+                pose: g,
+                level: 0,
+                next: u32::MAX,
+            });
+            nodes.push(Node {
+                foot: scene.target.0.other(),
+                pose: q,
+                level: 1,
+                next: (nodes.len() - 1) as u32,
+            });
+            witnesses.push((nodes.len() - 1) as u32);
+        }
         let mut samples = 0usize;
         let mut seq = 0usize;
         'levels: for level in 1..=LEVELS {
@@ -155,7 +186,11 @@ impl Funnel {
             let levels_left = usize::from(LEVELS - level + 1);
             let per = ((MAX_SAMPLES - samples) / levels_left / frontier.len())
                 .clamp(SAMPLES_PER_NODE.0, SAMPLES_PER_NODE.1);
-            let mut next = Vec::new();
+            let mut next = if level == 1 {
+                std::mem::take(&mut witnesses)
+            } else {
+                Vec::new()
+            };
             for &n in &frontier {
                 if samples >= MAX_SAMPLES
                     || nodes.len() >= MAX_NODES

@@ -1,0 +1,559 @@
+//! Proofs that a scene has no plan at all, whatever the planner: the start is trapped
+//! (every feasible step from it lands on an obstacle), or the target cannot be stepped
+//! onto (every footstep of the other foot from which one feasible step lands within the
+//! tolerances of the target meets an obstacle).
+//!
+//! Both are claims about a continuum of footsteps, so they are proved by interval
+//! subdivision over boxes of footstep poses `(x, y, θ)`, not by sampling. A box is
+//! *done* when either
+//! - every pose in it meets an obstacle: the foot's rectangle at the box's centre,
+//!   shrunk on every side by the margin `m = ‖(hx, hy)‖ + ρ·hθ` (`h` the box's half
+//!   sizes, `ρ` the foot's half-diagonal), meets one. Every footprint of the box
+//!   contains that shrunk rectangle: a point of it moves by at most `m` from one pose of
+//!   the box to another;
+//! - or no pose in it is a feasible step: the displacements it would take fill a box
+//!   whose gauge, bounded below ([`StepGeometry::gauge_lower_bound`]), exceeds 1, or
+//!   (first steps) every one of them puts the swing foot on the support foot.
+//!
+//! Otherwise a box whose centre is a clear, feasible footstep is a witness (no proof:
+//! [`Proof::Open`]); any other box is halved along its widest side, down to
+//! [`MIN_HALF_XY`] and [`MAX_BOXES`] boxes ([`Proof::Unknown`] past them). A proof is
+//! exact up to floating-point rounding in the bounds (each widened by `1e-9`).
+
+use crate::env::sim;
+use crate::geom::{rect_circle_intersect_trig, wrap_angle, Foot, Pose2, Real};
+use crate::robot::RobotConfig;
+use crate::scene::{foot_collides_any, Scene};
+use crate::stepset::StepGeometry;
+use std::collections::VecDeque;
+
+/// What a proof attempt found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Proof {
+    /// Proved: no footstep of the kind exists.
+    Blocked,
+    /// A clear, feasible footstep of the kind exists (found).
+    Open,
+    /// Neither, within the proof's box budget ([`FIRST_STEP_BOXES`], [`STANCE_BOXES`]).
+    Unknown,
+}
+
+/// Most boxes [`prove_first_step`] examines (about 20 ms on a 2020s laptop core).
+pub const FIRST_STEP_BOXES: usize = 100_000;
+/// Most boxes [`prove_stance`] examines.
+pub const STANCE_BOXES: usize = 100_000;
+/// Boxes are not halved below this weighted half size (m); such a box left undecided
+/// makes the result [`Proof::Unknown`].
+pub const MIN_HALF: Real = 2.5e-4;
+/// Slack added to every bound (rounding).
+const SLACK: Real = 1e-9;
+
+/// A box of footstep poses `(x, y, θ)` (dimensions 0–2), and for [`prove_stance`] of
+/// landing offsets from the target `(x, y, θ)` (dimensions 3–5): centre and half sizes.
+#[derive(Debug, Clone, Copy)]
+struct PoseBox {
+    c: [Real; 6],
+    h: [Real; 6],
+}
+
+impl PoseBox {
+    fn pose(&self) -> Pose2 {
+        Pose2::new(self.c[0], self.c[1], self.c[2])
+    }
+}
+
+/// Does every footstep pose within `margin` of `pose` meet an obstacle (the rectangle
+/// shrunk by `margin` on every side meets one)?
+fn all_collide(robot: &RobotConfig, scene: &Scene, pose: Pose2, margin: Real) -> bool {
+    let (l, w) = (
+        robot.foot_length - 2.0 * margin,
+        robot.foot_width - 2.0 * margin,
+    );
+    if l <= 0.0 || w <= 0.0 {
+        return false;
+    }
+    let (s, c) = pose.theta.sin_cos();
+    scene
+        .circles
+        .iter()
+        .any(|o| rect_circle_intersect_trig(pose, s, c, l, w, o))
+        || scene.polygons.iter().any(|p| {
+            rect_circle_intersect_trig(pose, s, c, l, w, &p.bounding_circle())
+                && p.foot_collides_trig(pose, s, c, l, w)
+        })
+}
+
+/// The interval subdivision, coarse to fine: `infeasible(box, margin)` says no footstep
+/// of the box is a feasible one of the kind, `witness(box)` that the box's centre is one
+/// (called on clear centres only). A box is halved along the dimension whose half size,
+/// times its `weights`, is largest.
+#[allow(clippy::too_many_arguments)]
+fn subdivide(
+    robot: &RobotConfig,
+    scene: &Scene,
+    root: PoseBox,
+    weights: [Real; 6],
+    max_boxes: usize,
+    infeasible: impl Fn(&PoseBox, Real) -> bool,
+    witness: impl Fn(&PoseBox) -> bool,
+    witnesses: &mut Vec<PoseBox>,
+    max_witnesses: usize,
+) -> Proof {
+    let rho = (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width);
+    let mut queue = VecDeque::from([root]);
+    let mut boxes = 0;
+    let mut undecided = false;
+    while let Some(b) = queue.pop_front() {
+        boxes += 1;
+        if boxes > max_boxes {
+            undecided = true;
+            break;
+        }
+        let margin = b.h[0].hypot(b.h[1]) + rho * b.h[2] + SLACK;
+        if infeasible(&b, margin) {
+            continue;
+        }
+        let pose = b.pose();
+        if all_collide(robot, scene, pose, margin) {
+            continue;
+        }
+        if !foot_collides_any(robot, pose, &scene.circles, &scene.polygons) && witness(&b) {
+            witnesses.push(b);
+            if witnesses.len() >= max_witnesses {
+                break;
+            }
+            continue;
+        }
+        let sides: [Real; 6] = std::array::from_fn(|k| b.h[k] * weights[k]);
+        let k = (0..6).fold(0, |a, k| if sides[k] > sides[a] { k } else { a });
+        if sides[k] < MIN_HALF {
+            undecided = true;
+            if witnesses.is_empty() {
+                break;
+            }
+            continue;
+        }
+        let mut h = b.h;
+        h[k] *= 0.5;
+        for sgn in [-1.0, 1.0] {
+            let mut c = b.c;
+            c[k] += sgn * h[k];
+            queue.push_back(PoseBox { c, h });
+        }
+    }
+    if !witnesses.is_empty() {
+        Proof::Open
+    } else if undecided {
+        Proof::Unknown
+    } else {
+        Proof::Blocked
+    }
+}
+
+/// The canonical displacement box of real displacements `d ∈ [lo, hi]` taken from a
+/// `foot` support (the mirror flips `y` and `θ` for the left foot).
+fn canonical_box(foot: Foot, lo: [Real; 3], hi: [Real; 3]) -> ([Real; 3], [Real; 3]) {
+    let (a, b) = (sim::mirror(foot, lo), sim::mirror(foot, hi));
+    (
+        std::array::from_fn(|k| a[k].min(b[k])),
+        std::array::from_fn(|k| a[k].max(b[k])),
+    )
+}
+
+/// Can the first step leave the start? [`Proof::Blocked`]: every feasible step of the
+/// swing foot from `scene.start` lands on an obstacle (or on the support foot), so no
+/// plan exists.
+#[must_use]
+pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Scene) -> Proof {
+    let (foot, start) = scene.start;
+    let (lo, hi) = geometry.bounds();
+    // Landings lie within the set's bounds around the neutral place.
+    let (s, c) = start.theta.sin_cos();
+    let off = foot.sigma() * robot.feet_spacing;
+    let reach = lo[0]
+        .abs()
+        .max(hi[0].abs())
+        .hypot(lo[1].abs().max(hi[1].abs()));
+    let turn = lo[2].abs().max(hi[2].abs());
+    let root = PoseBox {
+        c: [
+            start.x - s * off,
+            start.y + c * off,
+            start.theta,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        h: [reach, reach, turn, 0.0, 0.0, 0.0],
+    };
+    let infeasible = |b: &PoseBox, margin: Real| {
+        // The displacement of the box's centre, in the support frame; the box's poses
+        // are within `‖(hx, hy)‖` and `hθ` of it (the start is exact).
+        let d = sim::displacement_between(robot, start, foot, b.pose());
+        let r = b.h[0].hypot(b.h[1]) + SLACK;
+        let t = b.h[2] + SLACK;
+        let (l, h) = canonical_box(
+            foot,
+            [d[0] - r, d[1] - r, d[2] - t],
+            [d[0] + r, d[1] + r, d[2] + t],
+        );
+        geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
+            || geometry.self_collides_all_within(sim::mirror(foot, d), margin)
+    };
+    let witness = |b: &PoseBox| {
+        let d = sim::displacement_between(robot, start, foot, b.pose());
+        geometry.feasible(sim::mirror(foot, d), 0.0)
+    };
+    let rho = (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width);
+    subdivide(
+        robot,
+        scene,
+        root,
+        [1.0, 1.0, rho, 0.0, 0.0, 0.0],
+        FIRST_STEP_BOXES,
+        infeasible,
+        witness,
+        &mut Vec::new(),
+        1,
+    )
+}
+
+/// Can the target be stepped onto? [`Proof::Blocked`]: every footstep of the other foot
+/// from which one feasible step lands the target foot within the tolerances of the
+/// target (distance and angle, as a plan is judged reached) meets an obstacle, and the
+/// start is no such footstep, so no plan exists. The boxes span the stance and the
+/// landing together (six dimensions).
+#[must_use]
+pub fn prove_stance(robot: &RobotConfig, geometry: &StepGeometry, scene: &Scene) -> Proof {
+    stance_search(robot, geometry, scene, 1, STANCE_BOXES).0
+}
+
+/// Clear stances from which one feasible step lands within the tolerances of the target,
+/// with their landings, as [`prove_stance`]'s subdivision finds them (coarse to fine,
+/// so spread over the region): at most `max` of them within `max_boxes` boxes. Where
+/// the stances are a keyhole a sample of steps misses, these find it.
+pub(crate) fn stance_witnesses(
+    robot: &RobotConfig,
+    geometry: &StepGeometry,
+    scene: &Scene,
+    max: usize,
+    max_boxes: usize,
+) -> Vec<(Pose2, Pose2)> {
+    let target = scene.target.1;
+    stance_search(robot, geometry, scene, max, max_boxes)
+        .1
+        .iter()
+        .map(|b| {
+            (
+                b.pose(),
+                Pose2::new(target.x + b.c[3], target.y + b.c[4], target.theta + b.c[5]),
+            )
+        })
+        .collect()
+}
+
+fn stance_search(
+    robot: &RobotConfig,
+    geometry: &StepGeometry,
+    scene: &Scene,
+    max_witnesses: usize,
+    max_boxes: usize,
+) -> (Proof, Vec<PoseBox>) {
+    let (tfoot, target) = scene.target;
+    let foot = tfoot.other();
+    let (start_foot, start) = scene.start;
+    let (dt, at) = (robot.distance_tolerance, robot.angle_tolerance());
+    // A landing offset from the target that counts as reached, and is clear.
+    let landing = |o: [Real; 3]| {
+        let g = Pose2::new(target.x + o[0], target.y + o[1], target.theta + o[2]);
+        (o[0].hypot(o[1]) < dt
+            && o[2].abs() < at
+            && !foot_collides_any(robot, g, &scene.circles, &scene.polygons))
+        .then_some(g)
+    };
+    if start_foot == tfoot
+        && (start.position() - target.position()).norm() < dt
+        && wrap_angle(start.theta - target.theta).abs() < at
+    {
+        // Already there: the empty plan.
+        return (Proof::Open, Vec::new());
+    }
+    let (lo, hi) = geometry.bounds();
+    let off = foot.sigma() * robot.feet_spacing;
+    // The stance is `g ∘ (neutral ∘ d)⁻¹`: within `dt + ‖(d_x, d_y + off)‖` of the target.
+    let arm = lo[0]
+        .abs()
+        .max(hi[0].abs())
+        .hypot(robot.feet_spacing + lo[1].abs().max(hi[1].abs()));
+    let turn = lo[2].abs().max(hi[2].abs());
+    // Metres per radian of the set, to weigh an angle's half size against a position's.
+    let per_rad = hi[0].max(hi[1]) / hi[2].max(1e-6);
+    let step_box = |b: &PoseBox| {
+        // For a stance q of the box and a landing g of it: the step is d_θ = g_θ − q_θ
+        // and (d_x, d_y + off) = R(−q_θ)(g − q).
+        let q = b.pose();
+        let g = target.position() + crate::geom::Vec2::new(b.c[3], b.c[4]);
+        let w = g - q.position();
+        let r_w = b.h[3].hypot(b.h[4]) + b.h[0].hypot(b.h[1]);
+        let (s, c) = q.theta.sin_cos();
+        let v = [c * w.x + s * w.y, -s * w.x + c * w.y - off];
+        let r = r_w + w.norm() * b.h[2] + SLACK;
+        let t0 = wrap_angle(target.theta + b.c[5] - q.theta);
+        let t = b.h[5] + b.h[2] + SLACK;
+        canonical_box(
+            foot,
+            [v[0] - r, v[1] - r, t0 - t],
+            [v[0] + r, v[1] + r, t0 + t],
+        )
+    };
+    let infeasible = |b: &PoseBox, _margin: Real| {
+        // Landings outside the tolerances are not reached.
+        let near = [
+            (b.c[3].abs() - b.h[3]).max(0.0),
+            (b.c[4].abs() - b.h[4]).max(0.0),
+        ];
+        if near[0].hypot(near[1]) >= dt || b.c[5].abs() - b.h[5] >= at {
+            return true;
+        }
+        let (l, h) = step_box(b);
+        geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
+    };
+    let witness = |b: &PoseBox| {
+        landing([b.c[3], b.c[4], b.c[5]]).is_some_and(|g| {
+            let d = sim::displacement_between(robot, b.pose(), foot, g);
+            geometry.feasible(sim::mirror(foot, d), 0.0)
+        })
+    };
+    let root = PoseBox {
+        c: [target.x, target.y, target.theta, 0.0, 0.0, 0.0],
+        h: [dt + arm, dt + arm, at + turn, dt, dt, at],
+    };
+    let rho = (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width);
+    let mut found = Vec::new();
+    let proof = subdivide(
+        robot,
+        scene,
+        root,
+        [1.0, 1.0, rho + arm + dt, 1.0, 1.0, per_rad],
+        max_boxes,
+        infeasible,
+        witness,
+        &mut found,
+        max_witnesses,
+    );
+    if proof == Proof::Blocked && start_foot == foot {
+        // The start may be the stance although it meets an obstacle (a start may): then
+        // the one-step plan from it is not ruled out.
+        let d_box = step_box(&PoseBox {
+            c: [start.x, start.y, start.theta, 0.0, 0.0, 0.0],
+            h: [0.0, 0.0, 0.0, dt, dt, at],
+        });
+        if geometry.gauge_lower_bound(d_box.0, d_box.1) <= 1.0 + SLACK {
+            return (Proof::Unknown, found);
+        }
+    }
+    (proof, found)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Circle;
+
+    fn geometry(robot: &RobotConfig) -> StepGeometry {
+        StepGeometry::new(robot)
+    }
+
+    /// Dense sample of the step set: is any step from the start clear?
+    fn sampled_first_step_clear(robot: &RobotConfig, scene: &Scene) -> bool {
+        let clip = sim::StepClip::new(robot);
+        let (foot, start) = scene.start;
+        let (s, c) = start.theta.sin_cos();
+        let (_, hi) = robot.action_box();
+        let n = 25;
+        let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
+        (0..n * n * n).any(|k| {
+            let a = [
+                v(k / (n * n)) * hi[0],
+                v(k / n % n) * hi[1],
+                v(k % n) * hi[2],
+            ];
+            let q = sim::place_foot(robot, start, s, c, foot, clip.clip(foot, a));
+            !foot_collides_any(robot, q, &scene.circles, &scene.polygons)
+        })
+    }
+
+    /// Dense sample of landings within the tolerances (to 99 % of them) and steps: is
+    /// any stance clear?
+    fn sampled_stance_clear(robot: &RobotConfig, scene: &Scene) -> bool {
+        let clip = sim::StepClip::new(robot);
+        let (tfoot, target) = scene.target;
+        let foot = tfoot.other();
+        let (_, hi) = robot.action_box();
+        let n = 13;
+        let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
+        let (dt, at) = (
+            0.99 * robot.distance_tolerance,
+            0.99 * robot.angle_tolerance(),
+        );
+        for i in 0..7 {
+            for j in 0..7 {
+                for k in 0..3 {
+                    let o = [
+                        dt * (Real::from(i) - 3.0) / 3.0,
+                        dt * (Real::from(j) - 3.0) / 3.0,
+                    ];
+                    if o[0].hypot(o[1]) > dt {
+                        continue;
+                    }
+                    let g = Pose2::new(
+                        target.x + o[0],
+                        target.y + o[1],
+                        target.theta + at * (Real::from(k) - 1.0),
+                    );
+                    if foot_collides_any(robot, g, &scene.circles, &scene.polygons) {
+                        continue;
+                    }
+                    let clear = (0..n * n * n).any(|m| {
+                        let a = [
+                            v(m / (n * n)) * hi[0],
+                            v(m / n % n) * hi[1],
+                            v(m % n) * hi[2],
+                        ];
+                        let q =
+                            crate::planner::funnel::stance_for(robot, g, foot, clip.clip(foot, a));
+                        !foot_collides_any(robot, q, &scene.circles, &scene.polygons)
+                    });
+                    if clear {
+                        return true;
+                    }
+                }
+            }
+        }
+        false
+    }
+
+    #[test]
+    fn a_start_beside_a_ball_is_proved_trapped_and_an_open_one_is_not() {
+        let robot = RobotConfig::default();
+        let g = geometry(&robot);
+        // The left foot stands beside a ball of radius 0.25 on its right: every step of
+        // the right foot lands in it (the paper's FO episodes have such starts).
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(0.0063, 0.0060, 1.4038)),
+            (Foot::Right, Pose2::new(2.0, 0.0, 0.0)),
+        );
+        s.circles.push(Circle::new(0.3, 0.0, 0.25));
+        assert_eq!(prove_first_step(&robot, &g, &s), Proof::Blocked);
+        assert!(!sampled_first_step_clear(&robot, &s));
+        s.circles[0] = Circle::new(0.6, 0.0, 0.25);
+        assert_eq!(prove_first_step(&robot, &g, &s), Proof::Open);
+        s.circles.clear();
+        assert_eq!(prove_first_step(&robot, &g, &s), Proof::Open);
+    }
+
+    #[test]
+    fn a_target_inside_a_ring_is_proved_unreachable() {
+        let robot = RobotConfig::default();
+        let g = geometry(&robot);
+        // The target foot on a clear spot ringed by balls: every stance lands on one.
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-2.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        for k in 0..12 {
+            let a = Real::from(k) * std::f64::consts::TAU / 12.0;
+            s.circles
+                .push(Circle::new(0.2 * a.cos(), 0.2 * a.sin(), 0.1));
+        }
+        assert_eq!(prove_stance(&robot, &g, &s), Proof::Blocked);
+        assert!(!sampled_stance_clear(&robot, &s));
+        s.circles.truncate(3);
+        assert_eq!(prove_stance(&robot, &g, &s), Proof::Open);
+    }
+
+    /// Soundness on random scenes: whenever a proof says blocked, a dense sample finds
+    /// no clear step either (a proof never contradicts a sampled witness).
+    #[test]
+    fn a_proof_never_contradicts_a_sampled_clear_step() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+        for robot in [
+            RobotConfig::default(),
+            crate::robot::RobotConfig {
+                step_set: crate::stepset::StepSet::AsymmetricEllipsoid {
+                    max_inward: 0.02,
+                    max_toe_in_deg: 10.0,
+                },
+                ..RobotConfig::default()
+            },
+        ] {
+            let g = geometry(&robot);
+            let (mut blocked, mut open) = (0, 0);
+            for _ in 0..60 {
+                let mut s = Scene::new(
+                    (
+                        Foot::Right,
+                        Pose2::new(0.0, 0.0, rng.random_range(-3.0..3.0)),
+                    ),
+                    (Foot::Left, Pose2::new(3.0, 0.0, 0.0)),
+                );
+                for _ in 0..rng.random_range(1..5) {
+                    s.circles.push(Circle::new(
+                        rng.random_range(-0.35..0.35),
+                        rng.random_range(-0.35..0.35),
+                        rng.random_range(0.05..0.25),
+                    ));
+                }
+                match prove_first_step(&robot, &g, &s) {
+                    Proof::Blocked => {
+                        blocked += 1;
+                        assert!(!sampled_first_step_clear(&robot, &s), "{s:?}");
+                    }
+                    Proof::Open => open += 1,
+                    Proof::Unknown => {}
+                }
+            }
+            assert!(blocked > 0 && open > 0, "{blocked} blocked, {open} open");
+        }
+    }
+
+    /// The same for the target's stances: random balls round the target.
+    #[test]
+    fn a_stance_proof_never_contradicts_a_sampled_clear_stance() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(12);
+        let robot = RobotConfig::default();
+        let g = geometry(&robot);
+        let (mut blocked, mut open) = (0, 0);
+        for _ in 0..80 {
+            let mut s = Scene::new(
+                (Foot::Right, Pose2::new(-3.0, 0.0, 0.0)),
+                (
+                    Foot::Left,
+                    Pose2::new(0.0, 0.0, rng.random_range(-3.0..3.0)),
+                ),
+            );
+            while s.circles.len() < rng.random_range(3..9) {
+                let c = Circle::new(
+                    rng.random_range(-0.35..0.35),
+                    rng.random_range(-0.35..0.35),
+                    rng.random_range(0.05..0.2),
+                );
+                // Keep the target itself clear.
+                if !foot_collides_any(&robot, s.target.1, &[c], &[]) {
+                    s.circles.push(c);
+                }
+            }
+            match prove_stance(&robot, &g, &s) {
+                Proof::Blocked => {
+                    blocked += 1;
+                    assert!(!sampled_stance_clear(&robot, &s), "{s:?}");
+                }
+                Proof::Open => open += 1,
+                Proof::Unknown => {}
+            }
+        }
+        assert!(blocked > 0 && open > 0, "{blocked} blocked, {open} open");
+    }
+}
