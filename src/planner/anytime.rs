@@ -40,9 +40,18 @@
 //!    scene with obstacles, for [`POLISH_SHARE`] of it without (NO: there the roll-outs
 //!    are near their shortest, and the latency target is 2 ms). A first valid plan found
 //!    late still gets [`LATE_PLAN_GRACE`] budgets.
-//! 6. **Last resort.** If no roll-out gave a valid plan, a best-first search over the
+//! 6. **Keyholes.** If no roll-out gave a valid plan, the target's *funnel*
+//!    ([`funnel`](super::funnel)): footsteps a few feasible steps before the target,
+//!    searched backwards from it; a roll-out's valid prefix that is one feasible step from
+//!    one of them joins it (`+funnel` in the source), as does any footstep of the lattice
+//!    search.
+//! 7. **Last resort.** If still nothing is valid, and the target is not proved impossible
+//!    to step onto ([`certify::prove_stance`]), a best-first search over the
 //!    footstep lattice ([`lattice_search`](super::lattice_search)) with the guide's distance
-//!    as cost-to-go.
+//!    as cost-to-go, ending on the target or in the funnel.
+//!
+//! A start proved trapped ([`certify::prove_first_step`], microseconds) is answered at
+//! once, without any search: no plan exists.
 //!
 //! Until a first valid plan exists, the roll-outs and the lattice search may use up to
 //! [`FIRST_PLAN_BUDGET_FACTOR`] budgets; once one exists, the loop stops at the budget
@@ -55,10 +64,13 @@
 //! **Search space and completeness.** The planner is complete over the lattice search's
 //! space: footstep sequences made of the lattice's displacements (the feasible set's
 //! boundary and interior on a 5 × 5 × 5 grid of the action box, clipped) from the start,
-//! ending with one exact step onto the target, with footstep poses merged per
-//! (2.5 cm, 2.5 cm, 7.5°, foot) cell, inside the scene's box grown by 1.5 m. If a plan
-//! exists there and the budget allows the search to finish, it is found; when the budget
-//! ends first, the result says so (`exhausted: false`).
+//! ending with one exact step onto the target (or a pose within 80 % of its tolerances)
+//! or with one feasible step into the funnel and its chain, with footstep poses merged
+//! per (2.5 cm, 2.5 cm, 7.5°, foot) cell, inside the scene's box grown by 1.5 m. If a
+//! plan exists there and the budget allows the search to finish, it is found; when the
+//! budget ends first, the result says so (`exhausted: false`). Beyond the search space,
+//! the two proofs of [`certify`] show when no plan exists at all (`exhausted: true`, and a
+//! problem that starts "no plan exists:").
 
 use super::certify::{self, Proof};
 use super::funnel::Funnel;

@@ -16,9 +16,15 @@
 //!   (first steps) every one of them puts the swing foot on the support foot.
 //!
 //! Otherwise a box whose centre is a clear, feasible footstep is a witness (no proof:
-//! [`Proof::Open`]); any other box is halved along its widest side, down to
-//! [`MIN_HALF_XY`] and [`MAX_BOXES`] boxes ([`Proof::Unknown`] past them). A proof is
-//! exact up to floating-point rounding in the bounds (each widened by `1e-9`).
+//! [`Proof::Open`]); any other box is halved along its widest side (weighted: an angle
+//! by how far it moves the foot), coarse to fine, down to [`MIN_HALF`] and
+//! [`FIRST_STEP_BOXES`] or [`STANCE_BOXES`] boxes ([`Proof::Unknown`] past them). For
+//! the target's stances the boxes span the stance and the landing within the
+//! tolerances together (six dimensions). A proof is exact up to floating-point rounding
+//! in the bounds (each widened by `1e-9`). Measured on generated scenes (Xeon, one
+//! core): a first-step proof takes under 5 µs in 99 % of scenes (at most 0.2 ms), a
+//! stance proof under 0.4 ms in 99 % (at most 18 ms); they run only where they can
+//! matter (the first step before any search, the stances when nothing valid was found).
 
 use crate::env::sim;
 use crate::geom::{rect_circle_intersect_trig, wrap_angle, Foot, Pose2, Real};
@@ -38,7 +44,7 @@ pub enum Proof {
     Unknown,
 }
 
-/// Most boxes [`prove_first_step`] examines (about 20 ms on a 2020s laptop core).
+/// Most boxes [`prove_first_step`] examines (about 14 ms, where a proof needs them all).
 pub const FIRST_STEP_BOXES: usize = 100_000;
 /// Most boxes [`prove_stance`] examines.
 pub const STANCE_BOXES: usize = 100_000;
