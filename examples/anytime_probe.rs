@@ -3,7 +3,8 @@
 //! with a long budget, and its latency (wall clock, one thread).
 //!
 //! ```sh
-//! # validity: scenes 0..N of seeds 0..S; each failure is retried with a 200 ms budget
+//! # validity: scenes 0..N of seeds 0..S (FIRST_SEED=K: seeds K..K+S); each failure is
+//! # retried with a 200 ms budget
 //! cargo run --release --example anytime_probe -- validity CLUTTER 8 100
 //! # steps at the default budget against a long one (ms), scenes LO..HI of seed S
 //! cargo run --release --example anytime_probe -- budget WALL 0 60 300 1
@@ -92,7 +93,9 @@ fn with_budget(ms: u64) -> AnytimeOptions {
 fn validity(planner: &mut Planner, kind: SceneKind, seeds: u64, n: u64) -> Result<()> {
     let (mut invalid, mut steps, mut valid) = (0, 0, 0);
     let mut lat = Vec::new();
-    for seed in 0..seeds {
+    // FIRST_SEED=K starts at seed K (fresh seeds, never tuned on).
+    let first: u64 = std::env::var("FIRST_SEED").map_or(Ok(0), |v| v.parse())?;
+    for seed in first..first + seeds {
         for i in 0..n {
             let s = generate(kind, planner.robot(), seed, i);
             let t = Instant::now();

@@ -198,6 +198,10 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
         let d = sim::displacement_between(robot, start, foot, b.pose());
         let r = b.h[0].hypot(b.h[1]) + SLACK;
         let t = b.h[2] + SLACK;
+        if d[2].abs() + t >= std::f64::consts::PI {
+            // The turn's interval would wrap round: no bound.
+            return false;
+        }
         let (l, h) = canonical_box(
             foot,
             [d[0] - r, d[1] - r, d[2] - t],
@@ -268,12 +272,17 @@ fn stance_search(
     let (tfoot, target) = scene.target;
     let foot = tfoot.other();
     let (start_foot, start) = scene.start;
-    let (dt, at) = (robot.distance_tolerance, robot.angle_tolerance());
+    // The tolerances, a little wider: the planner judges "reached" on the f32
+    // observation, whose rounding may accept a landing a hair beyond them.
+    let (dt, at) = (
+        robot.distance_tolerance * (1.0 + 1e-5),
+        robot.angle_tolerance() * (1.0 + 1e-5),
+    );
     // A landing offset from the target that counts as reached, and is clear.
     let landing = |o: [Real; 3]| {
         let g = Pose2::new(target.x + o[0], target.y + o[1], target.theta + o[2]);
-        (o[0].hypot(o[1]) < dt
-            && o[2].abs() < at
+        (o[0].hypot(o[1]) < robot.distance_tolerance
+            && o[2].abs() < robot.angle_tolerance()
             && !foot_collides_any(robot, g, &scene.circles, &scene.polygons))
         .then_some(g)
     };
@@ -322,6 +331,10 @@ fn stance_search(
             return true;
         }
         let (l, h) = step_box(b);
+        if l[2].abs().max(h[2].abs()) >= std::f64::consts::PI {
+            // The turn's interval would wrap round: no bound.
+            return false;
+        }
         geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
     };
     let witness = |b: &PoseBox| {
