@@ -68,6 +68,13 @@ impl PoseBox {
     }
 }
 
+/// How far a point of the foot moves between the box's centre and any of its poses:
+/// `‖(hx, hy)‖ + ρ·hθ`, `ρ` the foot's half-diagonal.
+fn box_margin(robot: &RobotConfig, b: &PoseBox) -> Real {
+    let rho = (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width);
+    b.h[0].hypot(b.h[1]) + rho * b.h[2] + SLACK
+}
+
 /// Does every footstep pose within `margin` of `pose` meet an obstacle (the rectangle
 /// shrunk by `margin` on every side meets one)?
 fn all_collide(robot: &RobotConfig, scene: &Scene, pose: Pose2, margin: Real) -> bool {
@@ -105,7 +112,6 @@ fn subdivide(
     witnesses: &mut Vec<PoseBox>,
     max_witnesses: usize,
 ) -> Proof {
-    let rho = (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width);
     let mut queue = VecDeque::from([root]);
     let mut boxes = 0;
     let mut undecided = false;
@@ -115,7 +121,7 @@ fn subdivide(
             undecided = true;
             break;
         }
-        let margin = b.h[0].hypot(b.h[1]) + rho * b.h[2] + SLACK;
+        let margin = box_margin(robot, &b);
         if infeasible(&b, margin) {
             continue;
         }
@@ -166,6 +172,81 @@ fn canonical_box(foot: Foot, lo: [Real; 3], hi: [Real; 3]) -> ([Real; 3], [Real;
     )
 }
 
+/// No pose of the box is a feasible first step from `scene.start`: the displacements
+/// its poses would take (within `‖(hx, hy)‖` and `hθ` of the centre's: the start is
+/// exact) are all outside the step set, or all put the swing foot on the support foot.
+fn first_step_infeasible(
+    robot: &RobotConfig,
+    geometry: &StepGeometry,
+    scene: &Scene,
+    b: &PoseBox,
+    margin: Real,
+) -> bool {
+    let (foot, start) = scene.start;
+    let d = sim::displacement_between(robot, start, foot, b.pose());
+    let r = b.h[0].hypot(b.h[1]) + SLACK;
+    let t = b.h[2] + SLACK;
+    if d[2].abs() + t >= std::f64::consts::PI {
+        // The turn's interval would wrap round: no bound.
+        return false;
+    }
+    let (l, h) = canonical_box(
+        foot,
+        [d[0] - r, d[1] - r, d[2] - t],
+        [d[0] + r, d[1] + r, d[2] + t],
+    );
+    geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
+        || geometry.self_collides_all_within(sim::mirror(foot, d), margin)
+}
+
+/// The canonical displacements of every step from a stance of the box onto a landing of
+/// it (the target offset by the box's dimensions 3–5), as a box: for a stance `q` and a
+/// landing `g`, `d_θ = g_θ − q_θ` and `(d_x, d_y + off) = R(−q_θ)(g − q)`; the
+/// rotation moves `g − q` by at most `‖g − q‖·hθ`.
+fn stance_step_box(robot: &RobotConfig, scene: &Scene, b: &PoseBox) -> ([Real; 3], [Real; 3]) {
+    let (tfoot, target) = scene.target;
+    let foot = tfoot.other();
+    let off = foot.sigma() * robot.feet_spacing;
+    let q = b.pose();
+    let g = target.position() + crate::geom::Vec2::new(b.c[3], b.c[4]);
+    let w = g - q.position();
+    let r_w = b.h[3].hypot(b.h[4]) + b.h[0].hypot(b.h[1]);
+    let (s, c) = q.theta.sin_cos();
+    let v = [c * w.x + s * w.y, -s * w.x + c * w.y - off];
+    let r = r_w + w.norm() * b.h[2] + SLACK;
+    let t0 = wrap_angle(target.theta + b.c[5] - q.theta);
+    let t = b.h[5] + b.h[2] + SLACK;
+    canonical_box(
+        foot,
+        [v[0] - r, v[1] - r, t0 - t],
+        [v[0] + r, v[1] + r, t0 + t],
+    )
+}
+
+/// No (stance, landing) of the box is a feasible last step to a reached landing: the
+/// landings are all outside the tolerances `dt`, `at`, or the steps all outside the set.
+fn stance_infeasible(
+    robot: &RobotConfig,
+    geometry: &StepGeometry,
+    scene: &Scene,
+    b: &PoseBox,
+    (dt, at): (Real, Real),
+) -> bool {
+    let near = [
+        (b.c[3].abs() - b.h[3]).max(0.0),
+        (b.c[4].abs() - b.h[4]).max(0.0),
+    ];
+    if near[0].hypot(near[1]) >= dt || b.c[5].abs() - b.h[5] >= at {
+        return true;
+    }
+    let (l, h) = stance_step_box(robot, scene, b);
+    if l[2].abs().max(h[2].abs()) >= std::f64::consts::PI {
+        // The turn's interval would wrap round: no bound.
+        return false;
+    }
+    geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
+}
+
 /// Can the first step leave the start? [`Proof::Blocked`]: every feasible step of the
 /// swing foot from `scene.start` lands on an obstacle (or on the support foot), so no
 /// plan exists.
@@ -192,24 +273,8 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
         ],
         h: [reach, reach, turn, 0.0, 0.0, 0.0],
     };
-    let infeasible = |b: &PoseBox, margin: Real| {
-        // The displacement of the box's centre, in the support frame; the box's poses
-        // are within `‖(hx, hy)‖` and `hθ` of it (the start is exact).
-        let d = sim::displacement_between(robot, start, foot, b.pose());
-        let r = b.h[0].hypot(b.h[1]) + SLACK;
-        let t = b.h[2] + SLACK;
-        if d[2].abs() + t >= std::f64::consts::PI {
-            // The turn's interval would wrap round: no bound.
-            return false;
-        }
-        let (l, h) = canonical_box(
-            foot,
-            [d[0] - r, d[1] - r, d[2] - t],
-            [d[0] + r, d[1] + r, d[2] + t],
-        );
-        geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
-            || geometry.self_collides_all_within(sim::mirror(foot, d), margin)
-    };
+    let infeasible =
+        |b: &PoseBox, margin: Real| first_step_infeasible(robot, geometry, scene, b, margin);
     let witness = |b: &PoseBox| {
         let d = sim::displacement_between(robot, start, foot, b.pose());
         geometry.feasible(sim::mirror(foot, d), 0.0)
@@ -294,7 +359,6 @@ fn stance_search(
         return (Proof::Open, Vec::new());
     }
     let (lo, hi) = geometry.bounds();
-    let off = foot.sigma() * robot.feet_spacing;
     // The stance is `g ∘ (neutral ∘ d)⁻¹`: within `dt + ‖(d_x, d_y + off)‖` of the target.
     let arm = lo[0]
         .abs()
@@ -303,40 +367,8 @@ fn stance_search(
     let turn = lo[2].abs().max(hi[2].abs());
     // Metres per radian of the set, to weigh an angle's half size against a position's.
     let per_rad = hi[0].max(hi[1]) / hi[2].max(1e-6);
-    let step_box = |b: &PoseBox| {
-        // For a stance q of the box and a landing g of it: the step is d_θ = g_θ − q_θ
-        // and (d_x, d_y + off) = R(−q_θ)(g − q).
-        let q = b.pose();
-        let g = target.position() + crate::geom::Vec2::new(b.c[3], b.c[4]);
-        let w = g - q.position();
-        let r_w = b.h[3].hypot(b.h[4]) + b.h[0].hypot(b.h[1]);
-        let (s, c) = q.theta.sin_cos();
-        let v = [c * w.x + s * w.y, -s * w.x + c * w.y - off];
-        let r = r_w + w.norm() * b.h[2] + SLACK;
-        let t0 = wrap_angle(target.theta + b.c[5] - q.theta);
-        let t = b.h[5] + b.h[2] + SLACK;
-        canonical_box(
-            foot,
-            [v[0] - r, v[1] - r, t0 - t],
-            [v[0] + r, v[1] + r, t0 + t],
-        )
-    };
-    let infeasible = |b: &PoseBox, _margin: Real| {
-        // Landings outside the tolerances are not reached.
-        let near = [
-            (b.c[3].abs() - b.h[3]).max(0.0),
-            (b.c[4].abs() - b.h[4]).max(0.0),
-        ];
-        if near[0].hypot(near[1]) >= dt || b.c[5].abs() - b.h[5] >= at {
-            return true;
-        }
-        let (l, h) = step_box(b);
-        if l[2].abs().max(h[2].abs()) >= std::f64::consts::PI {
-            // The turn's interval would wrap round: no bound.
-            return false;
-        }
-        geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
-    };
+    let infeasible =
+        |b: &PoseBox, _margin: Real| stance_infeasible(robot, geometry, scene, b, (dt, at));
     let witness = |b: &PoseBox| {
         landing([b.c[3], b.c[4], b.c[5]]).is_some_and(|g| {
             let d = sim::displacement_between(robot, b.pose(), foot, g);
@@ -363,10 +395,14 @@ fn stance_search(
     if proof == Proof::Blocked && start_foot == foot {
         // The start may be the stance although it meets an obstacle (a start may): then
         // the one-step plan from it is not ruled out.
-        let d_box = step_box(&PoseBox {
-            c: [start.x, start.y, start.theta, 0.0, 0.0, 0.0],
-            h: [0.0, 0.0, 0.0, dt, dt, at],
-        });
+        let d_box = stance_step_box(
+            robot,
+            scene,
+            &PoseBox {
+                c: [start.x, start.y, start.theta, 0.0, 0.0, 0.0],
+                h: [0.0, 0.0, 0.0, dt, dt, at],
+            },
+        );
         if geometry.gauge_lower_bound(d_box.0, d_box.1) <= 1.0 + SLACK {
             return (Proof::Unknown, found);
         }
@@ -542,8 +578,30 @@ mod tests {
     fn a_stance_proof_never_contradicts_a_sampled_clear_stance() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(12);
-        let robot = RobotConfig::default();
-        let g = geometry(&robot);
+        for robot in [
+            RobotConfig::default(),
+            // The NAO-like robot: its asymmetric set, feet that may touch.
+            crate::robot::RobotConfig {
+                foot_length: 0.16,
+                foot_width: 0.09,
+                feet_spacing: 0.10,
+                max_forward: 0.06,
+                max_backward: 0.04,
+                max_lateral: 0.05,
+                max_rotation_deg: 25.0,
+                step_set: crate::stepset::StepSet::AsymmetricEllipsoid {
+                    max_inward: 0.02,
+                    max_toe_in_deg: 10.0,
+                },
+                ..RobotConfig::default()
+            },
+        ] {
+            stance_soundness(&robot, &mut rng);
+        }
+    }
+
+    fn stance_soundness(robot: &RobotConfig, rng: &mut impl rand::Rng) {
+        let g = geometry(robot);
         let (mut blocked, mut open) = (0, 0);
         for _ in 0..80 {
             let mut s = Scene::new(
@@ -553,26 +611,186 @@ mod tests {
                     Pose2::new(0.0, 0.0, rng.random_range(-3.0..3.0)),
                 ),
             );
-            while s.circles.len() < rng.random_range(3..9) {
+            let n = rng.random_range(3..9);
+            while s.circles.len() < n {
                 let c = Circle::new(
                     rng.random_range(-0.35..0.35),
                     rng.random_range(-0.35..0.35),
                     rng.random_range(0.05..0.2),
                 );
                 // Keep the target itself clear.
-                if !foot_collides_any(&robot, s.target.1, &[c], &[]) {
+                if !foot_collides_any(robot, s.target.1, &[c], &[]) {
                     s.circles.push(c);
                 }
             }
-            match prove_stance(&robot, &g, &s) {
+            match prove_stance(robot, &g, &s) {
                 Proof::Blocked => {
                     blocked += 1;
-                    assert!(!sampled_stance_clear(&robot, &s), "{s:?}");
+                    assert!(!sampled_stance_clear(robot, &s), "{s:?}");
                 }
                 Proof::Open => open += 1,
                 Proof::Unknown => {}
             }
         }
         assert!(blocked > 0 && open > 0, "{blocked} blocked, {open} open");
+    }
+
+    fn nao_like() -> RobotConfig {
+        crate::robot::RobotConfig {
+            foot_length: 0.16,
+            foot_width: 0.09,
+            feet_spacing: 0.10,
+            max_forward: 0.06,
+            max_backward: 0.04,
+            max_lateral: 0.05,
+            max_rotation_deg: 25.0,
+            step_set: crate::stepset::StepSet::AsymmetricEllipsoid {
+                max_inward: 0.02,
+                max_toe_in_deg: 10.0,
+            },
+            ..RobotConfig::default()
+        }
+    }
+
+    /// A random pose of the box (dimensions 0–2) and landing offset (3–5).
+    fn sample_in(b: &PoseBox, rng: &mut impl rand::Rng) -> [Real; 6] {
+        std::array::from_fn(|k| b.c[k] + b.h[k] * rng.random_range(-1.0..=1.0))
+    }
+
+    /// The lemmas the proofs stand on, each checked on random boxes against random
+    /// poses inside them: (1) a box `all_collide` accepts has every footprint on an
+    /// obstacle; (2) a box `first_step_infeasible` accepts has no feasible first step;
+    /// (3) a box `stance_infeasible` accepts has no feasible last step onto a reached
+    /// landing. Each lemma is exercised (enough boxes accepted) and would catch a margin
+    /// or a bound made too small.
+    #[test]
+    fn the_box_lemmas_hold_for_every_pose_in_the_box() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(13);
+        for robot in [RobotConfig::default(), nao_like()] {
+            let geo = geometry(&robot);
+            let (mut collide, mut first, mut stance) = (0, 0, 0);
+            for _ in 0..3000 {
+                let mut s = Scene::new(
+                    (
+                        Foot::Right,
+                        Pose2::new(0.0, 0.0, rng.random_range(-3.0..3.0)),
+                    ),
+                    (
+                        Foot::Left,
+                        Pose2::new(
+                            rng.random_range(-0.1..0.1),
+                            rng.random_range(0.0..0.2),
+                            rng.random_range(-3.0..3.0),
+                        ),
+                    ),
+                );
+                s.circles.push(Circle::new(
+                    rng.random_range(-0.3..0.3),
+                    rng.random_range(-0.3..0.3),
+                    rng.random_range(0.03..0.2),
+                ));
+                s.polygons.push(
+                    crate::geom::ConvexPolygon::new(vec![
+                        crate::geom::Vec2::new(0.05, -0.25),
+                        crate::geom::Vec2::new(0.25, -0.2),
+                        crate::geom::Vec2::new(0.1, -0.05),
+                    ])
+                    .unwrap(),
+                );
+                let h = [
+                    rng.random_range(0.0..0.03),
+                    rng.random_range(0.0..0.03),
+                    rng.random_range(0.0..0.3),
+                    rng.random_range(0.0..0.03),
+                    rng.random_range(0.0..0.03),
+                    rng.random_range(0.0..0.1),
+                ];
+                let b = PoseBox {
+                    c: [
+                        rng.random_range(-0.3..0.3),
+                        rng.random_range(-0.3..0.3),
+                        rng.random_range(-3.0..3.0),
+                        rng.random_range(-0.06..0.06),
+                        rng.random_range(-0.06..0.06),
+                        rng.random_range(-0.1..0.1),
+                    ],
+                    h,
+                };
+                if all_collide(&robot, &s, b.pose(), box_margin(&robot, &b)) {
+                    collide += 1;
+                    for _ in 0..40 {
+                        let p = sample_in(&b, &mut rng);
+                        let q = Pose2::new(p[0], p[1], p[2]);
+                        assert!(
+                            foot_collides_any(&robot, q, &s.circles, &s.polygons),
+                            "{b:?} {q:?}"
+                        );
+                    }
+                }
+                // First steps: boxes near the neutral place of the start.
+                let (foot, start) = s.start;
+                let nb = PoseBox {
+                    c: [
+                        b.c[0] * 0.4 - start.theta.sin() * foot.sigma() * robot.feet_spacing,
+                        b.c[1] * 0.4 + start.theta.cos() * foot.sigma() * robot.feet_spacing,
+                        start.theta + b.c[2] * 0.2,
+                        0.0,
+                        0.0,
+                        0.0,
+                    ],
+                    h: [h[0], h[1], h[2], 0.0, 0.0, 0.0],
+                };
+                if first_step_infeasible(&robot, &geo, &s, &nb, box_margin(&robot, &nb)) {
+                    first += 1;
+                    for _ in 0..40 {
+                        let p = sample_in(&nb, &mut rng);
+                        let d = sim::displacement_between(
+                            &robot,
+                            start,
+                            foot,
+                            Pose2::new(p[0], p[1], p[2]),
+                        );
+                        let c = sim::mirror(foot, d);
+                        assert!(
+                            !(geo.contains(c, 1e-9) && !geo.self_collides(c)),
+                            "{nb:?} {p:?}"
+                        );
+                    }
+                }
+                // Last steps: stances near the target, landings within the tolerances.
+                let (tfoot, target) = s.target;
+                let sb = PoseBox {
+                    c: [
+                        target.x + b.c[0] * 0.6,
+                        target.y + b.c[1] * 0.6,
+                        target.theta + b.c[2] * 0.2,
+                        b.c[3],
+                        b.c[4],
+                        b.c[5],
+                    ],
+                    h,
+                };
+                let tol = (robot.distance_tolerance, robot.angle_tolerance());
+                if stance_infeasible(&robot, &geo, &s, &sb, tol) {
+                    stance += 1;
+                    for _ in 0..40 {
+                        let p = sample_in(&sb, &mut rng);
+                        if p[3].hypot(p[4]) >= tol.0 || p[5].abs() >= tol.1 {
+                            continue;
+                        }
+                        let g = Pose2::new(target.x + p[3], target.y + p[4], target.theta + p[5]);
+                        let q = Pose2::new(p[0], p[1], p[2]);
+                        let d = sim::displacement_between(&robot, q, tfoot.other(), g);
+                        let c = sim::mirror(tfoot.other(), d);
+                        assert!(!geo.contains(c, 1e-9), "{sb:?} {p:?}");
+                    }
+                }
+            }
+            assert!(
+                collide > 100 && first > 100 && stance > 100,
+                "{collide} {first} {stance}"
+            );
+        }
     }
 }
