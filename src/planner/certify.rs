@@ -576,7 +576,7 @@ mod tests {
     /// The same for the target's stances: random balls round the target.
     #[test]
     fn a_stance_proof_never_contradicts_a_sampled_clear_stance() {
-        use rand::{Rng, SeedableRng};
+        use rand::SeedableRng;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(12);
         for robot in [
             RobotConfig::default(),
@@ -753,7 +753,7 @@ mod tests {
                         );
                         let c = sim::mirror(foot, d);
                         assert!(
-                            !(geo.contains(c, 1e-9) && !geo.self_collides(c)),
+                            !geo.contains(c, 1e-9) || geo.self_collides(c),
                             "{nb:?} {p:?}"
                         );
                     }
