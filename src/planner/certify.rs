@@ -667,7 +667,24 @@ mod tests {
     fn the_box_lemmas_hold_for_every_pose_in_the_box() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(13);
-        for robot in [RobotConfig::default(), nao_like()] {
+        // A polytope step set too (a box with cut corners, as in `stepset`'s tests).
+        let poly = RobotConfig {
+            step_set: crate::stepset::StepSet::Polytope {
+                halfspaces: vec![
+                    [1.0, 0.0, 0.0, 0.06],
+                    [-1.0, 0.0, 0.0, 0.04],
+                    [0.0, 1.0, 0.0, 0.05],
+                    [0.0, -1.0, 0.0, 0.02],
+                    [0.0, 0.0, 1.0, 0.4],
+                    [0.0, 0.0, -1.0, 0.2],
+                    [1.0, 0.0, 0.1, 0.07],
+                    [1.0, 1.0, 0.0, 0.09],
+                    [-0.5, 0.3, -0.2, 0.05],
+                ],
+            },
+            ..nao_like()
+        };
+        for robot in [RobotConfig::default(), nao_like(), poly] {
             let geo = geometry(&robot);
             let (mut collide, mut first, mut stance) = (0, 0, 0);
             for _ in 0..3000 {
