@@ -105,7 +105,9 @@ pub struct SceneForecast {
     /// the critic can read — at most one circle, no polygon, the target within the
     /// training scenes' distance; `"planner"`: the steps of the anytime planner's plan
     /// (budget [`SCENE_FORECAST_BUDGET_MS`]), used otherwise, since the critic sees only
-    /// the nearest obstacle and extrapolates badly beyond its training range.
+    /// the nearest obstacle and extrapolates badly beyond its training range; `"proof"`:
+    /// no plan exists, the start being proved trapped
+    /// ([`crate::planner::certify::prove_first_step`]), and the steps are ∞.
     pub method: &'static str,
     /// Is the target within the distance the model was trained on?
     pub in_training_range: bool,
@@ -127,6 +129,17 @@ impl Planner {
         (scene.target.1.position() - scene.start.1.position()).norm() <= self.trained_distance
     }
 
+    /// Is the scene's start proved trapped (every feasible first step meets an obstacle
+    /// or the support foot, [`crate::planner::certify::prove_first_step`]; microseconds),
+    /// so that no plan exists? `false` when the start is already on the target.
+    #[must_use]
+    pub fn start_proved_trapped(&self, scene: &crate::scene::Scene) -> bool {
+        scene.obstacle_count() > 0
+            && !self.is_reached(&self.observe(scene.start, scene.target, &[]))
+            && crate::planner::certify::prove_first_step(&self.robot, self.clip.geometry(), scene)
+                == crate::planner::certify::Proof::Blocked
+    }
+
     /// Can the critic read this scene: at most one circle, no polygon, the target within
     /// the training distance? (Where it cannot, [`Planner::forecast_scene`] plans.)
     #[must_use]
@@ -142,6 +155,15 @@ impl Planner {
     pub fn forecast_scene(&mut self, scene: &crate::scene::Scene) -> crate::Result<SceneForecast> {
         scene.validate(&self.robot, false)?;
         let in_range = self.in_training_range(scene);
+        if self.start_proved_trapped(scene) {
+            // No plan exists: the critic would extrapolate a number, the planner say ∞
+            // after its budget; the proof says it in microseconds.
+            return Ok(SceneForecast {
+                steps: Real::INFINITY,
+                method: "proof",
+                in_training_range: in_range,
+            });
+        }
         if self.critic_sees(scene) {
             let f = self.forecast(scene.start, scene.target, &scene.circles);
             return Ok(SceneForecast {

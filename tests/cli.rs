@@ -234,3 +234,34 @@ fn a_closed_stdout_pipe_is_not_a_panic() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(!err.contains("Broken pipe"), "{err}");
 }
+
+/// A start beside a ball from which every step lands in it (the paper's FO episodes draw
+/// such starts): `plan` and `forecast` both say at once that no plan exists, proved,
+/// instead of searching or extrapolating a number.
+#[test]
+fn a_trapped_start_is_proved_by_plan_and_forecast() {
+    let args = [
+        "--start",
+        "0.0063,0.0060,80.43,left",
+        "--target",
+        "2,0,0,right",
+        "--obstacle",
+        "0.3,0,0.25",
+        "--json",
+    ];
+    let out = bin().arg("plan").args(args).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "an invalid plan exits 1");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["valid"], false);
+    assert_eq!(v["steps"], 0);
+    assert_eq!(v["forecast_method"], "proof");
+    assert!(v["forecast_steps"].is_null());
+    let p = v["problems"][0].as_str().unwrap();
+    assert!(p.starts_with("no plan exists: the start is trapped"), "{p}");
+    let out = bin().arg("forecast").args(args).output().unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["candidates"][0]["method"], "proof");
+    assert!(v["candidates"][0]["forecast_steps"].is_null());
+    assert!(v["best"].is_null());
+}

@@ -50,6 +50,9 @@ typedef enum {
   // The steps of an anytime plan (3 ms budget): the critic sees only the nearest
   // obstacle and extrapolates badly beyond its training range.
   FSN_FORECAST_METHOD_PLANNER = 1,
+  // No plan exists: the start is proved trapped (every feasible first step meets an
+  // obstacle or the support foot); `steps` is infinite.
+  FSN_FORECAST_METHOD_PROOF = 2,
 } FsnForecastMethod;
 
 // A trained model (opaque).

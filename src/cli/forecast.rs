@@ -28,7 +28,10 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
     let mut fcs = Vec::new();
     let best;
     let mut methods = Vec::new();
-    if scenes.iter().all(|s| planner.critic_sees(s)) {
+    if scenes
+        .iter()
+        .all(|s| planner.critic_sees(s) && !planner.start_proved_trapped(s))
+    {
         let (f, b) = planner.forecast_candidates(sc.start, &sc.targets, &sc.obstacles);
         fcs = f;
         best = b;
@@ -66,6 +69,8 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
         for (i, ((t, f), m)) in sc.targets.iter().zip(&fcs).zip(&methods).enumerate() {
             let what = if f.steps.is_finite() {
                 format!("{:.1} steps", f.steps)
+            } else if m.0 == "proof" {
+                "no plan exists (the start is trapped)".to_string()
             } else {
                 "no plan found within the budget".to_string()
             };

@@ -204,6 +204,9 @@ pub enum FsnForecastMethod {
     /// The steps of an anytime plan (3 ms budget): the critic sees only the nearest
     /// obstacle and extrapolates badly beyond its training range.
     Planner = 1,
+    /// No plan exists: the start is proved trapped (every feasible first step meets an
+    /// obstacle or the support foot); `steps` is infinite.
+    Proof = 2,
 }
 
 /// The outcome of [`fsn_forecast_scene`].
@@ -1212,6 +1215,7 @@ pub unsafe extern "C" fn fsn_forecast_scene(
         let method = match f.method {
             "critic" => FsnForecastMethod::Critic,
             "planner" => FsnForecastMethod::Planner,
+            "proof" => FsnForecastMethod::Proof,
             m => {
                 return Err(Failure(
                     FsnStatus::Panic,

@@ -922,6 +922,25 @@ fn scene_and_anytime_statuses() {
             fsn_forecast_scene(planner, scene, &raw mut f),
             FsnStatus::Ok
         );
+        // A start beside a ball from which every step lands in it: proved, no steps.
+        let mut trapped = footstepnet::scene::Scene::new(
+            (
+                footstepnet::Foot::Left,
+                footstepnet::Pose2::new(0.0063, 0.0060, 1.4038),
+            ),
+            (
+                footstepnet::Foot::Right,
+                footstepnet::Pose2::new(2.0, 0.0, 0.0),
+            ),
+        );
+        trapped
+            .circles
+            .push(footstepnet::Circle::new(0.3, 0.0, 0.25));
+        let sc3 = new_scene(&trapped);
+        assert_eq!(fsn_forecast_scene(planner, sc3, &raw mut f), FsnStatus::Ok);
+        assert_eq!(f.method, FsnForecastMethod::Proof);
+        assert!(f.steps.is_infinite());
+        fsn_scene_free(sc3);
 
         // An assistant for a planner of a loaded model; NULL model is a status.
         let mut model = std::ptr::null_mut();
