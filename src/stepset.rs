@@ -259,6 +259,23 @@ impl StepGeometry {
         (self.lo, self.hi)
     }
 
+    /// The box containing every canonical step [`StepGeometry::contains`] accepts with
+    /// no slack: [`StepGeometry::bounds`], except for the paper's ellipsoid, whose
+    /// `bounds` are the reference clip's clamp box (backward steps to
+    /// `min(max_backward, max_forward)`) while its gauge accepts backward steps to
+    /// `max_backward`. What a proof over all feasible steps must cover.
+    #[must_use]
+    pub fn gauge_bounds(&self) -> ([Real; 3], [Real; 3]) {
+        match &self.kind {
+            Kind::Reference { bwd, .. } => {
+                let mut lo = self.lo;
+                lo[0] = lo[0].min(-bwd);
+                (lo, self.hi)
+            }
+            _ => (self.lo, self.hi),
+        }
+    }
+
     /// Is this the paper's ellipsoid (the reference's clip)?
     #[must_use]
     pub fn is_reference(&self) -> bool {
@@ -870,8 +887,9 @@ fn compile_polytope(rows: &[[Real; 4]]) -> Result<Compiled> {
                 ),
             ));
         }
-        n.push([r[0], r[1], r[2]]);
-        b.push(r[3]);
+        // Unit normals: the vertex solver's singularity threshold is absolute.
+        n.push([r[0] / norm, r[1] / norm, r[2] / norm]);
+        b.push(r[3] / norm);
     }
     // Bounding box from the vertices, with a far box added to detect unboundedness.
     let mut all_n = n.clone();
@@ -908,6 +926,12 @@ fn compile_polytope(rows: &[[Real; 4]]) -> Result<Compiled> {
                 }
             }
         }
+    }
+    if (0..3).any(|c| !lo[c].is_finite() || !hi[c].is_finite()) {
+        return Err(Error::config(
+            field,
+            "the polytope has no vertex (degenerate rows)",
+        ));
     }
     if (0..3).any(|c| lo[c] <= -FAR * 0.999 || hi[c] >= FAR * 0.999) {
         return Err(Error::config(field, "the polytope is unbounded"));
@@ -1271,6 +1295,30 @@ mod tests {
             let q = g.clip(p);
             for k in 0..3 {
                 prop_assert!((q[k] - p[k]).abs() <= 1e-15, "{:?} {:?}", p, q);
+            }
+        }
+    }
+
+    /// Rows scaled by any positive factor are the same half-spaces: the same set, the
+    /// same bounds (the vertex solver works on unit normals).
+    #[test]
+    fn polytope_rows_of_any_scale_compile_alike() {
+        let rows = match poly().step_set {
+            StepSet::Polytope { halfspaces } => halfspaces,
+            _ => unreachable!(),
+        };
+        let a = StepGeometry::try_new(&poly()).unwrap();
+        for f in [1e-5, 1e3] {
+            let r = RobotConfig {
+                step_set: StepSet::Polytope {
+                    halfspaces: rows.iter().map(|r| r.map(|v| v * f)).collect(),
+                },
+                ..poly()
+            };
+            let b = StepGeometry::try_new(&r).unwrap();
+            for k in 0..3 {
+                assert!((a.bounds().0[k] - b.bounds().0[k]).abs() < 1e-9, "{f}");
+                assert!((a.bounds().1[k] - b.bounds().1[k]).abs() < 1e-9, "{f}");
             }
         }
     }

@@ -54,6 +54,25 @@ pub const MIN_HALF: Real = 2.5e-4;
 /// Slack added to every bound (rounding).
 const SLACK: Real = 1e-9;
 
+/// The box containing every step the plan checker accepts (gauge ≤ 1 + 1e-9), widened
+/// by a millionth.
+fn checked_bounds(geometry: &StepGeometry) -> ([Real; 3], [Real; 3]) {
+    let (lo, hi) = geometry.gauge_bounds();
+    (lo.map(|v| v * (1.0 + 1e-6)), hi.map(|v| v * (1.0 + 1e-6)))
+}
+
+/// The distance and angle tolerances, widened to cover the planner's "reached", judged
+/// on the f32 observation: its distance is within a few f32 ulps, its angle the `acos`
+/// of an f32 cosine (half an ulp is 2⁻²⁵: about `2⁻²⁵ / sin(at)` of angle, which a
+/// relative widening does not cover for tolerances of a degree or two).
+fn reached_tolerances(robot: &RobotConfig) -> (Real, Real) {
+    let at = robot.angle_tolerance();
+    (
+        robot.distance_tolerance * (1.0 + 1e-5),
+        ((at.cos() - 1e-6).max(-1.0)).acos() + 1e-9,
+    )
+}
+
 /// A box of footstep poses `(x, y, θ)` (dimensions 0–2), and for [`prove_stance`] of
 /// landing offsets from the target `(x, y, θ)` (dimensions 3–5): centre and half sizes.
 #[derive(Debug, Clone, Copy)]
@@ -247,13 +266,29 @@ fn stance_infeasible(
     geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
 }
 
+/// Is the start (maybe) already on the target, so that the empty plan reaches it?
+/// Judged with the widened tolerances: "maybe" is enough to rule out a proof.
+fn already_there(robot: &RobotConfig, scene: &Scene) -> bool {
+    let (dt, at) = reached_tolerances(robot);
+    let ((sf, s), (tf, t)) = (scene.start, scene.target);
+    sf == tf
+        && (s.position() - t.position()).norm() < dt
+        && wrap_angle(s.theta - t.theta).abs() < at
+}
+
 /// Can the first step leave the start? [`Proof::Blocked`]: every feasible step of the
-/// swing foot from `scene.start` lands on an obstacle (or on the support foot), so no
-/// plan exists.
+/// swing foot from `scene.start` lands on an obstacle (or on the support foot), and the
+/// start is not already on the target, so no plan exists. "Feasible" is what the plan
+/// checker accepts ([`crate::planner::check_plan`]: gauge ≤ 1 + 1e-9, clear of the
+/// support foot), a superset of the steps the environment's clip executes.
 #[must_use]
 pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Scene) -> Proof {
     let (foot, start) = scene.start;
-    let (lo, hi) = geometry.bounds();
+    if already_there(robot, scene) {
+        // The empty plan needs no step.
+        return Proof::Open;
+    }
+    let (lo, hi) = checked_bounds(geometry);
     // Landings lie within the set's bounds around the neutral place.
     let (s, c) = start.theta.sin_cos();
     let off = foot.sigma() * robot.feet_spacing;
@@ -339,10 +374,7 @@ fn stance_search(
     let (start_foot, start) = scene.start;
     // The tolerances, a little wider: the planner judges "reached" on the f32
     // observation, whose rounding may accept a landing a hair beyond them.
-    let (dt, at) = (
-        robot.distance_tolerance * (1.0 + 1e-5),
-        robot.angle_tolerance() * (1.0 + 1e-5),
-    );
+    let (dt, at) = reached_tolerances(robot);
     // A landing offset from the target that counts as reached, and is clear.
     let landing = |o: [Real; 3]| {
         let g = Pose2::new(target.x + o[0], target.y + o[1], target.theta + o[2]);
@@ -351,14 +383,11 @@ fn stance_search(
             && !foot_collides_any(robot, g, &scene.circles, &scene.polygons))
         .then_some(g)
     };
-    if start_foot == tfoot
-        && (start.position() - target.position()).norm() < dt
-        && wrap_angle(start.theta - target.theta).abs() < at
-    {
-        // Already there: the empty plan.
+    if already_there(robot, scene) {
+        // The empty plan.
         return (Proof::Open, Vec::new());
     }
-    let (lo, hi) = geometry.bounds();
+    let (lo, hi) = checked_bounds(geometry);
     // The stance is `g ∘ (neutral ∘ d)⁻¹`: within `dt + ‖(d_x, d_y + off)‖` of the target.
     let arm = lo[0]
         .abs()
@@ -403,7 +432,9 @@ fn stance_search(
                 h: [0.0, 0.0, 0.0, dt, dt, at],
             },
         );
-        if geometry.gauge_lower_bound(d_box.0, d_box.1) <= 1.0 + SLACK {
+        if d_box.0[2].abs().max(d_box.1[2].abs()) >= std::f64::consts::PI
+            || geometry.gauge_lower_bound(d_box.0, d_box.1) <= 1.0 + SLACK
+        {
             return (Proof::Unknown, found);
         }
     }
@@ -421,32 +452,43 @@ mod tests {
 
     /// Dense sample of the step set: is any step from the start clear?
     fn sampled_first_step_clear(robot: &RobotConfig, scene: &Scene) -> bool {
-        let clip = sim::StepClip::new(robot);
         let (foot, start) = scene.start;
         let (s, c) = start.theta.sin_cos();
-        let (_, hi) = robot.action_box();
-        let n = 25;
-        let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
-        (0..n * n * n).any(|k| {
-            let a = [
-                v(k / (n * n)) * hi[0],
-                v(k / n % n) * hi[1],
-                v(k % n) * hi[2],
-            ];
-            let q = sim::place_foot(robot, start, s, c, foot, clip.clip(foot, a));
+        checker_steps(robot, 25).into_iter().any(|d| {
+            let q = sim::place_foot(robot, start, s, c, foot, sim::mirror(foot, d));
             !foot_collides_any(robot, q, &scene.circles, &scene.polygons)
         })
+    }
+
+    /// The steps the plan checker accepts (gauge ≤ 1 + 1e-9, clear of the support foot),
+    /// canonical: an `n`³ grid over the set's box, plus the environment's clip of an
+    /// `n`³ grid over the action box (its boundary), so both what the checker allows and
+    /// what the environment executes are sampled.
+    fn checker_steps(robot: &RobotConfig, n: usize) -> Vec<[Real; 3]> {
+        let geo = geometry(robot);
+        let (lo, hi) = geo.gauge_bounds();
+        let v = |i: usize| i as Real / (n - 1) as Real;
+        let mut out: Vec<[Real; 3]> = (0..n * n * n)
+            .map(|k| {
+                let u = [v(k / (n * n)), v(k / n % n), v(k % n)];
+                std::array::from_fn(|a| lo[a] + (hi[a] - lo[a]) * u[a])
+            })
+            .filter(|d| geo.contains(*d, 1e-9) && !geo.self_collides(*d))
+            .collect();
+        let (_, box_hi) = robot.action_box();
+        out.extend((0..n * n * n).map(|k| {
+            let u = [v(k / (n * n)), v(k / n % n), v(k % n)];
+            geo.clip_feasible(std::array::from_fn(|a| (2.0 * u[a] - 1.0) * box_hi[a]))
+        }));
+        out
     }
 
     /// Dense sample of landings within the tolerances (to 99 % of them) and steps: is
     /// any stance clear?
     fn sampled_stance_clear(robot: &RobotConfig, scene: &Scene) -> bool {
-        let clip = sim::StepClip::new(robot);
         let (tfoot, target) = scene.target;
         let foot = tfoot.other();
-        let (_, hi) = robot.action_box();
-        let n = 13;
-        let v = |i: usize| -1.0 + 2.0 * i as Real / (n - 1) as Real;
+        let steps = checker_steps(robot, 13);
         let (dt, at) = (
             0.99 * robot.distance_tolerance,
             0.99 * robot.angle_tolerance(),
@@ -469,14 +511,13 @@ mod tests {
                     if foot_collides_any(robot, g, &scene.circles, &scene.polygons) {
                         continue;
                     }
-                    let clear = (0..n * n * n).any(|m| {
-                        let a = [
-                            v(m / (n * n)) * hi[0],
-                            v(m / n % n) * hi[1],
-                            v(m % n) * hi[2],
-                        ];
-                        let q =
-                            crate::planner::funnel::stance_for(robot, g, foot, clip.clip(foot, a));
+                    let clear = steps.iter().any(|d| {
+                        let q = crate::planner::funnel::stance_for(
+                            robot,
+                            g,
+                            foot,
+                            sim::mirror(foot, *d),
+                        );
                         !foot_collides_any(robot, q, &scene.circles, &scene.polygons)
                     });
                     if clear {
@@ -486,6 +527,45 @@ mod tests {
             }
         }
         false
+    }
+
+    /// The paper's ellipsoid with backward steps longer than forward ones: its checker
+    /// accepts backward steps beyond the reference clip's clamp box, and the proof must
+    /// cover them (review of session 10: a false "blocked" before `gauge_bounds`).
+    #[test]
+    fn long_backward_steps_are_covered_by_the_first_step_proof() {
+        let robot = RobotConfig {
+            max_forward: 0.04,
+            max_backward: 0.08,
+            ..RobotConfig::default()
+        };
+        robot.validate().unwrap();
+        let g = geometry(&robot);
+        let mut s = Scene::new(
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Left, Pose2::new(-1.0, 0.15, 0.0)),
+        );
+        s.polygons.push(
+            crate::geom::ConvexPolygon::new(vec![
+                crate::geom::Vec2::new(0.005, 0.045),
+                crate::geom::Vec2::new(1.0, 0.045),
+                crate::geom::Vec2::new(1.0, 0.5),
+                crate::geom::Vec2::new(0.005, 0.5),
+            ])
+            .unwrap(),
+        );
+        let back = [
+            crate::planner::Footstep {
+                foot: Foot::Right,
+                pose: s.start.1,
+            },
+            crate::planner::Footstep {
+                foot: Foot::Left,
+                pose: Pose2::new(-0.07, 0.15, 0.0),
+            },
+        ];
+        assert!(crate::planner::check_scene_plan(&robot, &back, &s).is_empty());
+        assert_ne!(prove_first_step(&robot, &g, &s), Proof::Blocked);
     }
 
     #[test]
