@@ -1303,9 +1303,8 @@ mod tests {
     /// same bounds (the vertex solver works on unit normals).
     #[test]
     fn polytope_rows_of_any_scale_compile_alike() {
-        let rows = match poly().step_set {
-            StepSet::Polytope { halfspaces } => halfspaces,
-            _ => unreachable!(),
+        let StepSet::Polytope { halfspaces: rows } = poly().step_set else {
+            unreachable!()
         };
         let a = StepGeometry::try_new(&poly()).unwrap();
         for f in [1e-5, 1e3] {
