@@ -440,15 +440,42 @@ mod tests {
         assert!(!tri.foot_collides(Pose2::new(0.0, -0.02, 0.0), l, w));
     }
 
-    /// Sampled reference: points of the foot rectangle strictly inside the polygon.
+    /// Sampled reference: points of the foot rectangle strictly inside the polygon, or a
+    /// vertex of the polygon strictly inside the rectangle (a sharp tip poking in can
+    /// pass between the grid's points however deep it reaches).
     fn sampled_overlap(p: &ConvexPolygon, pose: Pose2, l: Real, w: Real, n: usize) -> bool {
-        (0..=n).any(|i| {
-            (0..=n).any(|j| {
-                let u = -l / 2.0 + l * i as Real / n as Real;
-                let v = -w / 2.0 + w * j as Real / n as Real;
-                p.contains(pose.transform_point(Vec2::new(u, v)))
+        let tip_inside = p.vertices().iter().any(|v| {
+            let q = pose.inverse_transform_point(*v);
+            q.x.abs() < l / 2.0 && q.y.abs() < w / 2.0
+        });
+        tip_inside
+            || (0..=n).any(|i| {
+                (0..=n).any(|j| {
+                    let u = -l / 2.0 + l * i as Real / n as Real;
+                    let v = -w / 2.0 + w * j as Real / n as Real;
+                    p.contains(pose.transform_point(Vec2::new(u, v)))
+                })
             })
-        })
+    }
+
+    /// A sliver triangle whose sharp tip reaches 6 mm into the foot between the points of
+    /// an 80 × 80 grid (a case proptest found): the SAT sees it, and so does the
+    /// reference, through the tip.
+    #[test]
+    fn a_sharp_tip_in_the_foot_is_a_collision() {
+        let p = ConvexPolygon::new(vec![
+            Vec2::new(0.260_785_457_167_704_4, 0.170_507_634_869_986_93),
+            Vec2::new(0.255_930_294_801_857_36, 0.174_880_640_999_479_48),
+            Vec2::new(-0.355_410_321_318_830_4, -0.153_729_329_756_156_44),
+        ])
+        .unwrap();
+        let pose = Pose2::new(
+            -0.317_062_744_912_384_84,
+            -0.180_835_746_689_744_84,
+            0.087_081_681_132_078_88,
+        );
+        assert!(p.foot_collides(pose, 0.14, 0.08));
+        assert!(sampled_overlap(&p, pose, 0.14, 0.08, 80));
     }
 
     fn polygon_strategy() -> impl Strategy<Value = ConvexPolygon> {
