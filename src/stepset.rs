@@ -949,14 +949,14 @@ fn compile_polytope(rows: &[[Real; 4]]) -> Result<Compiled> {
     Ok((Kind::Polytope { n: sn, b: sb }, scale, lo, hi))
 }
 
+/// Step sets for tests elsewhere in the crate (the proofs' tests use them too).
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(crate) mod test_sets {
+    use super::StepSet;
     use crate::robot::RobotConfig;
-    use proptest::prelude::*;
 
     /// The NAO-like robot of issue 11 with an asymmetric ellipsoid.
-    fn nao_asym() -> RobotConfig {
+    pub fn nao_asym() -> RobotConfig {
         RobotConfig {
             foot_length: 0.16,
             foot_width: 0.09,
@@ -975,7 +975,7 @@ mod tests {
 
     /// A polytope: a box with two corners cut (a long step allows less turn; inward
     /// steps limited), in m / rad.
-    fn poly() -> RobotConfig {
+    pub fn poly() -> RobotConfig {
         RobotConfig {
             step_set: StepSet::Polytope {
                 halfspaces: vec![
@@ -993,6 +993,14 @@ mod tests {
             ..nao_asym()
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_sets::{nao_asym, poly};
+    use super::*;
+    use crate::robot::RobotConfig;
+    use proptest::prelude::*;
 
     fn sample_inside(g: &StepGeometry, rng: &mut impl rand::Rng, n: usize) -> Vec<[Real; 3]> {
         let (lo, hi) = g.bounds();

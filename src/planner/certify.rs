@@ -445,6 +445,7 @@ fn stance_search(
 mod tests {
     use super::*;
     use crate::geom::Circle;
+    use crate::stepset::test_sets::{nao_asym, poly};
 
     fn geometry(robot: &RobotConfig) -> StepGeometry {
         StepGeometry::new(robot)
@@ -613,16 +614,7 @@ mod tests {
     fn a_proof_never_contradicts_a_sampled_clear_step() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
-        for robot in [
-            RobotConfig::default(),
-            crate::robot::RobotConfig {
-                step_set: crate::stepset::StepSet::AsymmetricEllipsoid {
-                    max_inward: 0.02,
-                    max_toe_in_deg: 10.0,
-                },
-                ..RobotConfig::default()
-            },
-        ] {
+        for robot in [RobotConfig::default(), nao_asym(), poly()] {
             let g = geometry(&robot);
             let (mut blocked, mut open) = (0, 0);
             for _ in 0..60 {
@@ -658,24 +650,8 @@ mod tests {
     fn a_stance_proof_never_contradicts_a_sampled_clear_stance() {
         use rand::SeedableRng;
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(12);
-        for robot in [
-            RobotConfig::default(),
-            // The NAO-like robot: its asymmetric set, feet that may touch.
-            crate::robot::RobotConfig {
-                foot_length: 0.16,
-                foot_width: 0.09,
-                feet_spacing: 0.10,
-                max_forward: 0.06,
-                max_backward: 0.04,
-                max_lateral: 0.05,
-                max_rotation_deg: 25.0,
-                step_set: crate::stepset::StepSet::AsymmetricEllipsoid {
-                    max_inward: 0.02,
-                    max_toe_in_deg: 10.0,
-                },
-                ..RobotConfig::default()
-            },
-        ] {
+        // The NAO-like robot's asymmetric set (feet that may touch) too.
+        for robot in [RobotConfig::default(), nao_asym()] {
             stance_soundness(&robot, &mut rng);
         }
     }
@@ -715,23 +691,6 @@ mod tests {
         assert!(blocked > 0 && open > 0, "{blocked} blocked, {open} open");
     }
 
-    fn nao_like() -> RobotConfig {
-        crate::robot::RobotConfig {
-            foot_length: 0.16,
-            foot_width: 0.09,
-            feet_spacing: 0.10,
-            max_forward: 0.06,
-            max_backward: 0.04,
-            max_lateral: 0.05,
-            max_rotation_deg: 25.0,
-            step_set: crate::stepset::StepSet::AsymmetricEllipsoid {
-                max_inward: 0.02,
-                max_toe_in_deg: 10.0,
-            },
-            ..RobotConfig::default()
-        }
-    }
-
     /// A random pose of the box (dimensions 0–2) and landing offset (3–5).
     fn sample_in(b: &PoseBox, rng: &mut impl rand::Rng) -> [Real; 6] {
         std::array::from_fn(|k| b.c[k] + b.h[k] * rng.random_range(-1.0..=1.0))
@@ -747,24 +706,7 @@ mod tests {
     fn the_box_lemmas_hold_for_every_pose_in_the_box() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(13);
-        // A polytope step set too (a box with cut corners, as in `stepset`'s tests).
-        let poly = RobotConfig {
-            step_set: crate::stepset::StepSet::Polytope {
-                halfspaces: vec![
-                    [1.0, 0.0, 0.0, 0.06],
-                    [-1.0, 0.0, 0.0, 0.04],
-                    [0.0, 1.0, 0.0, 0.05],
-                    [0.0, -1.0, 0.0, 0.02],
-                    [0.0, 0.0, 1.0, 0.4],
-                    [0.0, 0.0, -1.0, 0.2],
-                    [1.0, 0.0, 0.1, 0.07],
-                    [1.0, 1.0, 0.0, 0.09],
-                    [-0.5, 0.3, -0.2, 0.05],
-                ],
-            },
-            ..nao_like()
-        };
-        for robot in [RobotConfig::default(), nao_like(), poly] {
+        for robot in [RobotConfig::default(), nao_asym(), poly()] {
             let geo = geometry(&robot);
             let (mut collide, mut first, mut stance) = (0, 0, 0);
             for _ in 0..3000 {
