@@ -32,6 +32,7 @@ use crate::robot::RobotConfig;
 use crate::scene::{foot_collides_any, Scene};
 use crate::stepset::StepGeometry;
 use std::collections::VecDeque;
+use std::time::Instant;
 
 /// What a proof attempt found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -130,13 +131,15 @@ fn subdivide(
     witness: impl Fn(&PoseBox) -> bool,
     witnesses: &mut Vec<PoseBox>,
     max_witnesses: usize,
+    deadline: Option<Instant>,
 ) -> Proof {
     let mut queue = VecDeque::from([root]);
     let mut boxes = 0;
     let mut undecided = false;
     while let Some(b) = queue.pop_front() {
         boxes += 1;
-        if boxes > max_boxes {
+        if boxes > max_boxes || (boxes % 1024 == 0 && deadline.is_some_and(|d| Instant::now() >= d))
+        {
             undecided = true;
             break;
         }
@@ -325,6 +328,7 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
         witness,
         &mut Vec::new(),
         1,
+        None,
     )
 }
 
@@ -335,22 +339,23 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
 /// landing together (six dimensions).
 #[must_use]
 pub fn prove_stance(robot: &RobotConfig, geometry: &StepGeometry, scene: &Scene) -> Proof {
-    stance_search(robot, geometry, scene, 1, STANCE_BOXES).0
+    stance_search(robot, geometry, scene, 1, STANCE_BOXES, None).0
 }
 
 /// Clear stances from which one feasible step lands within the tolerances of the target,
 /// with their landings, as [`prove_stance`]'s subdivision finds them (coarse to fine,
-/// so spread over the region): at most `max` of them within `max_boxes` boxes. Where
-/// the stances are a keyhole a sample of steps misses, these find it.
+/// so spread over the region): at most `max` of them within `max_boxes` boxes (and
+/// `deadline`). Where the stances are a keyhole a sample of steps misses, these find it.
 pub(crate) fn stance_witnesses(
     robot: &RobotConfig,
     geometry: &StepGeometry,
     scene: &Scene,
     max: usize,
     max_boxes: usize,
+    deadline: Option<Instant>,
 ) -> Vec<(Pose2, Pose2)> {
     let target = scene.target.1;
-    stance_search(robot, geometry, scene, max, max_boxes)
+    stance_search(robot, geometry, scene, max, max_boxes, deadline)
         .1
         .iter()
         .map(|b| {
@@ -368,6 +373,7 @@ fn stance_search(
     scene: &Scene,
     max_witnesses: usize,
     max_boxes: usize,
+    deadline: Option<Instant>,
 ) -> (Proof, Vec<PoseBox>) {
     let (tfoot, target) = scene.target;
     let foot = tfoot.other();
@@ -420,6 +426,7 @@ fn stance_search(
         witness,
         &mut found,
         max_witnesses,
+        deadline,
     );
     if proof == Proof::Blocked && start_foot == foot {
         // The start may be the stance although it meets an obstacle (a start may): then

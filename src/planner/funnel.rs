@@ -37,9 +37,15 @@ const SAMPLES_PER_NODE: (usize, usize) = (24, 600);
 /// Share of the distance and angle tolerances within which level 0's landings lie (a
 /// plan is reached within the tolerances; the margin keeps it so under rounding).
 const LANDING_SHARE: Real = 0.98;
-/// Stances the stance proof's subdivision adds to level 1, and its box budget.
+/// Stances the stance proof's subdivision adds to level 1, and its box budget; when
+/// level 1 is still empty, the larger budget (measured: the NAO-like CLUTTER scene 89 of
+/// seed 7 needs about 3 M boxes, 0.1 s, for its first witness).
 const WITNESSES: usize = 48;
 const WITNESS_BOXES: usize = 150_000;
+const KEYHOLE_BOXES: usize = 4_000_000;
+/// Share of the tolerances within which a witness's landing may lie (an exact pose, kept
+/// this far inside so that the f32 "reached" holds: its error is about 1e-6 relative).
+const WITNESS_LANDING_SHARE: Real = 0.999;
 /// Merge cells: position (m) and heading (rad).
 const CELL_XY: Real = 0.01;
 const CELL_TH: Real = 0.04;
@@ -151,32 +157,46 @@ impl Funnel {
         let mut frontier: Vec<u32> = (0..nodes.len() as u32).collect();
         // Level 1 from the stance proof's subdivision too: where the stances are a
         // keyhole (a landing near the tolerances' edge, one narrow step) the sample of
-        // steps below misses them; the subdivision finds them (coarse to fine).
-        let mut witnesses = Vec::new();
-        for (q, g) in
-            certify::stance_witnesses(robot, clip.geometry(), scene, WITNESSES, WITNESS_BOXES)
-        {
-            let near = (g.position() - scene.target.1.position()).norm()
-                < LANDING_SHARE * robot.distance_tolerance
-                && wrap_angle(g.theta - scene.target.1.theta).abs()
-                    < LANDING_SHARE * robot.angle_tolerance();
-            if !near || !seen.insert(key(scene.target.0.other(), q)) {
-                continue;
+        // steps below misses them; the subdivision finds them (coarse to fine). A
+        // witness is an exact clear stance and landing: its landing may lie up to
+        // WITNESS_LANDING_SHARE of the tolerances from the target.
+        let add_witnesses = |nodes: &mut Vec<Node>,
+                             seen: &mut HashSet<_, crate::search::ara::FxBuild>,
+                             max_boxes: usize| {
+            let mut level1 = Vec::new();
+            let found = certify::stance_witnesses(
+                robot,
+                clip.geometry(),
+                scene,
+                WITNESSES,
+                max_boxes,
+                deadline,
+            );
+            for (q, g) in found {
+                let near = (g.position() - scene.target.1.position()).norm()
+                    < WITNESS_LANDING_SHARE * robot.distance_tolerance
+                    && wrap_angle(g.theta - scene.target.1.theta).abs()
+                        < WITNESS_LANDING_SHARE * robot.angle_tolerance();
+                if !near || !seen.insert(key(scene.target.0.other(), q)) {
+                    continue;
+                }
+                nodes.push(Node {
+                    foot: scene.target.0,
+                    pose: g,
+                    level: 0,
+                    next: u32::MAX,
+                });
+                nodes.push(Node {
+                    foot: scene.target.0.other(),
+                    pose: q,
+                    level: 1,
+                    next: (nodes.len() - 1) as u32,
+                });
+                level1.push((nodes.len() - 1) as u32);
             }
-            nodes.push(Node {
-                foot: scene.target.0,
-                pose: g,
-                level: 0,
-                next: u32::MAX,
-            });
-            nodes.push(Node {
-                foot: scene.target.0.other(),
-                pose: q,
-                level: 1,
-                next: (nodes.len() - 1) as u32,
-            });
-            witnesses.push((nodes.len() - 1) as u32);
-        }
+            level1
+        };
+        let mut witnesses = add_witnesses(&mut nodes, &mut seen, WITNESS_BOXES);
         let mut samples = 0usize;
         let mut seq = 0usize;
         'levels: for level in 1..=LEVELS {
@@ -219,6 +239,11 @@ impl Funnel {
                     });
                     next.push((nodes.len() - 1) as u32);
                 }
+            }
+            if level == 1 && next.is_empty() {
+                // A keyhole the first witness search and the samples both missed: search
+                // on, to a larger budget (and the deadline).
+                next = add_witnesses(&mut nodes, &mut seen, KEYHOLE_BOXES);
             }
             frontier = next;
         }
