@@ -925,6 +925,40 @@ impl PyPlanner {
         })
     }
 
+    /// The steps of a scene, forecast with what can see what matters (the library's
+    /// `forecast_scene`): `(steps, method, in_training_range)`. `method` is `"critic"`
+    /// (the critic can read the scene: at most one circle, no polygon, the target within
+    /// the training distance), `"planner"` (an anytime plan's steps, 3 ms; infinite when
+    /// none is found) or `"proof"` (the start is proved trapped: no plan exists, steps
+    /// infinite).
+    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right"))]
+    #[allow(clippy::too_many_arguments)]
+    fn forecast_scene(
+        &mut self,
+        py: Python<'_>,
+        start: [f64; 3],
+        target: [f64; 3],
+        obstacles: Option<Vec<[f64; 3]>>,
+        polygons: Option<Vec<Vec<[f64; 2]>>>,
+        start_foot: &str,
+        target_foot: &str,
+    ) -> PyResult<(f64, &'static str, bool)> {
+        guard(|| {
+            let scene = footstepnet::scene::Scene {
+                start: (parse_foot("start_foot", start_foot)?, pose("start", start)?),
+                target: (
+                    parse_foot("target_foot", target_foot)?,
+                    pose("target", target)?,
+                ),
+                circles: circles(obstacles),
+                polygons: self::polygons(polygons)?,
+            };
+            let planner = &mut self.inner;
+            let f = py.detach(|| planner.forecast_scene(&scene)).py()?;
+            Ok((f.steps, f.method, f.in_training_range))
+        })
+    }
+
     /// The critic's forecast of the steps from `start` to `target`: `(steps, q)`.
     #[pyo3(signature = (start, target, obstacles = None, *, start_foot = "left", target_foot = "right"))]
     fn forecast(

@@ -88,6 +88,20 @@ def test_forecast_batch_matches_single_forecasts():
     assert p.forecast_batch(DEMO_START, np.zeros((0, 3)))[2] is None
 
 
+def test_forecast_scene_says_how_it_forecast():
+    p = footstepnet.Planner()
+    steps, method, in_range = p.forecast_scene(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES[:1])
+    assert method == "critic" and in_range and math.isfinite(steps)
+    steps, method, _ = p.forecast_scene(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, [[(-0.6, -0.5), (-0.4, -0.5), (-0.5, -0.3)]])
+    assert method == "planner" and math.isfinite(steps)
+    # A start beside a ball from which every step lands in it: proved, no plan.
+    start = (0.0063, 0.0060, 1.4038)
+    steps, method, _ = p.forecast_scene(start, (2.0, 0.0, 0.0), [(0.3, 0.0, 0.25)])
+    assert method == "proof" and math.isinf(steps)
+    plan = p.plan_anytime(start, (2.0, 0.0, 0.0), [(0.3, 0.0, 0.25)])
+    assert not plan.valid and plan.problems[0].startswith("no plan exists: the start is trapped")
+
+
 def test_bad_input_raises_with_the_librarys_message(tmp_path):
     p = footstepnet.Planner()
     with pytest.raises(ValueError, match="start pose must be finite"):

@@ -136,6 +136,17 @@ class Planner:
         allow_start_in_obstacle: bool = False,
     ) -> Plan:
         """The anytime planner, as `footstepnet plan` (the CLI's default budget; budget_rounds for a reproducible plan)."""
+    def forecast_scene(
+        self,
+        start: _Pose,
+        target: _Pose,
+        obstacles: _Obstacles = None,
+        polygons: _Polygons = None,
+        *,
+        start_foot: str = "left",
+        target_foot: str = "right",
+    ) -> tuple[float, str, bool]:
+        """(steps, method, in_training_range): method "critic", "planner" (an anytime plan, inf if none) or "proof" (start proved trapped: no plan, inf)."""
     def forecast(self, start: _Pose, target: _Pose, obstacles: _Obstacles = None, *, start_foot: str = "left", target_foot: str = "right") -> tuple[float, float]:
         """(steps, q): the critic's estimate of the steps to the target."""
     def forecast_batch(
