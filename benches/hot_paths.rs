@@ -1,6 +1,7 @@
 #![allow(missing_docs)] // criterion macros generate undocumented items
 //! Criterion benches of the hot paths: environment step, TD3 gradient step, actor and
-//! critic inference, H = 5 plan, batch forecast. Seeded inputs throughout.
+//! critic inference, H = 5 plan, batch forecast, the proofs that no plan exists. Seeded
+//! inputs throughout.
 use criterion::{criterion_group, criterion_main, Criterion};
 use footstepnet::env::{EnvConfig, FootstepEnv, TimeLimit};
 use footstepnet::geom::{Circle, Foot, Pose2};
@@ -97,5 +98,56 @@ fn inference(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, env_step, td3_step, inference);
+/// The proofs that no plan exists (`planner::certify`): the first-step proof on an open
+/// start (a witness at once, what every plan with obstacles pays) and on a trapped one
+/// (the whole subdivision), and the stance proof beside a ball and inside a ring.
+fn proofs(c: &mut Criterion) {
+    use footstepnet::planner::certify::{prove_first_step, prove_stance};
+    use footstepnet::scene::Scene;
+    let robot = footstepnet::robot::RobotConfig::default();
+    let geo = footstepnet::stepset::StepGeometry::new(&robot);
+    let scene = |start: Pose2, circles: Vec<Circle>| {
+        let mut s = Scene::new(
+            (Foot::Left, start),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        s.circles = circles;
+        s
+    };
+    let open = scene(
+        Pose2::new(-1.2, 0.6, -0.5),
+        vec![Circle::new(-0.55, 0.25, 0.15)],
+    );
+    let trapped = scene(
+        Pose2::new(0.0063, 0.0060, 1.4038),
+        vec![Circle::new(0.3, 0.0, 0.25)],
+    );
+    let ring = scene(
+        Pose2::new(-2.0, 0.0, 0.0),
+        (0..12)
+            .map(|k| {
+                let a = f64::from(k) * std::f64::consts::TAU / 12.0;
+                Circle::new(0.2 * a.cos(), 0.2 * a.sin(), 0.1)
+            })
+            .collect(),
+    );
+    let beside = scene(
+        Pose2::new(-2.0, 0.0, 0.0),
+        vec![Circle::new(0.05, -0.2, 0.15)],
+    );
+    c.bench_function("prove_first_step_open", |b| {
+        b.iter(|| black_box(prove_first_step(&robot, &geo, black_box(&open))));
+    });
+    c.bench_function("prove_first_step_trapped", |b| {
+        b.iter(|| black_box(prove_first_step(&robot, &geo, black_box(&trapped))));
+    });
+    c.bench_function("prove_stance_beside_a_ball", |b| {
+        b.iter(|| black_box(prove_stance(&robot, &geo, black_box(&beside))));
+    });
+    c.bench_function("prove_stance_ringed", |b| {
+        b.iter(|| black_box(prove_stance(&robot, &geo, black_box(&ring))));
+    });
+}
+
+criterion_group!(benches, env_step, td3_step, inference, proofs);
 criterion_main!(benches);
