@@ -131,11 +131,11 @@ impl Planner {
 
     /// Is the scene's start proved trapped (every feasible first step meets an obstacle
     /// or the support foot, [`crate::planner::certify::prove_first_step`]; microseconds),
-    /// so that no plan exists? `false` when the start is already on the target.
+    /// so that no plan exists? `false` when the start is already on the target (the
+    /// proof's own test, with the tolerances widened to cover the f32 "reached").
     #[must_use]
     pub fn start_proved_trapped(&self, scene: &crate::scene::Scene) -> bool {
         scene.obstacle_count() > 0
-            && !self.is_reached(&self.observe(scene.start, scene.target, &[]))
             && crate::planner::certify::prove_first_step(&self.robot, self.clip.geometry(), scene)
                 == crate::planner::certify::Proof::Blocked
     }

@@ -227,12 +227,8 @@ impl Planner {
         req.allow_start_in_obstacle = opts.allow_start_in_obstacle;
         req.validate(&self.robot)?;
         // A trapped start is proved in microseconds (and an open one found in fewer):
-        // no need to search.
-        let already_there = {
-            let obs = self.observe(scene.start, scene.target, &[]);
-            scene.start.0 == scene.target.0 && self.is_reached(&obs)
-        };
-        let start_proof = if already_there || scene.obstacle_count() == 0 {
+        // no need to search. (The proof is open for a start already on the target.)
+        let start_proof = if scene.obstacle_count() == 0 {
             Proof::Open
         } else {
             certify::prove_first_step(&self.robot, self.clip.geometry(), scene)

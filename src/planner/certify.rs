@@ -88,11 +88,28 @@ impl PoseBox {
     }
 }
 
+/// The foot's half-diagonal `ρ`: the farthest a point of the foot is from its centre.
+fn foot_radius(robot: &RobotConfig) -> Real {
+    (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width)
+}
+
+/// Per axis, the largest magnitude of a box `[lo, hi]`.
+pub(crate) fn extents(lo: [Real; 3], hi: [Real; 3]) -> [Real; 3] {
+    std::array::from_fn(|k| lo[k].abs().max(hi[k].abs()))
+}
+
 /// How far a point of the foot moves between the box's centre and any of its poses:
 /// `‖(hx, hy)‖ + ρ·hθ`, `ρ` the foot's half-diagonal.
 fn box_margin(robot: &RobotConfig, b: &PoseBox) -> Real {
-    let rho = (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width);
-    b.h[0].hypot(b.h[1]) + rho * b.h[2] + SLACK
+    b.h[0].hypot(b.h[1]) + foot_radius(robot) * b.h[2] + SLACK
+}
+
+/// No canonical step of the box `(l, h)` is in the set: its gauge's lower bound exceeds
+/// 1 (and the slack), and its turn's interval does not wrap round ±π (where no bound is
+/// taken).
+fn outside_set(geometry: &StepGeometry, (l, h): ([Real; 3], [Real; 3])) -> bool {
+    l[2].abs().max(h[2].abs()) < std::f64::consts::PI
+        && geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
 }
 
 /// Does every footstep pose within `margin` of `pose` meet an obstacle (the rectangle
@@ -208,17 +225,12 @@ fn first_step_infeasible(
     let d = sim::displacement_between(robot, start, foot, b.pose());
     let r = b.h[0].hypot(b.h[1]) + SLACK;
     let t = b.h[2] + SLACK;
-    if d[2].abs() + t >= std::f64::consts::PI {
-        // The turn's interval would wrap round: no bound.
-        return false;
-    }
-    let (l, h) = canonical_box(
+    let steps = canonical_box(
         foot,
         [d[0] - r, d[1] - r, d[2] - t],
         [d[0] + r, d[1] + r, d[2] + t],
     );
-    geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
-        || geometry.self_collides_all_within(sim::mirror(foot, d), margin)
+    outside_set(geometry, steps) || geometry.self_collides_all_within(sim::mirror(foot, d), margin)
 }
 
 /// The canonical displacements of every step from a stance of the box onto a landing of
@@ -261,12 +273,7 @@ fn stance_infeasible(
     if near[0].hypot(near[1]) >= dt || b.c[5].abs() - b.h[5] >= at {
         return true;
     }
-    let (l, h) = stance_step_box(robot, scene, b);
-    if l[2].abs().max(h[2].abs()) >= std::f64::consts::PI {
-        // The turn's interval would wrap round: no bound.
-        return false;
-    }
-    geometry.gauge_lower_bound(l, h) > 1.0 + SLACK
+    outside_set(geometry, stance_step_box(robot, scene, b))
 }
 
 /// Is the start (maybe) already on the target, so that the empty plan reaches it?
@@ -295,11 +302,8 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
     // Landings lie within the set's bounds around the neutral place.
     let (s, c) = start.theta.sin_cos();
     let off = foot.sigma() * robot.feet_spacing;
-    let reach = lo[0]
-        .abs()
-        .max(hi[0].abs())
-        .hypot(lo[1].abs().max(hi[1].abs()));
-    let turn = lo[2].abs().max(hi[2].abs());
+    let [ex, ey, turn] = extents(lo, hi);
+    let reach = ex.hypot(ey);
     let root = PoseBox {
         c: [
             start.x - s * off,
@@ -317,12 +321,11 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
         let d = sim::displacement_between(robot, start, foot, b.pose());
         geometry.feasible(sim::mirror(foot, d), 0.0)
     };
-    let rho = (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width);
     subdivide(
         robot,
         scene,
         root,
-        [1.0, 1.0, rho, 0.0, 0.0, 0.0],
+        [1.0, 1.0, foot_radius(robot), 0.0, 0.0, 0.0],
         FIRST_STEP_BOXES,
         infeasible,
         witness,
@@ -395,11 +398,8 @@ fn stance_search(
     }
     let (lo, hi) = checked_bounds(geometry);
     // The stance is `g ∘ (neutral ∘ d)⁻¹`: within `dt + ‖(d_x, d_y + off)‖` of the target.
-    let arm = lo[0]
-        .abs()
-        .max(hi[0].abs())
-        .hypot(robot.feet_spacing + lo[1].abs().max(hi[1].abs()));
-    let turn = lo[2].abs().max(hi[2].abs());
+    let [ex, ey, turn] = extents(lo, hi);
+    let arm = ex.hypot(robot.feet_spacing + ey);
     // Metres per radian of the set, to weigh an angle's half size against a position's.
     let per_rad = hi[0].max(hi[1]) / hi[2].max(1e-6);
     let infeasible =
@@ -414,13 +414,12 @@ fn stance_search(
         c: [target.x, target.y, target.theta, 0.0, 0.0, 0.0],
         h: [dt + arm, dt + arm, at + turn, dt, dt, at],
     };
-    let rho = (0.5 * robot.foot_length).hypot(0.5 * robot.foot_width);
     let mut found = Vec::new();
     let proof = subdivide(
         robot,
         scene,
         root,
-        [1.0, 1.0, rho + arm + dt, 1.0, 1.0, per_rad],
+        [1.0, 1.0, foot_radius(robot) + arm + dt, 1.0, 1.0, per_rad],
         max_boxes,
         infeasible,
         witness,
@@ -439,9 +438,7 @@ fn stance_search(
                 h: [0.0, 0.0, 0.0, dt, dt, at],
             },
         );
-        if d_box.0[2].abs().max(d_box.1[2].abs()) >= std::f64::consts::PI
-            || geometry.gauge_lower_bound(d_box.0, d_box.1) <= 1.0 + SLACK
-        {
+        if !outside_set(geometry, d_box) {
             return (Proof::Unknown, found);
         }
     }

@@ -128,11 +128,8 @@ impl Funnel {
         deadline: Option<Instant>,
     ) -> Self {
         let (lo, hi) = clip.geometry().bounds();
-        let reach = lo[0]
-            .abs()
-            .max(hi[0].abs())
-            .hypot(lo[1].abs().max(hi[1].abs()))
-            .max(1e-3);
+        let [ex, ey, _] = certify::extents(lo, hi);
+        let reach = ex.hypot(ey).max(1e-3);
         let (_, box_hi) = robot.action_box();
         let key = |f: Foot, p: Pose2| {
             (
