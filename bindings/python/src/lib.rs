@@ -91,6 +91,26 @@ fn pose(what: &str, p: [f64; 3]) -> PyResult<Pose2> {
     Ok(Pose2::new(p[0], p[1], p[2]))
 }
 
+/// A scene from the planner methods' arguments (poses, circles, polygons, feet).
+fn scene_of(
+    start: [f64; 3],
+    target: [f64; 3],
+    obstacles: Option<Vec<[f64; 3]>>,
+    polygons: Option<Vec<Vec<[f64; 2]>>>,
+    start_foot: &str,
+    target_foot: &str,
+) -> PyResult<footstepnet::scene::Scene> {
+    Ok(footstepnet::scene::Scene {
+        start: (parse_foot("start_foot", start_foot)?, pose("start", start)?),
+        target: (
+            parse_foot("target_foot", target_foot)?,
+            pose("target", target)?,
+        ),
+        circles: circles(obstacles),
+        polygons: self::polygons(polygons)?,
+    })
+}
+
 fn circles(obstacles: Option<Vec<[f64; 3]>>) -> Vec<Circle> {
     obstacles
         .unwrap_or_default()
@@ -831,20 +851,15 @@ impl PyPlanner {
         allow_start_in_obstacle: bool,
     ) -> PyResult<PyPlan> {
         self::guard(|| {
+            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?;
             let req = PlanRequest {
-                start: (parse_foot("start_foot", start_foot)?, pose("start", start)?),
-                target: (
-                    parse_foot("target_foot", target_foot)?,
-                    pose("target", target)?,
-                ),
-                obstacles: circles(obstacles),
-                polygons: self::polygons(polygons)?,
                 horizon,
                 max_steps,
                 rollouts,
                 seed,
                 guard,
                 allow_start_in_obstacle,
+                ..PlanRequest::from_scene(&scene)
             };
             let planner = &mut self.inner;
             let plan = py.detach(|| planner.plan(&req)).py()?;
@@ -896,15 +911,7 @@ impl PyPlanner {
                     footstepnet::planner::Budget::Time(std::time::Duration::from_secs_f64(ms / 1e3))
                 }
             };
-            let scene = footstepnet::scene::Scene {
-                start: (parse_foot("start_foot", start_foot)?, pose("start", start)?),
-                target: (
-                    parse_foot("target_foot", target_foot)?,
-                    pose("target", target)?,
-                ),
-                circles: circles(obstacles),
-                polygons: self::polygons(polygons)?,
-            };
+            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?;
             let opts = footstepnet::planner::AnytimeOptions {
                 budget,
                 seed,
@@ -944,15 +951,7 @@ impl PyPlanner {
         target_foot: &str,
     ) -> PyResult<(f64, &'static str, bool)> {
         guard(|| {
-            let scene = footstepnet::scene::Scene {
-                start: (parse_foot("start_foot", start_foot)?, pose("start", start)?),
-                target: (
-                    parse_foot("target_foot", target_foot)?,
-                    pose("target", target)?,
-                ),
-                circles: circles(obstacles),
-                polygons: self::polygons(polygons)?,
-            };
+            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?;
             let planner = &mut self.inner;
             let f = py.detach(|| planner.forecast_scene(&scene)).py()?;
             Ok((f.steps, f.method, f.in_training_range))
