@@ -83,6 +83,9 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
+/// `validity` names every scene whose first plan took longer than this.
+const SLOW_MS: f64 = 30.0;
+
 fn with_budget(ms: u64) -> AnytimeOptions {
     AnytimeOptions {
         budget: Budget::Time(Duration::from_millis(ms)),
@@ -100,7 +103,14 @@ fn validity(planner: &mut Planner, kind: SceneKind, seeds: u64, n: u64) -> Resul
             let s = generate(kind, planner.robot(), seed, i);
             let t = Instant::now();
             let d = planner.plan_anytime(&s, &AnytimeOptions::default())?;
-            lat.push(t.elapsed().as_secs_f64() * 1e3);
+            let ms = t.elapsed().as_secs_f64() * 1e3;
+            lat.push(ms);
+            if ms > SLOW_MS {
+                println!(
+                    "seed {seed} scene {i}: {ms:.1} ms (valid {}, {} steps, {})",
+                    d.plan.valid, d.plan.steps, d.source
+                );
+            }
             if d.plan.valid {
                 steps += d.plan.steps;
                 valid += 1;
@@ -120,13 +130,14 @@ fn validity(planner: &mut Planner, kind: SceneKind, seeds: u64, n: u64) -> Resul
         }
     }
     println!(
-        "{}: {valid} of {} valid ({invalid} not); mean steps {:.2}; latency p50 {:.2} p95 {:.2} p99 {:.2} ms",
+        "{}: {valid} of {} valid ({invalid} not); mean steps {:.2}; latency p50 {:.2} p95 {:.2} p99 {:.2} max {:.1} ms",
         kind.name(),
         seeds * n,
         steps as f64 / f64::from(valid.max(1)),
         percentile(&mut lat, 0.5),
         percentile(&mut lat, 0.95),
-        percentile(&mut lat, 0.99)
+        percentile(&mut lat, 0.99),
+        percentile(&mut lat, 1.0)
     );
     Ok(())
 }

@@ -13,7 +13,15 @@
 //!   the box to another;
 //! - or no pose in it is a feasible step: the displacements it would take fill a box
 //!   whose gauge, bounded below ([`StepGeometry::gauge_lower_bound`]), exceeds 1, or
-//!   (first steps) every one of them puts the swing foot on the support foot.
+//!   every one of them puts the swing foot on the support foot
+//!   ([`StepGeometry::self_collides_all_within`]);
+//! - or (last steps) every landing of the box is outside the tolerances or meets an
+//!   obstacle (the same shrunk-rectangle test on the landing's dimensions).
+//!
+//! A test that reads only dimensions the last halving did not touch is skipped: it
+//! gave the parent's answer, "no". The landing and self-collision tests (session 11)
+//! cut the time to the first witness at the NAO-like CLUTTER keyhole of seed 7, scene
+//! 89, from 100 to 42 ms (Xeon, one core).
 //!
 //! Otherwise a box whose centre is a clear, feasible footstep is a witness (no proof:
 //! [`Proof::Open`]); any other box is halved along its widest side (weighted: an angle
@@ -80,7 +88,14 @@ fn reached_tolerances(robot: &RobotConfig) -> (Real, Real) {
 struct PoseBox {
     c: [Real; 6],
     h: [Real; 6],
+    /// The dimension halved to make this box from its parent ([`ROOT`] for a root). A
+    /// test that reads only the other dimensions gives the parent's answer, which was
+    /// "no" (else the parent would not have been halved), so it is skipped.
+    split: usize,
 }
+
+/// [`PoseBox::split`] of a root box.
+const ROOT: usize = 6;
 
 impl PoseBox {
     fn pose(&self) -> Pose2 {
@@ -133,71 +148,95 @@ fn all_collide(robot: &RobotConfig, scene: &Scene, pose: Pose2, margin: Real) ->
         })
 }
 
-/// The interval subdivision, coarse to fine: `infeasible(box, margin)` says no footstep
-/// of the box is a feasible one of the kind, `witness(box)` that the box's centre is one
-/// (called on clear centres only). A box is halved along the dimension whose half size,
-/// times its `weights`, is largest.
-#[allow(clippy::too_many_arguments)]
-fn subdivide(
-    robot: &RobotConfig,
-    scene: &Scene,
-    root: PoseBox,
+/// The interval subdivision, coarse to fine, resumable: its queue of boxes still to
+/// examine. [`Subdivision::run`]'s `infeasible(box, margin)` says no footstep of the box
+/// is a feasible one of the kind, `witness(box)` that the box's centre is one (called on
+/// clear centres only). A box is halved along the dimension whose half size, times
+/// `weights`, is largest.
+struct Subdivision {
+    queue: VecDeque<PoseBox>,
     weights: [Real; 6],
-    max_boxes: usize,
-    infeasible: impl Fn(&PoseBox, Real) -> bool,
-    witness: impl Fn(&PoseBox) -> bool,
-    witnesses: &mut Vec<PoseBox>,
-    max_witnesses: usize,
-    deadline: Option<Instant>,
-) -> Proof {
-    let mut queue = VecDeque::from([root]);
-    let mut boxes = 0;
-    let mut undecided = false;
-    while let Some(b) = queue.pop_front() {
-        boxes += 1;
-        if boxes > max_boxes || (boxes % 1024 == 0 && deadline.is_some_and(|d| Instant::now() >= d))
-        {
-            undecided = true;
-            break;
-        }
-        let margin = box_margin(robot, &b);
-        if infeasible(&b, margin) {
-            continue;
-        }
-        let pose = b.pose();
-        if all_collide(robot, scene, pose, margin) {
-            continue;
-        }
-        if !foot_collides_any(robot, pose, &scene.circles, &scene.polygons) && witness(&b) {
-            witnesses.push(b);
-            if witnesses.len() >= max_witnesses {
-                break;
-            }
-            continue;
-        }
-        let sides: [Real; 6] = std::array::from_fn(|k| b.h[k] * weights[k]);
-        let k = (0..6).fold(0, |a, k| if sides[k] > sides[a] { k } else { a });
-        if sides[k] < MIN_HALF {
-            undecided = true;
-            if witnesses.is_empty() {
-                break;
-            }
-            continue;
-        }
-        let mut h = b.h;
-        h[k] *= 0.5;
-        for sgn in [-1.0, 1.0] {
-            let mut c = b.c;
-            c[k] += sgn * h[k];
-            queue.push_back(PoseBox { c, h });
+    /// Boxes examined so far.
+    boxes: usize,
+    /// A box was left undecided (at [`MIN_HALF`]).
+    undecided: bool,
+}
+
+impl Subdivision {
+    fn new(root: PoseBox, weights: [Real; 6]) -> Self {
+        Self {
+            queue: VecDeque::from([root]),
+            weights,
+            boxes: 0,
+            undecided: false,
         }
     }
-    if !witnesses.is_empty() {
-        Proof::Open
-    } else if undecided {
-        Proof::Unknown
-    } else {
-        Proof::Blocked
+
+    /// Examines boxes until `max_boxes` in all (this call and the earlier ones), the
+    /// `deadline`, `max_witnesses` witnesses in `witnesses`, or the queue's end. Open: a
+    /// witness is known; Blocked: every box was decided and none is one.
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &mut self,
+        robot: &RobotConfig,
+        scene: &Scene,
+        infeasible: impl Fn(&PoseBox, Real) -> bool,
+        witness: impl Fn(&PoseBox) -> bool,
+        witnesses: &mut Vec<PoseBox>,
+        (max_witnesses, max_boxes): (usize, usize),
+        deadline: Option<Instant>,
+    ) -> Proof {
+        let mut stopped = false;
+        while witnesses.len() < max_witnesses {
+            if self.boxes >= max_boxes
+                || (self.boxes % 1024 == 1023 && deadline.is_some_and(|d| Instant::now() >= d))
+            {
+                stopped = true;
+                break;
+            }
+            let Some(b) = self.queue.pop_front() else {
+                break;
+            };
+            self.boxes += 1;
+            let margin = box_margin(robot, &b);
+            if infeasible(&b, margin) {
+                continue;
+            }
+            let pose = b.pose();
+            // The footstep's poses (dimensions 0–2) are the parent's when a landing
+            // dimension was halved.
+            if (b.split < 3 || b.split == ROOT) && all_collide(robot, scene, pose, margin) {
+                continue;
+            }
+            if !foot_collides_any(robot, pose, &scene.circles, &scene.polygons) && witness(&b) {
+                witnesses.push(b);
+                continue;
+            }
+            let sides: [Real; 6] = std::array::from_fn(|k| b.h[k] * self.weights[k]);
+            let k = (0..6).fold(0, |a, k| if sides[k] > sides[a] { k } else { a });
+            if sides[k] < MIN_HALF {
+                // No proof any more: only witnesses are still sought.
+                self.undecided = true;
+                if witnesses.is_empty() {
+                    break;
+                }
+                continue;
+            }
+            let mut h = b.h;
+            h[k] *= 0.5;
+            for sgn in [-1.0, 1.0] {
+                let mut c = b.c;
+                c[k] += sgn * h[k];
+                self.queue.push_back(PoseBox { c, h, split: k });
+            }
+        }
+        if !witnesses.is_empty() {
+            Proof::Open
+        } else if self.undecided || stopped || !self.queue.is_empty() {
+            Proof::Unknown
+        } else {
+            Proof::Blocked
+        }
     }
 }
 
@@ -234,10 +273,11 @@ fn first_step_infeasible(
 }
 
 /// The canonical displacements of every step from a stance of the box onto a landing of
-/// it (the target offset by the box's dimensions 3–5), as a box: for a stance `q` and a
-/// landing `g`, `d_θ = g_θ − q_θ` and `(d_x, d_y + off) = R(−q_θ)(g − q)`; the
-/// rotation moves `g − q` by at most `‖g − q‖·hθ`.
-fn stance_step_box(robot: &RobotConfig, scene: &Scene, b: &PoseBox) -> ([Real; 3], [Real; 3]) {
+/// it (the target offset by the box's dimensions 3–5): the centre's, and how far the
+/// others are from it in position (`r`) and turn (`t`). For a stance `q` and a landing
+/// `g`, `d_θ = g_θ − q_θ` and `(d_x, d_y + off) = R(−q_θ)(g − q)`; the rotation moves
+/// `g − q` by at most `‖g − q‖·hθ`.
+fn stance_step(robot: &RobotConfig, scene: &Scene, b: &PoseBox) -> ([Real; 3], Real, Real) {
     let (tfoot, target) = scene.target;
     let foot = tfoot.other();
     let off = foot.sigma() * robot.feet_spacing;
@@ -246,19 +286,28 @@ fn stance_step_box(robot: &RobotConfig, scene: &Scene, b: &PoseBox) -> ([Real; 3
     let w = g - q.position();
     let r_w = b.h[3].hypot(b.h[4]) + b.h[0].hypot(b.h[1]);
     let (s, c) = q.theta.sin_cos();
-    let v = [c * w.x + s * w.y, -s * w.x + c * w.y - off];
+    let v = [
+        c * w.x + s * w.y,
+        -s * w.x + c * w.y - off,
+        wrap_angle(target.theta + b.c[5] - q.theta),
+    ];
     let r = r_w + w.norm() * b.h[2] + SLACK;
-    let t0 = wrap_angle(target.theta + b.c[5] - q.theta);
     let t = b.h[5] + b.h[2] + SLACK;
-    canonical_box(
-        foot,
-        [v[0] - r, v[1] - r, t0 - t],
-        [v[0] + r, v[1] + r, t0 + t],
+    (sim::mirror(foot, v), r, t)
+}
+
+/// [`stance_step`] as a box of canonical displacements.
+fn stance_step_box(robot: &RobotConfig, scene: &Scene, b: &PoseBox) -> ([Real; 3], [Real; 3]) {
+    let (d, r, t) = stance_step(robot, scene, b);
+    (
+        [d[0] - r, d[1] - r, d[2] - t],
+        [d[0] + r, d[1] + r, d[2] + t],
     )
 }
 
-/// No (stance, landing) of the box is a feasible last step to a reached landing: the
-/// landings are all outside the tolerances `dt`, `at`, or the steps all outside the set.
+/// No (stance, landing) of the box is a clear, feasible last step to a reached landing:
+/// the landings are all outside the tolerances `dt`, `at` or all meet an obstacle, or
+/// the steps are all outside the set or all put the swing foot on the support foot.
 fn stance_infeasible(
     robot: &RobotConfig,
     geometry: &StepGeometry,
@@ -273,7 +322,32 @@ fn stance_infeasible(
     if near[0].hypot(near[1]) >= dt || b.c[5].abs() - b.h[5] >= at {
         return true;
     }
-    outside_set(geometry, stance_step_box(robot, scene, b))
+    let (d, r, t) = stance_step(robot, scene, b);
+    if outside_set(
+        geometry,
+        (
+            [d[0] - r, d[1] - r, d[2] - t],
+            [d[0] + r, d[1] + r, d[2] + t],
+        ),
+    ) {
+        return true;
+    }
+    let rho = foot_radius(robot);
+    if geometry.self_collides_all_within(d, r + rho * t) {
+        return true;
+    }
+    if b.split < 3 {
+        // The landings (dimensions 3–5) are the parent's.
+        return false;
+    }
+    let target = scene.target.1;
+    let landing = Pose2::new(target.x + b.c[3], target.y + b.c[4], target.theta + b.c[5]);
+    all_collide(
+        robot,
+        scene,
+        landing,
+        b.h[3].hypot(b.h[4]) + rho * b.h[5] + SLACK,
+    )
 }
 
 /// Is the start (maybe) already on the target, so that the empty plan reaches it?
@@ -314,6 +388,7 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
             0.0,
         ],
         h: [reach, reach, turn, 0.0, 0.0, 0.0],
+        split: ROOT,
     };
     let infeasible =
         |b: &PoseBox, margin: Real| first_step_infeasible(robot, geometry, scene, b, margin);
@@ -321,16 +396,13 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
         let d = sim::displacement_between(robot, start, foot, b.pose());
         geometry.feasible(sim::mirror(foot, d), 0.0)
     };
-    subdivide(
+    Subdivision::new(root, [1.0, 1.0, foot_radius(robot), 0.0, 0.0, 0.0]).run(
         robot,
         scene,
-        root,
-        [1.0, 1.0, foot_radius(robot), 0.0, 0.0, 0.0],
-        FIRST_STEP_BOXES,
         infeasible,
         witness,
         &mut Vec::new(),
-        1,
+        (1, FIRST_STEP_BOXES),
         None,
     )
 }
@@ -342,107 +414,145 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
 /// landing together (six dimensions).
 #[must_use]
 pub fn prove_stance(robot: &RobotConfig, geometry: &StepGeometry, scene: &Scene) -> Proof {
-    stance_search(robot, geometry, scene, 1, STANCE_BOXES, None).0
-}
-
-/// Clear stances from which one feasible step lands within the tolerances of the target,
-/// with their landings, as [`prove_stance`]'s subdivision finds them (coarse to fine,
-/// so spread over the region): at most `max` of them within `max_boxes` boxes (and
-/// `deadline`). Where the stances are a keyhole a sample of steps misses, these find it.
-pub(crate) fn stance_witnesses(
-    robot: &RobotConfig,
-    geometry: &StepGeometry,
-    scene: &Scene,
-    max: usize,
-    max_boxes: usize,
-    deadline: Option<Instant>,
-) -> Vec<(Pose2, Pose2)> {
-    let target = scene.target.1;
-    stance_search(robot, geometry, scene, max, max_boxes, deadline)
-        .1
-        .iter()
-        .map(|b| {
-            (
-                b.pose(),
-                Pose2::new(target.x + b.c[3], target.y + b.c[4], target.theta + b.c[5]),
-            )
-        })
-        .collect()
-}
-
-fn stance_search(
-    robot: &RobotConfig,
-    geometry: &StepGeometry,
-    scene: &Scene,
-    max_witnesses: usize,
-    max_boxes: usize,
-    deadline: Option<Instant>,
-) -> (Proof, Vec<PoseBox>) {
-    let (tfoot, target) = scene.target;
-    let foot = tfoot.other();
+    let mut search = StanceSearch::new(robot, geometry, scene);
+    let proof = search.run(&mut Vec::new(), (1, STANCE_BOXES), None);
     let (start_foot, start) = scene.start;
-    // The tolerances, a little wider: the planner judges "reached" on the f32
-    // observation, whose rounding may accept a landing a hair beyond them.
-    let (dt, at) = reached_tolerances(robot);
-    // A landing offset from the target that counts as reached, and is clear.
-    let landing = |o: [Real; 3]| {
-        let g = Pose2::new(target.x + o[0], target.y + o[1], target.theta + o[2]);
-        (o[0].hypot(o[1]) < robot.distance_tolerance
-            && o[2].abs() < robot.angle_tolerance()
-            && !foot_collides_any(robot, g, &scene.circles, &scene.polygons))
-        .then_some(g)
-    };
-    if already_there(robot, scene) {
-        // The empty plan.
-        return (Proof::Open, Vec::new());
-    }
-    let (lo, hi) = checked_bounds(geometry);
-    // The stance is `g ∘ (neutral ∘ d)⁻¹`: within `dt + ‖(d_x, d_y + off)‖` of the target.
-    let [ex, ey, turn] = extents(lo, hi);
-    let arm = ex.hypot(robot.feet_spacing + ey);
-    // Metres per radian of the set, to weigh an angle's half size against a position's.
-    let per_rad = hi[0].max(hi[1]) / hi[2].max(1e-6);
-    let infeasible =
-        |b: &PoseBox, _margin: Real| stance_infeasible(robot, geometry, scene, b, (dt, at));
-    let witness = |b: &PoseBox| {
-        landing([b.c[3], b.c[4], b.c[5]]).is_some_and(|g| {
-            let d = sim::displacement_between(robot, b.pose(), foot, g);
-            geometry.feasible(sim::mirror(foot, d), 0.0)
-        })
-    };
-    let root = PoseBox {
-        c: [target.x, target.y, target.theta, 0.0, 0.0, 0.0],
-        h: [dt + arm, dt + arm, at + turn, dt, dt, at],
-    };
-    let mut found = Vec::new();
-    let proof = subdivide(
-        robot,
-        scene,
-        root,
-        [1.0, 1.0, foot_radius(robot) + arm + dt, 1.0, 1.0, per_rad],
-        max_boxes,
-        infeasible,
-        witness,
-        &mut found,
-        max_witnesses,
-        deadline,
-    );
-    if proof == Proof::Blocked && start_foot == foot {
+    if proof == Proof::Blocked && start_foot == scene.target.0.other() {
         // The start may be the stance although it meets an obstacle (a start may): then
         // the one-step plan from it is not ruled out.
+        let (dt, at) = search.tolerances;
         let d_box = stance_step_box(
             robot,
             scene,
             &PoseBox {
                 c: [start.x, start.y, start.theta, 0.0, 0.0, 0.0],
                 h: [0.0, 0.0, 0.0, dt, dt, at],
+                split: ROOT,
             },
         );
         if !outside_set(geometry, d_box) {
-            return (Proof::Unknown, found);
+            return Proof::Unknown;
         }
     }
-    (proof, found)
+    proof
+}
+
+/// [`prove_stance`]'s subdivision, kept to be resumed: clear stances from which one
+/// feasible step lands within the tolerances of the target, with their landings, found
+/// coarse to fine (so spread over the region). Where the stances are a keyhole a sample
+/// of steps misses, these find it.
+pub(crate) struct StanceSearch<'a> {
+    robot: &'a RobotConfig,
+    geometry: &'a StepGeometry,
+    scene: &'a Scene,
+    /// The tolerances, a little wider: the planner judges "reached" on the f32
+    /// observation, whose rounding may accept a landing a hair beyond them.
+    tolerances: (Real, Real),
+    sub: Subdivision,
+    /// The start is already on the target: nothing to search.
+    there: bool,
+}
+
+impl<'a> StanceSearch<'a> {
+    pub(crate) fn new(
+        robot: &'a RobotConfig,
+        geometry: &'a StepGeometry,
+        scene: &'a Scene,
+    ) -> Self {
+        let target = scene.target.1;
+        let (dt, at) = reached_tolerances(robot);
+        let (lo, hi) = checked_bounds(geometry);
+        // The stance is `g ∘ (neutral ∘ d)⁻¹`: within `dt + ‖(d_x, d_y + off)‖` of the
+        // target.
+        let [ex, ey, turn] = extents(lo, hi);
+        let arm = ex.hypot(robot.feet_spacing + ey);
+        // Metres per radian of the set, to weigh an angle's half size against a position's.
+        let per_rad = hi[0].max(hi[1]) / hi[2].max(1e-6);
+        let root = PoseBox {
+            c: [target.x, target.y, target.theta, 0.0, 0.0, 0.0],
+            h: [dt + arm, dt + arm, at + turn, dt, dt, at],
+            split: ROOT,
+        };
+        Self {
+            robot,
+            geometry,
+            scene,
+            tolerances: (dt, at),
+            sub: Subdivision::new(
+                root,
+                [
+                    1.0,
+                    1.0,
+                    foot_radius(robot).max(arm + dt),
+                    1.0,
+                    1.0,
+                    per_rad,
+                ],
+            ),
+            there: already_there(robot, scene),
+        }
+    }
+
+    /// Subdivides on to `max_boxes` boxes in all, the `deadline`, or `max` new
+    /// witnesses, returned as (stance, landing).
+    pub(crate) fn witnesses(
+        &mut self,
+        max: usize,
+        max_boxes: usize,
+        deadline: Option<Instant>,
+    ) -> Vec<(Pose2, Pose2)> {
+        let mut found = Vec::new();
+        self.run(&mut found, (max, max_boxes), deadline);
+        let target = self.scene.target.1;
+        found
+            .iter()
+            .map(|b| {
+                (
+                    b.pose(),
+                    Pose2::new(target.x + b.c[3], target.y + b.c[4], target.theta + b.c[5]),
+                )
+            })
+            .collect()
+    }
+
+    fn run(
+        &mut self,
+        found: &mut Vec<PoseBox>,
+        limits: (usize, usize),
+        deadline: Option<Instant>,
+    ) -> Proof {
+        if self.there {
+            // The empty plan.
+            return Proof::Open;
+        }
+        let Self {
+            robot,
+            geometry,
+            scene,
+            tolerances,
+            ..
+        } = *self;
+        let foot = scene.target.0.other();
+        let target = scene.target.1;
+        // A landing offset from the target that counts as reached, and is clear.
+        let landing = |o: [Real; 3]| {
+            let g = Pose2::new(target.x + o[0], target.y + o[1], target.theta + o[2]);
+            (o[0].hypot(o[1]) < robot.distance_tolerance
+                && o[2].abs() < robot.angle_tolerance()
+                && !foot_collides_any(robot, g, &scene.circles, &scene.polygons))
+            .then_some(g)
+        };
+        let infeasible =
+            |b: &PoseBox, _margin: Real| stance_infeasible(robot, geometry, scene, b, tolerances);
+        let witness = |b: &PoseBox| {
+            landing([b.c[3], b.c[4], b.c[5]]).is_some_and(|g| {
+                let d = sim::displacement_between(robot, b.pose(), foot, g);
+                geometry.feasible(sim::mirror(foot, d), 0.0)
+            })
+        };
+        self.sub
+            .run(robot, scene, infeasible, witness, found, limits, deadline)
+    }
 }
 
 #[cfg(test)]
@@ -759,6 +869,7 @@ mod tests {
                         rng.random_range(-0.1..0.1),
                     ],
                     h,
+                    split: ROOT,
                 };
                 if all_collide(&robot, &s, b.pose(), box_margin(&robot, &b)) {
                     collide += 1;
@@ -783,6 +894,7 @@ mod tests {
                         0.0,
                     ],
                     h: [h[0], h[1], h[2], 0.0, 0.0, 0.0],
+                    split: ROOT,
                 };
                 if first_step_infeasible(&robot, &geo, &s, &nb, box_margin(&robot, &nb)) {
                     first += 1;
@@ -813,6 +925,7 @@ mod tests {
                         b.c[5],
                     ],
                     h,
+                    split: ROOT,
                 };
                 let tol = (robot.distance_tolerance, robot.angle_tolerance());
                 if stance_infeasible(&robot, &geo, &s, &sb, tol) {
@@ -826,7 +939,12 @@ mod tests {
                         let q = Pose2::new(p[0], p[1], p[2]);
                         let d = sim::displacement_between(&robot, q, tfoot.other(), g);
                         let c = sim::mirror(tfoot.other(), d);
-                        assert!(!geo.contains(c, 1e-9), "{sb:?} {p:?}");
+                        assert!(
+                            !geo.contains(c, 1e-9)
+                                || geo.self_collides(c)
+                                || foot_collides_any(&robot, g, &s.circles, &s.polygons),
+                            "{sb:?} {p:?}"
+                        );
                     }
                 }
             }
@@ -834,6 +952,146 @@ mod tests {
                 collide > 100 && first > 100 && stance > 100,
                 "{collide} {first} {stance}"
             );
+        }
+    }
+
+    /// A stance search resumed finds the same witnesses, in the same order, as one run
+    /// with the combined limits (the funnel's keyhole search resumes the first one).
+    #[test]
+    fn a_resumed_stance_search_goes_on_where_it_stopped() {
+        for robot in [RobotConfig::default(), nao_asym()] {
+            let geo = geometry(&robot);
+            let mut s = Scene::new(
+                (Foot::Left, Pose2::new(-1.0, 0.0, 0.0)),
+                (Foot::Right, Pose2::new(0.0, 0.0, 0.3)),
+            );
+            s.circles.push(Circle::new(0.0, 0.17, 0.1));
+            s.circles.push(Circle::new(-0.2, -0.15, 0.08));
+            let mut b = StanceSearch::new(&robot, &geo, &s);
+            let once = b.witnesses(usize::MAX, 40_000, None);
+            let key = |w: &[(Pose2, Pose2)]| -> Vec<[Real; 6]> {
+                w.iter()
+                    .map(|(q, g)| [q.x, q.y, q.theta, g.x, g.y, g.theta])
+                    .collect()
+            };
+            // Stopped by the box limit, at many places (the first witnesses come after
+            // about 10 000 boxes), then resumed.
+            for stop in (10_000..30_000).step_by(1_000) {
+                let mut a = StanceSearch::new(&robot, &geo, &s);
+                let mut resumed = a.witnesses(usize::MAX, stop, None);
+                resumed.extend(a.witnesses(usize::MAX, 40_000, None));
+                assert_eq!(key(&resumed), key(&once), "stopped at {stop}");
+                // Not a box lost or examined twice at the stop.
+                assert_eq!(
+                    (a.sub.boxes, a.sub.queue.len()),
+                    (b.sub.boxes, b.sub.queue.len())
+                );
+            }
+            // And by the witness limit.
+            let mut a = StanceSearch::new(&robot, &geo, &s);
+            let mut resumed = a.witnesses(1, 40_000, None);
+            resumed.extend(a.witnesses(usize::MAX, 40_000, None));
+            assert!(once.len() > 1);
+            assert_eq!(key(&resumed), key(&once));
+        }
+    }
+
+    /// Lemma (3) on last steps built to be feasible at the box's centre (a stance one
+    /// interior step from the landing, obstacles near the landing, steps near the
+    /// support foot), so that the landing-collision and self-collision prunings decide
+    /// and are exercised: every sampled (stance, landing) of an accepted box is no clear
+    /// feasible last step onto a reached landing.
+    #[test]
+    fn pruned_last_steps_have_no_clear_landing_or_free_swing() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(29);
+        for robot in [RobotConfig::default(), nao_asym(), poly()] {
+            let geo = geometry(&robot);
+            let (lo, hi) = geo.gauge_bounds();
+            let tol = (robot.distance_tolerance, robot.angle_tolerance());
+            let (mut landing_pruned, mut swing_pruned) = (0, 0);
+            for _ in 0..60_000 {
+                let target = Pose2::new(0.0, 0.0, rng.random_range(-3.0..3.0));
+                let tfoot = if rng.random_bool(0.5) {
+                    Foot::Left
+                } else {
+                    Foot::Right
+                };
+                let foot = tfoot.other();
+                let mut s = Scene::new((foot, Pose2::new(5.0, 5.0, 0.0)), (tfoot, target));
+                let a: Real = rng.random_range(-3.2..3.2);
+                let dist = rng.random_range(0.05..0.2);
+                s.circles.push(Circle::new(
+                    dist * a.cos(),
+                    dist * a.sin(),
+                    rng.random_range(0.02..0.12),
+                ));
+                // A canonical step inside the set, often near the support foot.
+                let d: [Real; 3] = std::array::from_fn(|k| {
+                    let u = rng.random_range(0.0..1.0);
+                    lo[k]
+                        + (hi[k] - lo[k])
+                            * if k == 1 && rng.random_bool(0.5) {
+                                0.3 * u
+                            } else {
+                                u
+                            }
+                });
+                if !geo.contains(d, 0.0) {
+                    continue;
+                }
+                let h: [Real; 6] = [
+                    rng.random_range(0.0..0.01),
+                    rng.random_range(0.0..0.01),
+                    rng.random_range(0.0..0.05),
+                    rng.random_range(0.0..0.02),
+                    rng.random_range(0.0..0.02),
+                    rng.random_range(0.0..0.05),
+                ];
+                let o = [
+                    rng.random_range(-0.03..0.03),
+                    rng.random_range(-0.03..0.03),
+                    rng.random_range(-0.06..0.06),
+                ];
+                let g = Pose2::new(target.x + o[0], target.y + o[1], target.theta + o[2]);
+                let q = crate::planner::funnel::stance_for(&robot, g, foot, sim::mirror(foot, d));
+                let b = PoseBox {
+                    c: [q.x, q.y, q.theta, o[0], o[1], o[2]],
+                    h,
+                    split: ROOT,
+                };
+                if !stance_infeasible(&robot, &geo, &s, &b, tol) {
+                    continue;
+                }
+                let centre_step = stance_step(&robot, &s, &b).0;
+                if foot_collides_any(&robot, g, &s.circles, &s.polygons) {
+                    landing_pruned += 1;
+                } else if geo.self_collides(centre_step) {
+                    swing_pruned += 1;
+                }
+                for _ in 0..60 {
+                    let p = sample_in(&b, &mut rng);
+                    if p[3].hypot(p[4]) >= tol.0 || p[5].abs() >= tol.1 {
+                        continue;
+                    }
+                    let g = Pose2::new(target.x + p[3], target.y + p[4], target.theta + p[5]);
+                    let q = Pose2::new(p[0], p[1], p[2]);
+                    let c = sim::mirror(foot, sim::displacement_between(&robot, q, foot, g));
+                    assert!(
+                        !geo.contains(c, 1e-9)
+                            || geo.self_collides(c)
+                            || foot_collides_any(&robot, g, &s.circles, &s.polygons),
+                        "{b:?} {p:?}"
+                    );
+                }
+            }
+            assert!(landing_pruned > 200, "{landing_pruned}");
+            if geo.self_collides(sim::mirror(
+                Foot::Right,
+                [0.0, -0.5 * robot.feet_spacing, 0.0],
+            )) {
+                assert!(swing_pruned > 40, "{swing_pruned}");
+            }
         }
     }
 }

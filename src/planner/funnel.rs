@@ -37,12 +37,15 @@ const SAMPLES_PER_NODE: (usize, usize) = (24, 600);
 /// Share of the distance and angle tolerances within which level 0's landings lie (a
 /// plan is reached within the tolerances; the margin keeps it so under rounding).
 const LANDING_SHARE: Real = 0.98;
-/// Stances the stance proof's subdivision adds to level 1, and its box budget; when
-/// level 1 is still empty, the larger budget (measured: the NAO-like CLUTTER scene 89 of
-/// seed 7 needs about 3 M boxes, 0.1 s, for its first witness).
+/// Stances the stance proof's subdivision adds to level 1, and its box budget.
 const WITNESSES: usize = 48;
 const WITNESS_BOXES: usize = 150_000;
-const KEYHOLE_BOXES: usize = 4_000_000;
+/// The keyhole search, when level 1 is still empty: the same subdivision resumed, to
+/// this many more witnesses or this many boxes in all. Measured (Xeon, one core): the
+/// NAO-like CLUTTER scene 89 of seed 7 finds its first witness after 42 ms, 8 after
+/// 80 ms (48 after 137 ms: more witnesses did not make its plan shorter, and the
+/// whole plan must fit the first-plan deadline, 180 ms at the default budget).
+const KEYHOLE: (usize, usize) = (8, 4_000_000);
 /// Share of the tolerances within which a witness's landing may lie (an exact pose, kept
 /// this far inside so that the f32 "reached" holds: its error is about 1e-6 relative).
 const WITNESS_LANDING_SHARE: Real = 0.999;
@@ -157,18 +160,13 @@ impl Funnel {
         // steps below misses them; the subdivision finds them (coarse to fine). A
         // witness is an exact clear stance and landing: its landing may lie up to
         // WITNESS_LANDING_SHARE of the tolerances from the target.
-        let add_witnesses = |nodes: &mut Vec<Node>,
-                             seen: &mut HashSet<_, crate::search::ara::FxBuild>,
-                             max_boxes: usize| {
+        // One subdivision, resumed where the keyhole needs more boxes.
+        let mut stances = certify::StanceSearch::new(robot, clip.geometry(), scene);
+        let mut add_witnesses = |nodes: &mut Vec<Node>,
+                                 seen: &mut HashSet<_, crate::search::ara::FxBuild>,
+                                 (max, max_boxes): (usize, usize)| {
             let mut level1 = Vec::new();
-            let found = certify::stance_witnesses(
-                robot,
-                clip.geometry(),
-                scene,
-                WITNESSES,
-                max_boxes,
-                deadline,
-            );
+            let found = stances.witnesses(max, max_boxes, deadline);
             for (q, g) in found {
                 let near = (g.position() - scene.target.1.position()).norm()
                     < WITNESS_LANDING_SHARE * robot.distance_tolerance
@@ -193,7 +191,7 @@ impl Funnel {
             }
             level1
         };
-        let mut witnesses = add_witnesses(&mut nodes, &mut seen, WITNESS_BOXES);
+        let mut witnesses = add_witnesses(&mut nodes, &mut seen, (WITNESSES, WITNESS_BOXES));
         let mut samples = 0usize;
         let mut seq = 0usize;
         'levels: for level in 1..=LEVELS {
@@ -240,7 +238,7 @@ impl Funnel {
             if level == 1 && next.is_empty() {
                 // A keyhole the first witness search and the samples both missed: search
                 // on, to a larger budget (and the deadline).
-                next = add_witnesses(&mut nodes, &mut seen, KEYHOLE_BOXES);
+                next = add_witnesses(&mut nodes, &mut seen, KEYHOLE);
             }
             frontier = next;
         }
