@@ -292,6 +292,11 @@ fn gaps(planner: &mut Planner, kind: SceneKind, seed: u64, cache: &str) -> Resul
                 d.plan.steps as u64 - b,
                 d.source
             );
+        } else if (d.plan.steps as u64) < b {
+            println!(
+                "scene {i}: ours {} best {b} (shorter than the best known) {}",
+                d.plan.steps, d.source
+            );
         }
     }
     println!(

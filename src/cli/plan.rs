@@ -14,7 +14,7 @@ pub struct PlanArgs {
     /// Plan only H footsteps (the on-line horizon); default: until the target.
     #[arg(long)]
     pub horizon: Option<usize>,
-    /// Step cap of a full roll-out.
+    /// Step cap of a plan: of a full roll-out, and no longer plan from the anytime planner.
     #[arg(long, default_value_t = 200)]
     pub max_steps: usize,
     /// Use the roll-out planner instead of the anytime planner: 1 is the paper's

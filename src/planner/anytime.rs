@@ -155,7 +155,8 @@ pub struct AnytimeOptions {
     pub patience: u32,
     /// Seed of the perturbed roll-outs.
     pub seed: u64,
-    /// Step cap of a roll-out (default 200).
+    /// Step cap (default 200): of a roll-out, and of the plan returned — a longer one,
+    /// however found, is not taken.
     pub max_steps: usize,
     /// Accept a start foot inside an obstacle (see [`PlanRequest::allow_start_in_obstacle`]).
     pub allow_start_in_obstacle: bool,
@@ -298,6 +299,13 @@ impl Planner {
                          best: &mut Option<(Vec<Footstep>, String)>,
                          fallback: &mut Option<Vec<Footstep>>|
          -> bool {
+            // No plan longer than the step cap: one past it (a completion, the funnel's
+            // chain) is kept, cut at the cap, only as the fallback attempt.
+            let (f, valid) = if f.len() > opts.max_steps + 1 {
+                (f[..=opts.max_steps].to_vec(), false)
+            } else {
+                (f, valid)
+            };
             if !valid {
                 if fallback.is_none() {
                     *fallback = Some(f);
@@ -665,6 +673,12 @@ impl Planner {
                 "no plan exists in the planner's search space (the lattice search explored all of it)".to_string()
             } else if reached {
                 "no valid plan found within the budget".to_string()
+            } else if footsteps.len() > opts.max_steps {
+                format!(
+                    "target not reached within the step cap of {} footsteps (raise max_steps, \
+                     the CLI's --max-steps)",
+                    opts.max_steps
+                )
             } else {
                 "target not reached within the budget".to_string()
             });
@@ -965,6 +979,39 @@ mod tests {
         );
         // Proved, so the lattice search was not run.
         assert!(a.exhausted);
+    }
+
+    /// A target beyond what the step cap allows (but within the request's reach check)
+    /// says that the cap stopped it, and how to raise it.
+    #[test]
+    fn a_target_past_the_step_cap_names_the_cap() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let s = Scene::new(
+            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(3.0, -0.15, 0.0)),
+        );
+        let opts = AnytimeOptions {
+            budget: Budget::Time(Duration::from_millis(5)),
+            max_steps: 20,
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        // The completed roll-outs reach it in about 37 steps: not taken.
+        assert!(
+            !a.plan.valid && !a.plan.reached,
+            "{} {}",
+            a.plan.steps,
+            a.source
+        );
+        assert!(a.plan.steps <= 20, "{}", a.plan.steps);
+        assert!(
+            a.plan
+                .problems
+                .iter()
+                .any(|m| m.contains("step cap of 20 footsteps")),
+            "{:?}",
+            a.plan.problems
+        );
     }
 
     #[test]
