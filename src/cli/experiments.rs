@@ -600,6 +600,16 @@ fn table1_markdown(
             )
         },
     ));
+    s.push_str(&row(
+        "Better ARA* of each episode (A or B): mean steps / FootstepNet fewer steps [%]",
+        &|c| {
+            format!(
+                "{} / {}",
+                fmt(c.better_ara_mean_steps, 1),
+                fmt(c.better_ara_fewer_steps_pct, 2)
+            )
+        },
+    ));
     s.push_str(&row("ARA* failures / FootstepNet failures", &|c| {
         format!("{} / {}", c.ara_failures, c.footstepnet_failures)
     }));

@@ -111,6 +111,13 @@ pub struct Table1Column {
     pub best_of_16_equal_or_better_pct: Real,
     /// ... fewer steps than ARA*, %.
     pub best_of_16_fewer_steps_pct: Real,
+    /// FootstepNet against the better ARA* of each episode (the shorter plan of sets A
+    /// and B, or the one that planned), over the episodes where FootstepNet and at least
+    /// one set planned: (its mean − FootstepNet's) / its mean, %. The same in both of a
+    /// situation's columns (issue 9's target compares with it).
+    pub better_ara_fewer_steps_pct: Real,
+    /// That better ARA*'s mean steps over those episodes.
+    pub better_ara_mean_steps: Real,
 }
 
 /// The paper's situations and radii for Table I.
@@ -660,6 +667,17 @@ pub fn summarize(situation: SceneKind, radius: Real, eps: &[Table1Episode]) -> [
         (a, f, better, ara_fail, fsn_fail)
     };
     let n = eps.len().max(1) as Real;
+    let (better_ara, better_fsn): (Vec<usize>, Vec<usize>) = eps
+        .iter()
+        .filter_map(|e| {
+            Some((
+                e.ara_a.steps.into_iter().chain(e.ara_b.steps).min()?,
+                e.footstepnet?,
+            ))
+        })
+        .unzip();
+    let (bam, _) = mean_sd(&better_ara);
+    let (bfm, _) = mean_sd(&better_fsn);
     let col = |set: &str, pick: &dyn Fn(&Table1Episode) -> &AraOutcome| {
         let (ara_steps, fsn_steps, better, ara_fail, fsn_fail) = compare(&|e| e.footstepnet, pick);
         let (a16, f16, better16, _, _) = compare(&|e| e.footstepnet16, pick);
@@ -691,6 +709,8 @@ pub fn summarize(situation: SceneKind, radius: Real, eps: &[Table1Episode]) -> [
             best_of_16_mean_steps: fm16,
             best_of_16_equal_or_better_pct: 100.0 * better16 as Real / n,
             best_of_16_fewer_steps_pct: 100.0 * (am16 - fm16) / am16,
+            better_ara_fewer_steps_pct: 100.0 * (bam - bfm) / bam,
+            better_ara_mean_steps: bam,
         }
     };
     [col("A", &|e| &e.ara_a), col("B", &|e| &e.ara_b)]
@@ -865,5 +885,55 @@ mod tests {
         assert!(serde_json::to_string(&CachedAra::new(&o, false))
             .unwrap()
             .contains(r#""cpu_s":0.25"#));
+    }
+
+    /// The better ARA* of each episode: the shorter of A and B, or the set that planned;
+    /// an episode neither set (or FootstepNet) planned is left out.
+    #[test]
+    fn the_better_ara_is_taken_per_episode() {
+        let ara = |steps: Option<usize>| AraOutcome {
+            steps,
+            time_s: 1.0,
+            cpu_s: None,
+            eps_bound: None,
+            footsteps: Vec::new(),
+        };
+        let ep = |f: Option<usize>, a: Option<usize>, b: Option<usize>| Table1Episode {
+            situation: SceneKind::Wall,
+            episode: Scene::new(
+                (
+                    crate::geom::Foot::Left,
+                    crate::geom::Pose2::new(0.0, 0.0, 0.0),
+                ),
+                (
+                    crate::geom::Foot::Right,
+                    crate::geom::Pose2::new(1.0, 0.0, 0.0),
+                ),
+            ),
+            footstepnet: f,
+            footstepnet_time_s: 0.001,
+            footstepnet_plan: Vec::new(),
+            footstepnet16: f,
+            ara_a: ara(a),
+            ara_b: ara(b),
+        };
+        let eps = [
+            ep(Some(8), Some(10), Some(12)), // better 10
+            ep(Some(8), Some(14), Some(10)), // better 10
+            ep(Some(16), None, Some(20)),    // better 20
+            ep(Some(8), None, None),         // left out
+            ep(None, Some(9), Some(9)),      // left out
+        ];
+        let [a, b] = summarize(SceneKind::Wall, 0.0, &eps);
+        assert!((a.better_ara_mean_steps - 40.0 / 3.0).abs() < 1e-12);
+        let want = 100.0 * (40.0 - 32.0) / 40.0;
+        assert!(
+            (a.better_ara_fewer_steps_pct - want).abs() < 1e-9,
+            "{}",
+            a.better_ara_fewer_steps_pct
+        );
+        assert_eq!(a.better_ara_fewer_steps_pct, b.better_ara_fewer_steps_pct);
+        // Each set alone: A over episodes 0 and 1 (12 / 16 fewer) differs.
+        assert!((a.fewer_steps_pct - 100.0 * (24.0 - 16.0) / 24.0).abs() < 1e-9);
     }
 }
