@@ -22,7 +22,7 @@ fn main() -> anyhow::Result<()> {
         patience: 1_000_000,
         ..AnytimeOptions::default()
     };
-    let (mut base_sum, mut best_sum, mut count) = (0, 0, 0);
+    let (mut base_sum, mut best_sum, mut count) = (0usize, 0usize, 0u32);
     for i in 0..n {
         let s = generate(SceneKind::Wall, &robot, seed, i);
         // The wall: the chain of overlapping circles from circle 0.
@@ -37,7 +37,11 @@ fn main() -> anyhow::Result<()> {
         let (c0, c1) = (&s.circles[0], &s.circles[k - 1]);
         let dir = (c1.center - c0.center).scale(1.0 / (c1.center - c0.center).norm());
         let base = planner.plan_anytime(&s, &opts)?;
-        let mut best = if base.plan.valid { base.plan.steps } else { usize::MAX };
+        let mut best = if base.plan.valid {
+            base.plan.steps
+        } else {
+            usize::MAX
+        };
         let mut sides = Vec::new();
         for (end, out) in [(c0, dir.scale(-1.0)), (c1, dir)] {
             let nrm = Vec2::new(-out.y, out.x).scale(end.radius);
@@ -72,8 +76,8 @@ fn main() -> anyhow::Result<()> {
     }
     println!(
         "WALL s{seed}, {count} scenes, {ms} ms: long budget {:.2}, best of both ends {:.2} ({:+.2} %)",
-        base_sum as f64 / count as f64,
-        best_sum as f64 / count as f64,
+        base_sum as f64 / f64::from(count),
+        best_sum as f64 / f64::from(count),
         100.0 * (best_sum as f64 / base_sum as f64 - 1.0)
     );
     Ok(())

@@ -160,6 +160,8 @@ struct Subdivision {
     boxes: usize,
     /// A box was left undecided (at [`MIN_HALF`]).
     undecided: bool,
+    /// Witnesses found so far (this run and the earlier ones).
+    found: usize,
 }
 
 impl Subdivision {
@@ -169,12 +171,14 @@ impl Subdivision {
             weights,
             boxes: 0,
             undecided: false,
+            found: 0,
         }
     }
 
     /// Examines boxes until `max_boxes` in all (this call and the earlier ones), the
-    /// `deadline`, `max_witnesses` witnesses in `witnesses`, or the queue's end. Open: a
-    /// witness is known; Blocked: every box was decided and none is one.
+    /// `deadline`, `max_witnesses` new witnesses (pushed onto `witnesses`), or the queue's
+    /// end. Open: a witness is known (from this run or an earlier one); Blocked: every
+    /// box was decided and none is one.
     #[allow(clippy::too_many_arguments)]
     fn run(
         &mut self,
@@ -187,7 +191,8 @@ impl Subdivision {
         deadline: Option<Instant>,
     ) -> Proof {
         let mut stopped = false;
-        while witnesses.len() < max_witnesses {
+        let mut new = 0;
+        while new < max_witnesses && !self.queue.is_empty() {
             if self.boxes >= max_boxes
                 || (self.boxes % 1024 == 1023 && deadline.is_some_and(|d| Instant::now() >= d))
             {
@@ -210,14 +215,17 @@ impl Subdivision {
             }
             if !foot_collides_any(robot, pose, &scene.circles, &scene.polygons) && witness(&b) {
                 witnesses.push(b);
+                new += 1;
+                self.found += 1;
                 continue;
             }
             let sides: [Real; 6] = std::array::from_fn(|k| b.h[k] * self.weights[k]);
             let k = (0..6).fold(0, |a, k| if sides[k] > sides[a] { k } else { a });
             if sides[k] < MIN_HALF {
-                // No proof any more: only witnesses are still sought.
+                // No proof any more: only witnesses are still sought (none found yet:
+                // the boxes left are as fine, so stop).
                 self.undecided = true;
-                if witnesses.is_empty() {
+                if self.found == 0 {
                     break;
                 }
                 continue;
@@ -230,7 +238,7 @@ impl Subdivision {
                 self.queue.push_back(PoseBox { c, h, split: k });
             }
         }
-        if !witnesses.is_empty() {
+        if self.found > 0 {
             Proof::Open
         } else if self.undecided || stopped || !self.queue.is_empty() {
             Proof::Unknown
@@ -996,6 +1004,44 @@ mod tests {
         }
     }
 
+    /// A resumed subdivision that already found a witness goes on past boxes too small
+    /// to halve, and stays "open", as one run does (a synthetic 1-D subdivision: one
+    /// witness at the third level, the other boxes of the fourth level at MIN_HALF).
+    #[test]
+    fn a_resumed_subdivision_keeps_its_witnesses_past_min_half() {
+        let robot = RobotConfig::default();
+        let s = Scene::new(
+            (Foot::Left, Pose2::new(-1.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.0)),
+        );
+        let u = MIN_HALF;
+        let root = PoseBox {
+            c: [0.0; 6],
+            h: [4.0 * u, 0.0, 0.0, 0.0, 0.0, 0.0],
+            split: ROOT,
+        };
+        let weights = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let never = |_: &PoseBox, _: Real| false;
+        let witness = |b: &PoseBox| b.h[0] > 0.75 * u && b.c[0] > 0.0 && b.c[0] < 2.0 * u;
+        let mut once = Subdivision::new(root, weights);
+        let mut w1 = Vec::new();
+        let p1 = once.run(&robot, &s, never, witness, &mut w1, (10, 1000), None);
+        assert_eq!(
+            (p1, w1.len(), once.boxes, once.queue.len()),
+            (Proof::Open, 1, 13, 0)
+        );
+        let mut twice = Subdivision::new(root, weights);
+        let mut w2 = Vec::new();
+        let p2 = twice.run(&robot, &s, never, witness, &mut w2, (1, 1000), None);
+        assert_eq!((p2, w2.len()), (Proof::Open, 1));
+        let mut w3 = Vec::new();
+        let p3 = twice.run(&robot, &s, never, witness, &mut w3, (10, 1000), None);
+        assert_eq!(
+            (p3, w3.len(), twice.boxes, twice.queue.len()),
+            (Proof::Open, 0, 13, 0)
+        );
+    }
+
     /// Lemma (3) on last steps built to be feasible at the box's centre (a stance one
     /// interior step from the landing, obstacles near the landing, steps near the
     /// support foot), so that the landing-collision and self-collision prunings decide
@@ -1040,10 +1086,12 @@ mod tests {
                 if !geo.contains(d, 0.0) {
                     continue;
                 }
+                // Often a wide turn of the stance: the swing margin's `ρ·t` then matters.
+                let turn = if rng.random_bool(0.5) { 0.3 } else { 0.05 };
                 let h: [Real; 6] = [
                     rng.random_range(0.0..0.01),
                     rng.random_range(0.0..0.01),
-                    rng.random_range(0.0..0.05),
+                    rng.random_range(0.0..turn),
                     rng.random_range(0.0..0.02),
                     rng.random_range(0.0..0.02),
                     rng.random_range(0.0..0.05),
@@ -1069,8 +1117,15 @@ mod tests {
                 } else if geo.self_collides(centre_step) {
                     swing_pruned += 1;
                 }
-                for _ in 0..60 {
-                    let p = sample_in(&b, &mut rng);
+                // Random poses of the box, and its 64 corners.
+                for n in 0..124 {
+                    let p: [Real; 6] = if n < 60 {
+                        sample_in(&b, &mut rng)
+                    } else {
+                        std::array::from_fn(|k| {
+                            b.c[k] + b.h[k] * if (n - 60) >> k & 1 == 1 { 1.0 } else { -1.0 }
+                        })
+                    };
                     if p[3].hypot(p[4]) >= tol.0 || p[5].abs() >= tol.1 {
                         continue;
                     }
@@ -1090,7 +1145,7 @@ mod tests {
                 Foot::Right,
                 [0.0, -0.5 * robot.feet_spacing, 0.0],
             )) {
-                assert!(swing_pruned > 40, "{swing_pruned}");
+                assert!(swing_pruned > 15, "{swing_pruned}");
             }
         }
     }

@@ -185,7 +185,9 @@ impl Planner {
             // A step into the target's funnel (its chain ends on the target).
             if let Some(fu) = funnel {
                 let here = Footstep { foot, pose };
-                if let Some((_, j)) = fu.join(robot, &self.clip, here) {
+                // The chain from a footstep of level `l` is `l` steps after the join.
+                let within = |l: u16| g as usize + 1 + usize::from(l) <= max_steps;
+                if let Some((_, j)) = fu.join(robot, &self.clip, here).filter(|&(l, _)| within(l)) {
                     let mut plan = rebuild(&nodes, k, None);
                     plan.extend(fu.chain(j));
                     return (Some(plan), false);
