@@ -28,7 +28,8 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = footstepnet::planner::DEFAULT_BUDGET_MS as f64)]
     pub budget_ms: f64,
     /// Budget the anytime planner in improvement rounds instead of time: the same plan
-    /// on every machine and load.
+    /// on every machine and load. No clock bounds it: where no roll-out gives a valid
+    /// plan, the last-resort lattice search runs to its 400 000 expansions (seconds).
     #[arg(long, conflicts_with = "budget_ms")]
     pub budget_rounds: Option<u32>,
     /// Turn the collision guard off (the paper's plain roll-out): by default a step of

@@ -90,7 +90,11 @@ pub enum Budget {
     /// Wall-clock time (it may stop earlier: see [`AnytimeOptions::patience`]; a scene
     /// without obstacles stops at [`CLEAR_SCENE_SHARE`] of it).
     Time(Duration),
-    /// A number of improvement rounds, whatever the time (deterministic: for tests).
+    /// A number of improvement rounds, whatever the time (deterministic: for tests and
+    /// references). No clock bounds the first plan either: where no roll-out gives a
+    /// valid one, the funnel and the last-resort lattice search run to their own caps
+    /// (4 M boxes, 400 000 expansions: seconds, measured 19 s for a target past a
+    /// 20-step cap).
     Rounds(u32),
 }
 
