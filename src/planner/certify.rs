@@ -35,7 +35,7 @@
 //! matter (the first step before any search, the stances when nothing valid was found).
 
 use crate::env::sim;
-use crate::geom::{rect_circle_intersect_trig, wrap_angle, Foot, Pose2, Real};
+use crate::geom::{rect_circle_intersect_trig, wrap_angle, Pose2, Real};
 use crate::robot::RobotConfig;
 use crate::scene::{foot_collides_any, Scene};
 use crate::stepset::StepGeometry;
@@ -113,10 +113,24 @@ pub(crate) fn extents(lo: [Real; 3], hi: [Real; 3]) -> [Real; 3] {
     std::array::from_fn(|k| lo[k].abs().max(hi[k].abs()))
 }
 
-/// How far a point of the foot moves between the box's centre and any of its poses:
-/// `‖(hx, hy)‖ + ρ·hθ`, `ρ` the foot's half-diagonal.
+/// How far a point of the foot moves between a pose and any pose within half sizes
+/// `h = (hx, hy, hθ)` of it: `‖(hx, hy)‖ + ρ·hθ`, `ρ` the foot's half-diagonal.
+fn pose_margin(robot: &RobotConfig, h: &[Real]) -> Real {
+    h[0].hypot(h[1]) + foot_radius(robot) * h[2] + SLACK
+}
+
+/// [`pose_margin`] of the box's footstep (dimensions 0–2).
 fn box_margin(robot: &RobotConfig, b: &PoseBox) -> Real {
-    b.h[0].hypot(b.h[1]) + foot_radius(robot) * b.h[2] + SLACK
+    pose_margin(robot, &b.h[..3])
+}
+
+/// The box `[d − (r, r, t), d + (r, r, t)]` of canonical steps within `r` in position
+/// and `t` in turn of `d`.
+fn step_box(d: [Real; 3], r: Real, t: Real) -> ([Real; 3], [Real; 3]) {
+    (
+        [d[0] - r, d[1] - r, d[2] - t],
+        [d[0] + r, d[1] + r, d[2] + t],
+    )
 }
 
 /// No canonical step of the box `(l, h)` is in the set: its gauge's lower bound exceeds
@@ -248,16 +262,6 @@ impl Subdivision {
     }
 }
 
-/// The canonical displacement box of real displacements `d ∈ [lo, hi]` taken from a
-/// `foot` support (the mirror flips `y` and `θ` for the left foot).
-fn canonical_box(foot: Foot, lo: [Real; 3], hi: [Real; 3]) -> ([Real; 3], [Real; 3]) {
-    let (a, b) = (sim::mirror(foot, lo), sim::mirror(foot, hi));
-    (
-        std::array::from_fn(|k| a[k].min(b[k])),
-        std::array::from_fn(|k| a[k].max(b[k])),
-    )
-}
-
 /// No pose of the box is a feasible first step from `scene.start`: the displacements
 /// its poses would take (within `‖(hx, hy)‖` and `hθ` of the centre's: the start is
 /// exact) are all outside the step set, or all put the swing foot on the support foot.
@@ -269,15 +273,14 @@ fn first_step_infeasible(
     margin: Real,
 ) -> bool {
     let (foot, start) = scene.start;
-    let d = sim::displacement_between(robot, start, foot, b.pose());
-    let r = b.h[0].hypot(b.h[1]) + SLACK;
-    let t = b.h[2] + SLACK;
-    let steps = canonical_box(
+    // The canonical step (the mirror flips `y` and `θ` for the left foot: the box
+    // around it is symmetric, so it is the mirrored box).
+    let d = sim::mirror(
         foot,
-        [d[0] - r, d[1] - r, d[2] - t],
-        [d[0] + r, d[1] + r, d[2] + t],
+        sim::displacement_between(robot, start, foot, b.pose()),
     );
-    outside_set(geometry, steps) || geometry.self_collides_all_within(sim::mirror(foot, d), margin)
+    let steps = step_box(d, b.h[0].hypot(b.h[1]) + SLACK, b.h[2] + SLACK);
+    outside_set(geometry, steps) || geometry.self_collides_all_within(d, margin)
 }
 
 /// The canonical displacements of every step from a stance of the box onto a landing of
@@ -307,10 +310,7 @@ fn stance_step(robot: &RobotConfig, scene: &Scene, b: &PoseBox) -> ([Real; 3], R
 /// [`stance_step`] as a box of canonical displacements.
 fn stance_step_box(robot: &RobotConfig, scene: &Scene, b: &PoseBox) -> ([Real; 3], [Real; 3]) {
     let (d, r, t) = stance_step(robot, scene, b);
-    (
-        [d[0] - r, d[1] - r, d[2] - t],
-        [d[0] + r, d[1] + r, d[2] + t],
-    )
+    step_box(d, r, t)
 }
 
 /// No (stance, landing) of the box is a clear, feasible last step to a reached landing:
@@ -331,17 +331,10 @@ fn stance_infeasible(
         return true;
     }
     let (d, r, t) = stance_step(robot, scene, b);
-    if outside_set(
-        geometry,
-        (
-            [d[0] - r, d[1] - r, d[2] - t],
-            [d[0] + r, d[1] + r, d[2] + t],
-        ),
-    ) {
+    if outside_set(geometry, step_box(d, r, t)) {
         return true;
     }
-    let rho = foot_radius(robot);
-    if geometry.self_collides_all_within(d, r + rho * t) {
+    if geometry.self_collides_all_within(d, r + foot_radius(robot) * t) {
         return true;
     }
     if b.split < 3 {
@@ -350,12 +343,7 @@ fn stance_infeasible(
     }
     let target = scene.target.1;
     let landing = Pose2::new(target.x + b.c[3], target.y + b.c[4], target.theta + b.c[5]);
-    all_collide(
-        robot,
-        scene,
-        landing,
-        b.h[3].hypot(b.h[4]) + rho * b.h[5] + SLACK,
-    )
+    all_collide(robot, scene, landing, pose_margin(robot, &b.h[3..]))
 }
 
 /// Is the start (maybe) already on the target, so that the empty plan reaches it?
@@ -566,7 +554,7 @@ impl<'a> StanceSearch<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geom::Circle;
+    use crate::geom::{Circle, Foot};
     use crate::stepset::test_sets::{nao_asym, poly};
 
     fn geometry(robot: &RobotConfig) -> StepGeometry {
