@@ -20,12 +20,13 @@ pub enum Error {
     #[error("invalid input: {0}")]
     InvalidInput(String),
     /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file concerned.
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The underlying error (in the message; not a `source()`, so that a chain of
+        /// causes does not print it twice).
+        error: std::io::Error,
     },
     /// A file was read but its contents are malformed.
     #[error("{}: {reason}", path.display())]
@@ -59,18 +60,39 @@ impl Error {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            error: source,
         }
+    }
+}
+
+/// `x` for a message: plain up to six digits before the point (trailing zeros dropped),
+/// in scientific notation beyond (no 300-digit numbers for `1e308`).
+#[must_use]
+pub fn short_number(x: f64) -> String {
+    if x.is_finite() && (x == 0.0 || (1e-4..1e6).contains(&x.abs())) {
+        let s = format!("{x:.6}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else if x.is_finite() {
+        format!("{x:.3e}")
+    } else {
+        format!("{x}")
     }
 }
 
 /// Checks that `value` is finite and strictly positive, naming `field` otherwise.
 pub(crate) fn check_positive(field: &str, value: f64) -> Result<()> {
     if !value.is_finite() {
-        return Err(Error::config(field, format!("must be finite, got {value}")));
+        return Err(Error::config(
+            field,
+            format!("must be finite, got {}", short_number(value)),
+        ));
     }
     if value <= 0.0 {
-        return Err(Error::config(field, format!("must be > 0, got {value}")));
+        return Err(Error::config(
+            field,
+            format!("must be > 0, got {}", short_number(value)),
+        ));
     }
     Ok(())
 }
@@ -78,10 +100,16 @@ pub(crate) fn check_positive(field: &str, value: f64) -> Result<()> {
 /// Checks that `value` is finite and non-negative, naming `field` otherwise.
 pub(crate) fn check_non_negative(field: &str, value: f64) -> Result<()> {
     if !value.is_finite() {
-        return Err(Error::config(field, format!("must be finite, got {value}")));
+        return Err(Error::config(
+            field,
+            format!("must be finite, got {}", short_number(value)),
+        ));
     }
     if value < 0.0 {
-        return Err(Error::config(field, format!("must be >= 0, got {value}")));
+        return Err(Error::config(
+            field,
+            format!("must be >= 0, got {}", short_number(value)),
+        ));
     }
     Ok(())
 }
@@ -91,7 +119,10 @@ pub(crate) fn check_finite(field: &str, value: f64) -> Result<()> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(Error::config(field, format!("must be finite, got {value}")))
+        Err(Error::config(
+            field,
+            format!("must be finite, got {}", short_number(value)),
+        ))
     }
 }
 

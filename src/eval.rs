@@ -80,6 +80,23 @@ pub fn run_episode_view(
     }
 }
 
+/// Most episodes one evaluation, calibration or experiment runs (ten million: hours of
+/// CPU; a larger count is a typo, and would first try to allocate its outcomes).
+pub const MAX_EPISODES: usize = 10_000_000;
+
+/// Checks an episode count is in `1..=`[`MAX_EPISODES`].
+///
+/// # Errors
+/// [`crate::Error::InvalidInput`] naming `what` and the count.
+pub fn check_episodes(what: &str, episodes: usize) -> Result<()> {
+    if episodes == 0 || episodes > MAX_EPISODES {
+        return Err(crate::Error::InvalidInput(format!(
+            "{what} must be in 1..={MAX_EPISODES}, got {episodes}"
+        )));
+    }
+    Ok(())
+}
+
 /// Evaluates `policy` on `episodes` episodes of `config`; episode `i` is reset from seed
 /// `seed + i` with `options`, so the set is the same for every policy.
 ///
@@ -113,6 +130,7 @@ pub fn evaluate_view(
     view: usize,
     mut policy: impl FnMut(&[f32]) -> [Real; 3],
 ) -> Result<(EvalReport, Vec<EpisodeOutcome>)> {
+    check_episodes("episodes", episodes)?;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut env = TimeLimit::from_config(FootstepEnv::new(config.clone(), &mut rng)?);
     let mut outcomes = Vec::with_capacity(episodes);
@@ -233,6 +251,12 @@ pub fn evaluate_planner(
     rollouts: usize,
     guard: bool,
 ) -> Result<(EvalReport, Vec<EpisodeOutcome>)> {
+    check_episodes("episodes", episodes)?;
+    if rollouts == 0 || rollouts > 10_000 {
+        return Err(crate::Error::InvalidInput(format!(
+            "rollouts must be in 1..=10000, got {rollouts}"
+        )));
+    }
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
     let mut env = FootstepEnv::new(config.clone(), &mut rng)?;
     let limit = config.max_episode_steps.unwrap_or(1000) as usize;
@@ -340,6 +364,12 @@ mod tests {
         assert_eq!(oa, ob);
         let (c, _) = evaluate_planner(&cfg, &opts, 40, 5, &mut p, 8, true).unwrap();
         assert!(c.success_rate >= b.success_rate);
+        // Settings the planner refuses are errors, not episodes counted as collisions;
+        // counts that would first allocate terabytes are errors too.
+        for (e, r) in [(2, 0), (2, 10_001), (0, 1), (MAX_EPISODES + 1, 1)] {
+            assert!(evaluate_planner(&cfg, &opts, e, 5, &mut p, r, false).is_err());
+        }
+        assert!(evaluate(&cfg, &opts, usize::MAX, 5, |_| [0.0; 3]).is_err());
     }
 
     #[test]

@@ -63,11 +63,15 @@ impl StepsFromQ {
     }
 
     /// Steps `T ≥ 1` whose predicted return matches `neg_q = −Q`, for initial shaping `s0`.
-    /// Returns 1 for `neg_q ≤ 0`, and saturates at 1000 steps.
+    /// Returns 1 for `neg_q ≤ 0`, saturates at 1000 steps, and is NaN when `neg_q` or
+    /// `s0` is (no number is made up).
     #[must_use]
     pub fn steps(&self, neg_q: Real, s0: Real) -> Real {
         let f = |t: usize| self.a[t] + s0 * self.b[t];
-        if neg_q.is_nan() || neg_q <= 0.0 {
+        if neg_q.is_nan() || s0.is_nan() {
+            return Real::NAN;
+        }
+        if neg_q <= 0.0 {
             return 1.0;
         }
         if neg_q >= f(MAX_T) {
@@ -141,10 +145,21 @@ impl Planner {
     }
 
     /// Can the critic read this scene: at most one circle, no polygon, the target within
-    /// the training distance? (Where it cannot, [`Planner::forecast_scene`] plans.)
+    /// the training distance, and the circle like the training scenes' — no larger than
+    /// their largest radius, its centre within the training area's diagonal of the
+    /// start (a model trained without obstacles reads only scenes without one)? Where it
+    /// cannot, [`Planner::forecast_scene`] plans: the critic extrapolates badly (a
+    /// ball 140 m away read as 1 000 steps).
     #[must_use]
     pub fn critic_sees(&self, scene: &crate::scene::Scene) -> bool {
-        scene.polygons.is_empty() && scene.circles.len() <= 1 && self.in_training_range(scene)
+        let circle_ok = |c: &crate::geom::Circle| {
+            self.trained_radius.is_some_and(|r| c.radius <= r + 1e-9)
+                && (c.center - scene.start.1.position()).norm() <= 2.0 * self.trained_distance
+        };
+        scene.polygons.is_empty()
+            && scene.circles.len() <= 1
+            && scene.circles.iter().all(circle_ok)
+            && self.in_training_range(scene)
     }
 
     /// Forecasts the steps of a scene with whatever can see what matters (see
@@ -153,6 +168,20 @@ impl Planner {
     /// # Errors
     /// [`crate::Error::InvalidInput`] for a bad scene (as [`Planner::plan_anytime`]).
     pub fn forecast_scene(&mut self, scene: &crate::scene::Scene) -> crate::Result<SceneForecast> {
+        let max_steps = crate::planner::AnytimeOptions::default().max_steps;
+        self.forecast_scene_within(scene, max_steps)
+    }
+
+    /// [`Planner::forecast_scene`] with the step cap of the plans behind a `"planner"`
+    /// forecast (the default's is 200).
+    ///
+    /// # Errors
+    /// As [`Planner::forecast_scene`] (a target past `max_steps` is an error).
+    pub fn forecast_scene_within(
+        &mut self,
+        scene: &crate::scene::Scene,
+        max_steps: usize,
+    ) -> crate::Result<SceneForecast> {
         scene.validate(&self.robot, false)?;
         let in_range = self.in_training_range(scene);
         if self.start_proved_trapped(scene) {
@@ -176,6 +205,7 @@ impl Planner {
             budget: crate::planner::Budget::Time(std::time::Duration::from_millis(
                 SCENE_FORECAST_BUDGET_MS,
             )),
+            max_steps,
             ..crate::planner::AnytimeOptions::default()
         };
         let a = self.plan_anytime(scene, &opts)?;
@@ -325,7 +355,13 @@ impl Planner {
     #[inline]
     fn calibrated(&self, q: Real, s0: Real) -> Real {
         let [k, c] = self.calibration;
-        (self.steps_inv.steps(-q / k, s0) + c).max(1.0)
+        let t = self.steps_inv.steps(-q / k, s0) + c;
+        // NaN (a non-finite observation, a corrupt network) stays NaN: never "1 step".
+        if t.is_nan() {
+            t
+        } else {
+            t.max(1.0)
+        }
     }
 
     /// The critic's raw `Q(s, π(s))` and the initial shaping `S0` (for fitting a
@@ -362,6 +398,7 @@ impl Planner {
         let best = out
             .iter()
             .enumerate()
+            .filter(|(_, f)| !f.steps.is_nan())
             .min_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
             .map(|(i, _)| i);
         (out, best)
@@ -400,6 +437,7 @@ pub fn calibrate(
     use crate::env::FootstepEnv;
     use crate::planner::PlanRequest;
     use rand::SeedableRng;
+    crate::eval::check_episodes("calibration episodes", episodes)?;
     let mut planner = Planner::new(model);
     planner.calibration = [1.0, 0.0];
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(seed);
@@ -486,6 +524,9 @@ mod tests {
         let r25: f64 = (0..24).map(|k| 0.98f64.powi(k)).sum();
         assert!((r25 - 19.2).abs() < 0.6, "{r25}");
         assert_eq!(inv.steps(-1.0, 0.0), 1.0);
+        // No number made up from a NaN.
+        assert!(inv.steps(f64::NAN, 0.0).is_nan());
+        assert!(inv.steps(5.0, f64::NAN).is_nan());
     }
 }
 
@@ -495,6 +536,36 @@ mod batch_tests {
     use crate::model::Model;
     use crate::planner::Planner;
     use rand::{Rng, SeedableRng};
+
+    /// The critic reads only scenes like its training ones: a ball far away or larger
+    /// than any it saw goes to the planner, and a NaN target is no "1 step".
+    #[test]
+    fn the_critic_reads_only_obstacles_like_its_training_ones() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let scene = |c: Option<Circle>| {
+            let mut s = crate::scene::Scene::new(
+                (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+                (Foot::Right, Pose2::new(2.0, 0.0, 0.0)),
+            );
+            s.circles.extend(c);
+            s
+        };
+        assert!(p.critic_sees(&scene(None)));
+        assert!(p.critic_sees(&scene(Some(Circle::new(1.0, 0.5, 0.2)))));
+        assert!(!p.critic_sees(&scene(Some(Circle::new(100.0, 100.0, 0.2)))));
+        assert!(!p.critic_sees(&scene(Some(Circle::new(1.0, 0.0, 0.6)))));
+        let f = p
+            .forecast_scene(&scene(Some(Circle::new(100.0, 100.0, 0.2))))
+            .unwrap();
+        assert_eq!(f.method, "planner");
+        assert!((20.0..40.0).contains(&f.steps), "{}", f.steps);
+        let nan = p.forecast(
+            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(f64::NAN, 0.0, 0.0)),
+            &[],
+        );
+        assert!(nan.steps.is_nan(), "{nan:?}");
+    }
 
     #[test]
     fn batch_forecast_equals_single_forecasts() {

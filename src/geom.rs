@@ -253,6 +253,10 @@ pub fn neutral_pose(support: Pose2, support_foot: Foot, spacing: Real) -> Pose2 
     support.compose(Pose2::new(0.0, support_foot.sigma() * spacing, 0.0))
 }
 
+/// Largest coordinate (and radius) of a pose or an obstacle, m: footstep scenes are
+/// metres across, and beyond this `f64` poses lose the millimetres a footstep needs.
+pub const MAX_COORDINATE: Real = 1.0e4;
+
 /// A circular obstacle.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Circle {
@@ -287,6 +291,17 @@ impl Circle {
             return Err(crate::Error::InvalidInput(format!(
                 "obstacle radius must be finite and >= 0, got {}",
                 self.radius
+            )));
+        }
+        if self.center.x.abs() > MAX_COORDINATE
+            || self.center.y.abs() > MAX_COORDINATE
+            || self.radius > MAX_COORDINATE
+        {
+            return Err(crate::Error::InvalidInput(format!(
+                "obstacle ({}, {}, r {}) is out of range (within ±{MAX_COORDINATE} m)",
+                crate::error::short_number(self.center.x),
+                crate::error::short_number(self.center.y),
+                crate::error::short_number(self.radius)
             )));
         }
         Ok(())

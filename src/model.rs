@@ -136,9 +136,15 @@ impl ModelMeta {
             }
         }
         if let Some(c) = self.forecast_calibration {
-            if !(c[0].is_finite() && c[1].is_finite() && c[0] > 0.0) {
+            // steps ≈ a·(critic's steps) + b: a near 1, b a few steps (a fit, 1.23 and
+            // 0 for the default model); far outside, the file is corrupt.
+            if !(c[0].is_finite() && c[1].is_finite() && c[0] > 0.1 && c[0] <= 10.0)
+                || c[1].abs() > 100.0
+            {
                 return Err(bad(format!(
-                    "forecast_calibration {c:?} must be finite with a > 0"
+                    "forecast_calibration [{}, {}] must be [a, b] with a in (0.1, 10] and |b| <= 100",
+                    crate::error::short_number(c[0]),
+                    crate::error::short_number(c[1])
                 )));
             }
         }
@@ -258,10 +264,23 @@ impl Model {
     /// # Errors
     /// [`Error::Io`] when a file is unreadable, else as [`Model::from_bytes`].
     pub fn load(path: &Path) -> Result<Model> {
+        let is_model_file = path
+            .file_name()
+            .is_some_and(|n| n == "model.safetensors" || n == "model.json");
         let dir = if path.is_dir() {
             path.to_path_buf()
-        } else {
+        } else if is_model_file && path.is_file() {
             path.parent().unwrap_or(Path::new(".")).to_path_buf()
+        } else if path.exists() {
+            return Err(Error::Model(format!(
+                "{}: not a model folder, nor its model.safetensors or model.json",
+                path.display()
+            )));
+        } else {
+            return Err(Error::io(
+                path,
+                std::io::Error::new(std::io::ErrorKind::NotFound, "no such model folder"),
+            ));
         };
         let tp = dir.join("model.safetensors");
         let jp = dir.join("model.json");

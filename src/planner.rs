@@ -17,6 +17,7 @@
 //! ```
 
 mod anytime;
+mod bound;
 pub mod certify;
 mod funnel;
 mod guide;
@@ -24,6 +25,7 @@ mod lattice_search;
 mod optimize;
 
 pub use anytime::{AnytimeOptions, AnytimePlan, Budget, DEFAULT_BUDGET_MS};
+pub use bound::StepBound;
 pub use lattice_search::{has_clear_first_step, has_clear_stance};
 pub use optimize::CLEARANCE;
 
@@ -144,7 +146,8 @@ impl PlanRequest {
     /// 0.3 m ahead of the target cuts its toe by 2 cm), but not so much that the foot
     /// shrunk by half the tolerance on every side meets it
     /// ([`crate::scene::validate_parts`], the scene's own check); then that the target is
-    /// within `max_steps` steps and the counts are in range.
+    /// in range and the target within `max_steps` steps ([`StepBound`]: a proven lower
+    /// bound on the steps, obstacles aside).
     ///
     /// # Errors
     /// [`Error::InvalidInput`] naming the problem.
@@ -156,19 +159,22 @@ impl PlanRequest {
             &self.polygons,
             self.allow_start_in_obstacle,
         )?;
-        let reach =
-            self.max_steps as Real * (robot.max_forward + robot.feet_spacing + robot.max_lateral);
-        let dist = (self.target.1.position() - self.start.1.position()).norm();
-        if dist > reach {
-            return Err(Error::InvalidInput(format!(
-                "the target is {dist:.3e} m from the start: no plan of at most {} steps reaches it (at most {reach:.1} m); raise max_steps or plan to a nearer target",
-                self.max_steps
-            )));
-        }
         if self.max_steps == 0 || self.max_steps > 100_000 {
             return Err(Error::InvalidInput(format!(
                 "max_steps must be in 1..=100000, got {}",
                 self.max_steps
+            )));
+        }
+        let need = StepBound::new(robot, &crate::stepset::StepGeometry::new(robot))
+            .steps(self.start, self.target);
+        if need > self.max_steps {
+            let dist = (self.target.1.position() - self.start.1.position()).norm();
+            return Err(Error::InvalidInput(format!(
+                "no plan of at most {} steps exists: the target is {} m from the start and \
+                 any plan needs at least {need} footsteps (the robot's step limits, \
+                 obstacles aside); raise max_steps or plan to a nearer target",
+                self.max_steps,
+                crate::error::short_number(dist),
             )));
         }
         if self.horizon == Some(0) {
@@ -217,6 +223,9 @@ pub struct Planner {
     pub(crate) feasible: Option<crate::robot::FeasibleSet>,
     /// Farthest start–target distance of the model's training scenes, m.
     pub(crate) trained_distance: Real,
+    /// Largest obstacle radius of the model's training scenes, m (`None`: trained
+    /// without obstacles).
+    pub(crate) trained_radius: Option<Real>,
     /// Obstacles the model sees ([`Model::view_obstacles`]; 1: the paper's).
     pub(crate) view: usize,
     /// A second model whose roll-outs the anytime planner adds as candidates where the
@@ -244,6 +253,7 @@ impl Planner {
                 .feasible_actions
                 .then(|| crate::robot::FeasibleSet::of_robot(&model.meta.robot)),
             trained_distance: model.meta.env.area_half_size * std::f64::consts::SQRT_2,
+            trained_radius: model.meta.env.obstacle.as_ref().map(|o| o.radius[1]),
             view: model.view_obstacles(),
             assistant: None,
         }

@@ -34,7 +34,7 @@ use std::path::Path;
 
 /// Largest coordinate accepted anywhere in a scene, m. Far beyond any field, small
 /// enough that footstep arithmetic keeps millimetre precision in f64.
-pub const MAX_COORDINATE: Real = 1.0e4;
+pub const MAX_COORDINATE: Real = crate::geom::MAX_COORDINATE;
 
 /// Most obstacles (circles and polygons together) in one scene.
 pub const MAX_OBSTACLES: usize = 4096;
@@ -230,6 +230,58 @@ impl Scene {
     #[must_use]
     pub fn foot_collides(&self, robot: &RobotConfig, pose: Pose2) -> bool {
         foot_collides_any(robot, pose, &self.circles, &self.polygons)
+    }
+
+    /// The box a plan is searched in before `margin` is added: the start, the target and
+    /// every obstacle that reaches into the box grown by `margin` — taken in until no
+    /// more does, so a wall of touching obstacles is taken in whole, and one ball 100 m
+    /// away is not (no footstep within `margin` of the box can touch it: it cannot
+    /// change a plan there, only the size of the grids built over the box).
+    #[must_use]
+    pub fn planning_bounds(&self, margin: Real) -> (Vec2, Vec2) {
+        let s = self.start.1.position();
+        let t = self.target.1.position();
+        let mut lo = Vec2::new(s.x.min(t.x), s.y.min(t.y));
+        let mut hi = Vec2::new(s.x.max(t.x), s.y.max(t.y));
+        let mut boxes: Vec<(Vec2, Vec2)> = self
+            .circles
+            .iter()
+            .map(|c| {
+                let r = Vec2::new(c.radius, c.radius);
+                (c.center - r, c.center + r)
+            })
+            .chain(self.polygons.iter().map(|p| {
+                p.vertices().iter().fold(
+                    (
+                        Vec2::new(Real::INFINITY, Real::INFINITY),
+                        Vec2::new(Real::NEG_INFINITY, Real::NEG_INFINITY),
+                    ),
+                    |(a, b), v| {
+                        (
+                            Vec2::new(a.x.min(v.x), a.y.min(v.y)),
+                            Vec2::new(b.x.max(v.x), b.y.max(v.y)),
+                        )
+                    },
+                )
+            }))
+            .collect();
+        loop {
+            let before = boxes.len();
+            boxes.retain(|&(a, b)| {
+                let near = a.x <= hi.x + margin
+                    && b.x >= lo.x - margin
+                    && a.y <= hi.y + margin
+                    && b.y >= lo.y - margin;
+                if near {
+                    lo = Vec2::new(lo.x.min(a.x), lo.y.min(a.y));
+                    hi = Vec2::new(hi.x.max(b.x), hi.y.max(b.y));
+                }
+                !near
+            });
+            if boxes.len() == before {
+                return (lo, hi);
+            }
+        }
     }
 
     /// The axis-aligned box holding the start, the target and every obstacle:
@@ -430,6 +482,29 @@ mod tests {
         std::fs::write(&path, "{\"start\": 3}").unwrap();
         let e = Scene::load(&path).unwrap_err().to_string();
         assert!(e.contains("s.json") && e.contains("line 1"), "{e}");
+    }
+
+    /// The planning box takes in what reaches into it, transitively (a wall of touching
+    /// circles whole), and leaves out a ball far away.
+    #[test]
+    fn the_planning_box_leaves_out_what_is_far() {
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
+        );
+        s.circles.push(Circle::new(100.0, 100.0, 0.1));
+        // A chain: the first reaches the box grown by 0.5 m, each next one the last.
+        for k in 0..4 {
+            s.circles
+                .push(Circle::new(0.5, 0.6 + 0.45 * f64::from(k), 0.2));
+        }
+        let (lo, hi) = s.planning_bounds(0.5);
+        assert!((hi.y - (0.6 + 0.45 * 3.0 + 0.2)).abs() < 1e-12, "{hi:?}");
+        assert!(hi.x < 2.0 && lo.x > -1.0 && lo.y > -1.0, "{lo:?} {hi:?}");
+        // All of it with a margin wide enough to reach the far ball's box.
+        let (_, hi) = s.planning_bounds(150.0);
+        assert!(hi.x >= 100.1, "{hi:?}");
+        assert_eq!(s.planning_bounds(0.5).0, s.bounds().0);
     }
 
     #[test]

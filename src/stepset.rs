@@ -276,6 +276,19 @@ impl StepGeometry {
         }
     }
 
+    /// The largest planar displacement `|(dx, dy)|` of a step the set accepts: the
+    /// largest semi-axis of the ellipsoids (a quarter ellipse lies within its larger
+    /// semi-axis), the corner of the bounding box for a polytope.
+    #[must_use]
+    pub fn planar_reach(&self) -> Real {
+        let (lo, hi) = self.gauge_bounds();
+        let (ax, ay) = (hi[0].max(-lo[0]), hi[1].max(-lo[1]));
+        match self.kind {
+            Kind::Reference { .. } | Kind::Ellipsoid { .. } => ax.max(ay),
+            Kind::Polytope { .. } => ax.hypot(ay),
+        }
+    }
+
     /// Is this the paper's ellipsoid (the reference's clip)?
     #[must_use]
     pub fn is_reference(&self) -> bool {

@@ -135,6 +135,133 @@ fn bad_input_is_exit_code_2_with_a_message() {
     }
 }
 
+/// Counts that would abort on allocation, planner settings `eval` used to count as
+/// collisions, a target past the proven step bound, a model path that is no model
+/// folder: exit 2 naming what is wrong, each reason said once.
+#[test]
+fn out_of_range_counts_and_paths_are_exit_code_2() {
+    for (args, says) in [
+        (
+            vec!["eval", "--preset", "any", "--episodes", "99999999999999"],
+            "--episodes must be in 1..=10000000",
+        ),
+        (
+            vec![
+                "eval",
+                "--preset",
+                "any",
+                "--episodes",
+                "2",
+                "--rollouts",
+                "0",
+            ],
+            "rollouts must be in 1..=10000",
+        ),
+        (
+            vec!["plan", "--start", "0,0,0", "--target", "40,0,0"],
+            "needs at least",
+        ),
+        (
+            vec![
+                "plan",
+                "--model",
+                "models/default/typo",
+                "--start",
+                "0,0,0",
+                "--target",
+                "1,0,0",
+            ],
+            "no such model folder",
+        ),
+        (
+            vec![
+                "plan",
+                "--model",
+                "README.md",
+                "--start",
+                "0,0,0",
+                "--target",
+                "1,0,0",
+            ],
+            "not a model folder",
+        ),
+        (
+            vec![
+                "plan",
+                "--start",
+                "0,0,0",
+                "--target",
+                "1,0,0",
+                "--budget-ms",
+                "1e308",
+            ],
+            "got 1.000e308",
+        ),
+    ] {
+        let out = bin().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    let out = bin()
+        .args(["plan", "--scene", "/nonexistent/s.json"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("No such file").count(), 1, "{err}");
+}
+
+/// A ball far from the way (100 m) changes nothing: the plan and its forecast are the
+/// planner's, as without it (it once swallowed the budget in a 2 km grid); `--horizon`
+/// never calls a failed attempt valid; the forecast behind `plan` keeps `--max-steps`.
+#[test]
+fn a_far_obstacle_does_not_stop_the_plan() {
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "plan",
+            "--start",
+            "0,0,0",
+            "--target",
+            "1,0,0",
+            "--obstacle",
+            "0.5,0,0.1",
+            "--json",
+        ];
+        a.extend_from_slice(extra);
+        let out = bin().args(&a).output().unwrap();
+        assert!(out.status.code().is_some_and(|c| c <= 1), "{a:?}");
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let v = run(&["--obstacle", "100,100,0.1", "--budget-ms", "50"]);
+    assert_eq!(v["valid"], true, "{v}");
+    assert_eq!(v["forecast_method"], "planner", "{v}");
+    assert!(
+        v["forecast_steps"].as_f64().is_some_and(|s| s < 40.0),
+        "{v}"
+    );
+    let v = run(&["--horizon", "3", "--budget-rounds", "3"]);
+    assert_eq!(v["valid"], true, "{v}");
+    assert_eq!(v["steps"], 3, "{v}");
+    let out = bin()
+        .args([
+            "plan",
+            "--start",
+            "0,0,0",
+            "--target",
+            "30,0,0",
+            "--max-steps",
+            "1000",
+            "--json",
+            "--budget-rounds",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("at most 200"), "{err}");
+}
+
 #[test]
 fn a_model_for_another_robot_is_refused() {
     let dir = std::env::temp_dir().join(format!("fsn-robot-{}", std::process::id()));

@@ -42,7 +42,10 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
         other => anyhow::bail!("--set {other:?}: expected A or B"),
     };
     if !(time_limit.is_finite() && time_limit > 0.0 && time_limit <= 3600.0) {
-        anyhow::bail!("--time-limit must be in (0, 3600] s, got {time_limit}");
+        anyhow::bail!(
+            "--time-limit must be in (0, 3600] s, got {}",
+            footstepnet::error::short_number(time_limit)
+        );
     }
     let sc = parse_scene(&scene, false)?;
     if sc.targets.len() != 1 {

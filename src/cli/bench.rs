@@ -28,7 +28,10 @@ pub fn run(args: BenchArgs) -> Result<ExitCode> {
         seconds,
     } = args;
     if !(seconds.is_finite() && seconds > 0.0 && seconds <= 600.0) {
-        anyhow::bail!("--seconds must be in (0, 600], got {seconds}");
+        anyhow::bail!(
+            "--seconds must be in (0, 600], got {}",
+            footstepnet::error::short_number(seconds)
+        );
     }
     let d = Duration::from_secs_f64(seconds);
     let mut results: Vec<(&str, f64, &str)> = Vec::new();

@@ -54,9 +54,7 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
     let m = load_model(model.as_ref())?;
     let mut cfg = scene(&preset, &collision, None)?;
     cfg.set_robot(m.meta.robot.clone());
-    if episodes == 0 {
-        anyhow::bail!("--episodes must be >= 1");
-    }
+    footstepnet::eval::check_episodes("--episodes", episodes)?;
     let opts = footstepnet::env::ResetOptions {
         obstacle_radius,
         ..Default::default()

@@ -147,9 +147,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             robot,
             json,
         } => {
-            if episodes == 0 {
-                anyhow::bail!("--episodes must be >= 1");
-            }
+            footstepnet::eval::check_episodes("--episodes", episodes)?;
             let clock = match ara_clock.as_str() {
                 "wall" => footstepnet::search::ara::Clock::Wall,
                 "cpu" => footstepnet::search::ara::Clock::ThreadCpu,
@@ -340,9 +338,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             model,
             json,
         } => {
-            if episodes == 0 {
-                anyhow::bail!("--episodes must be >= 1");
-            }
+            footstepnet::eval::check_episodes("--episodes", episodes)?;
             let m = load_model(model.as_ref())?;
             let planner = Planner::new(&m);
             std::fs::create_dir_all(out.join("figures"))

@@ -83,7 +83,10 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             anyhow::bail!("--no-guard applies to the roll-out planner: add --rollouts K");
         }
         if !(budget_ms.is_finite() && budget_ms > 0.0 && budget_ms <= 600_000.0) {
-            anyhow::bail!("--budget-ms must be in (0, 600000], got {budget_ms}");
+            anyhow::bail!(
+                "--budget-ms must be in (0, 600000], got {}",
+                footstepnet::error::short_number(budget_ms)
+            );
         }
         let opts = footstepnet::planner::AnytimeOptions {
             budget: match budget_rounds {
@@ -110,13 +113,17 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
                 p.footsteps.truncate(h + 1);
                 p.steps = h;
                 p.reached = false;
-                p.problems.retain(|m| !m.contains("not reached"));
+                // The first H footsteps of a valid plan are a valid horizon; those of
+                // a failed attempt are not, whatever their own check says.
+                if a.source != "none" {
+                    p.problems.retain(|m| !m.contains("not reached"));
+                }
                 p.valid = p.problems.is_empty();
             }
         }
         p
     };
-    let mut fc = planner.forecast_scene(&scene_def)?;
+    let mut fc = planner.forecast_scene_within(&scene_def, max_steps)?;
     // Where the forecast is a plan, the full plan just made is the better one.
     if fc.method == "planner" && plan.valid && plan.reached && horizon.is_none() {
         fc.steps = plan.steps as f64;

@@ -204,6 +204,10 @@ impl Default for RewardConfig {
     }
 }
 
+/// Largest `area_half_size` (and obstacle radius) an environment may have, m: a
+/// footstep scene is metres across; a bigger one is a typo or a corrupt model file.
+pub const MAX_AREA_HALF_SIZE: Real = 100.0;
+
 /// A scene distribution and the MDP's parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -374,6 +378,15 @@ impl EnvConfig {
     pub fn validate(&self) -> Result<()> {
         self.robot.validate()?;
         check_positive("area_half_size", self.area_half_size)?;
+        if self.area_half_size > MAX_AREA_HALF_SIZE {
+            return Err(Error::config(
+                "area_half_size",
+                format!(
+                    "must be <= {MAX_AREA_HALF_SIZE} m (a footstep scene), got {}",
+                    crate::error::short_number(self.area_half_size)
+                ),
+            ));
+        }
         if let TargetPose::Fixed { x, y, theta } = self.target {
             check_finite("target.x", x)?;
             check_finite("target.y", y)?;
@@ -382,6 +395,15 @@ impl EnvConfig {
         if let Some(o) = &self.obstacle {
             check_non_negative("obstacle.radius[0]", o.radius[0])?;
             check_non_negative("obstacle.radius[1]", o.radius[1])?;
+            if o.radius[1] > MAX_AREA_HALF_SIZE {
+                return Err(Error::config(
+                    "obstacle.radius[1]",
+                    format!(
+                        "must be <= {MAX_AREA_HALF_SIZE} m, got {}",
+                        crate::error::short_number(o.radius[1])
+                    ),
+                ));
+            }
             if o.radius[0] > o.radius[1] {
                 return Err(Error::config("obstacle.radius", "needs lo <= hi"));
             }
@@ -477,6 +499,9 @@ pub struct ResetOptions {
     pub obstacle_position: Option<[Real; 2]>,
 }
 
+use crate::error::short_number;
+use crate::geom::MAX_COORDINATE;
+
 impl ResetOptions {
     /// Checks numbers are finite and the radius non-negative.
     ///
@@ -493,19 +518,30 @@ impl ResetOptions {
                         "{name} must be finite, got {p:?}"
                     )));
                 }
+                if p[0].abs() > MAX_COORDINATE || p[1].abs() > MAX_COORDINATE || p[2].abs() > 1e3 {
+                    return Err(Error::InvalidInput(format!(
+                        "{name} [{}, {}, {}] is out of range (x, y within ±{MAX_COORDINATE} m, θ within ±1000 rad)",
+                        short_number(p[0]),
+                        short_number(p[1]),
+                        short_number(p[2])
+                    )));
+                }
             }
         }
         if let Some(r) = self.obstacle_radius {
-            if !r.is_finite() || r < 0.0 {
+            if !r.is_finite() || !(0.0..=MAX_COORDINATE).contains(&r) {
                 return Err(Error::InvalidInput(format!(
-                    "obstacle_radius must be finite and >= 0, got {r}"
+                    "obstacle_radius must be in [0, {MAX_COORDINATE}] m, got {}",
+                    short_number(r)
                 )));
             }
         }
         if let Some(p) = self.obstacle_position {
-            if p.iter().any(|x| !x.is_finite()) {
+            if p.iter().any(|x| !x.is_finite() || x.abs() > MAX_COORDINATE) {
                 return Err(Error::InvalidInput(format!(
-                    "obstacle_position must be finite, got {p:?}"
+                    "obstacle_position must be finite and within ±{MAX_COORDINATE} m, got [{}, {}]",
+                    short_number(p[0]),
+                    short_number(p[1])
                 )));
             }
         }
@@ -1420,6 +1456,20 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("start_foot_pose"));
+        // Finite but absurd: out of range, not NaN observations later.
+        for opts in [
+            ResetOptions {
+                start_foot_pose: Some([1e308, 0.0, 0.0]),
+                ..Default::default()
+            },
+            ResetOptions {
+                target_foot_pose: Some([0.0, 0.0, 1e308]),
+                ..Default::default()
+            },
+        ] {
+            let e = env.reset_with(&mut rng, &opts).unwrap_err().to_string();
+            assert!(e.contains("out of range") && e.contains("1.000e308"), "{e}");
+        }
     }
 
     fn nao() -> RobotConfig {

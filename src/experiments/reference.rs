@@ -42,9 +42,10 @@
 //! by the critic's forecast — no shorter plans than the plain beam on NO and WALL.
 //!
 //! # Lower bound
-//! [`lower_bound`]: heading changes by at most Δθ_max per step, and a foot moves at most
-//! `2·Δx_max + 2·spacing·sin(Δθ_max/2)` in two steps — valid, cheap and loose (about 75 %
-//! of the true count on open ground).
+//! [`lower_bound`] is [`crate::planner::StepBound`]: heading changes by at most the set's
+//! largest rotation per step, and a foot moves at most `2·reach + 2·spacing·sin(Δθ_max/2)`
+//! in two steps — valid for every step set, cheap and loose (about 75 % of the true count
+//! on open ground).
 
 use crate::env::sim::{displacement_between, place_foot};
 use crate::error::{Error, Result};
@@ -174,35 +175,8 @@ fn reached(robot: &RobotConfig, foot: (Foot, Pose2), target: (Foot, Pose2)) -> b
 /// A proven lower bound on the steps of any plan of the scene (module docs).
 #[must_use]
 pub fn lower_bound(robot: &RobotConfig, scene: &Scene) -> usize {
-    let (sf, sp) = scene.start;
-    let (tf, tp) = scene.target;
-    if reached(robot, scene.start, scene.target) {
-        return 0;
-    }
-    let rot = robot.max_rotation();
-    let turn = ((wrap_angle(tp.theta - sp.theta).abs() - robot.angle_tolerance()) / rot)
-        .ceil()
-        .max(0.0) as usize;
-    // Two steps move a foot at most this far; one step puts the swing foot at most
-    // `one` from the support foot.
-    let trans = robot
-        .max_forward
-        .max(robot.max_backward)
-        .max(robot.max_lateral);
-    let two = 2.0 * trans + 2.0 * robot.feet_spacing * (0.5 * rot).sin();
-    let one = robot.feet_spacing + trans;
-    let d = (sp.position() - tp.position()).norm() - robot.distance_tolerance;
-    let dist = if sf == tf {
-        2 * (d / two).ceil().max(1.0) as usize
-    } else {
-        1 + 2 * ((d - one) / two).ceil().max(0.0) as usize
-    };
-    // The last footstep is the target foot: an even count if it is the start foot.
-    let mut b = turn.max(dist);
-    if (b % 2 == 0) != (sf == tf) {
-        b += 1;
-    }
-    b
+    crate::planner::StepBound::new(robot, &crate::stepset::StepGeometry::new(robot))
+        .steps(scene.start, scene.target)
 }
 
 /// The goal pose the exact final step aims at: the target, or where the target foot cuts
@@ -238,7 +212,7 @@ struct Field {
 
 impl Field {
     fn new(scene: &Scene, robot: &RobotConfig, cfg: &ReferenceConfig) -> Result<Self> {
-        let (lo, hi) = scene.bounds();
+        let (lo, hi) = scene.planning_bounds(cfg.margin);
         let cell = cfg.grid_cell;
         let (x0, y0) = (lo.x - cfg.margin, lo.y - cfg.margin);
         let w = ((hi.x + cfg.margin - x0) / cell).ceil() as i64 + 1;

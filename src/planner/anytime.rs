@@ -366,7 +366,7 @@ impl Planner {
                 t_pos,
                 &scene.circles,
                 &scene.polygons,
-                scene.bounds(),
+                scene.planning_bounds(1.0),
                 1.0,
                 0.05,
                 0.5 * robot.foot_width,
@@ -601,6 +601,7 @@ impl Planner {
         // 6. Nothing valid: first the proof that no plan exists at all (the target's
         // stances all blocked), then the lattice search.
         let mut exhausted = false;
+        let mut lattice_capped = false;
         let mut proved: Option<String> = None;
         // (The start was proved open or undecided above.)
         let mut stance_proof = Proof::Unknown;
@@ -627,9 +628,10 @@ impl Planner {
                         .map_or(Duration::ZERO, |e| e.saturating_duration_since(t0)),
                 )
             });
-            let (found, ex) =
+            let (found, end) =
                 self.lattice_search(scene, opts.max_steps, remaining, funnel.as_ref());
-            exhausted = ex;
+            exhausted = end == super::lattice_search::LatticeEnd::Exhausted;
+            lattice_capped = end == super::lattice_search::LatticeEnd::Capped;
             if let Some(f) = found {
                 let v = ok(&f, true);
                 offer(f, v, "lattice-search", &mut best, &mut fallback);
@@ -693,6 +695,12 @@ impl Planner {
                         "no plan of at most {} steps exists in the planner's search space (the \
                      lattice search explored all of it)",
                         opts.max_steps
+                    )
+                } else if lattice_capped {
+                    format!(
+                        "no valid plan found: the lattice search stopped at its cap of {} \
+                     expansions without one (a very large or closed-off scene)",
+                        super::lattice_search::MAX_EXPANSIONS
                     )
                 } else if reached {
                     "no valid plan found within the budget".to_string()
@@ -1010,11 +1018,12 @@ mod tests {
         );
         let opts = AnytimeOptions {
             budget: Budget::Time(Duration::from_millis(30)),
-            max_steps: 20,
+            max_steps: 30,
             ..AnytimeOptions::default()
         };
         let a = p.plan_anytime(&s, &opts).unwrap();
-        // The completed roll-outs reach it in about 37 steps: not taken.
+        // The completed roll-outs reach it in about 37 steps: not taken (the proven
+        // bound, 27 steps, is within the cap: not an error up front).
         assert!(
             !a.plan.valid && !a.plan.reached,
             "{} {}",
@@ -1025,7 +1034,7 @@ mod tests {
             a.plan
                 .problems
                 .iter()
-                .any(|m| m.contains("step cap of 20 footsteps")),
+                .any(|m| m.contains("step cap of 30 footsteps")),
             "{:?}",
             a.plan.problems
         );
@@ -1043,6 +1052,17 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("no plan of at most 200 steps"), "{e}");
+        // Past the proven bound though within a loose reach (200 steps of 0.08 m a foot
+        // do not make 40 m): an error up front, not a long search.
+        let far = Scene::new(
+            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(40.0, 0.0, 0.0)),
+        );
+        let e = p
+            .plan_anytime(&far, &AnytimeOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("needs at least"), "{e}");
         let nan = Scene::new(
             (Foot::Left, Pose2::new(0.0, f64::NAN, 0.0)),
             (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),

@@ -17,7 +17,20 @@ const CELL_TH: Real = 7.5 * std::f64::consts::PI / 180.0;
 /// Weight of the cost-to-go (weighted A*).
 const WEIGHT: Real = 3.0;
 /// Most nodes expanded.
-const MAX_EXPANSIONS: usize = 400_000;
+pub(crate) const MAX_EXPANSIONS: usize = 400_000;
+
+/// How a lattice search ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum LatticeEnd {
+    /// A plan was found.
+    Found,
+    /// The whole space (within the step cap) was explored: no plan in it.
+    Exhausted,
+    /// The expansion cap ([`MAX_EXPANSIONS`]) was reached first.
+    Capped,
+    /// The time given ran out first.
+    OutOfTime,
+}
 
 struct Node {
     foot: Foot,
@@ -27,19 +40,18 @@ struct Node {
 }
 
 impl Planner {
-    /// Searches the lattice; returns the plan found, if any, and whether the whole space
-    /// was explored.
+    /// Searches the lattice; returns the plan found, if any, and how the search ended.
     pub(crate) fn lattice_search(
         &self,
         scene: &Scene,
         max_steps: usize,
         time: Option<Duration>,
         funnel: Option<&Funnel>,
-    ) -> (Option<Vec<Footstep>>, bool) {
+    ) -> (Option<Vec<Footstep>>, LatticeEnd) {
         let t0 = Instant::now();
         let robot = &self.robot;
         let margin = 1.5;
-        let (lo, hi) = scene.bounds();
+        let (lo, hi) = scene.planning_bounds(margin);
         let scale = self.scale;
         let mut steps: Vec<[Real; 3]> = Vec::new();
         for u in action_lattice(5) {
@@ -137,6 +149,11 @@ impl Planner {
                 && p.y >= lo.y - margin
                 && p.y <= hi.y + margin
         };
+        // No plan within the cap from here (a proven bound, obstacles aside): prune.
+        let bound = super::StepBound::new(robot, self.clip.geometry());
+        if bound.steps(scene.start, target) > max_steps {
+            return (None, LatticeEnd::Exhausted);
+        }
         let mut nodes = vec![Node {
             foot: scene.start.0,
             pose: scene.start.1,
@@ -174,10 +191,11 @@ impl Planner {
                 continue;
             }
             expansions += 1;
-            if expansions > MAX_EXPANSIONS
-                || (expansions % 256 == 0 && time.is_some_and(|t| t0.elapsed() >= t))
-            {
-                return (None, false);
+            if expansions > MAX_EXPANSIONS {
+                return (None, LatticeEnd::Capped);
+            }
+            if expansions % 256 == 0 && time.is_some_and(|t| t0.elapsed() >= t) {
+                return (None, LatticeEnd::OutOfTime);
             }
             if g as usize >= max_steps {
                 continue;
@@ -190,7 +208,7 @@ impl Planner {
                 if let Some((_, j)) = fu.join(robot, &self.clip, here).filter(|&(l, _)| within(l)) {
                     let mut plan = rebuild(&nodes, k, None);
                     plan.extend(fu.chain(j));
-                    return (Some(plan), false);
+                    return (Some(plan), LatticeEnd::Found);
                 }
             }
             // A final step onto the target, or onto a pose within 80 % of the
@@ -207,7 +225,7 @@ impl Planner {
                             foot: target.0,
                             pose: *g,
                         };
-                        return (Some(rebuild(&nodes, k, Some(last))), false);
+                        return (Some(rebuild(&nodes, k, Some(last))), LatticeEnd::Found);
                     }
                 }
             }
@@ -216,6 +234,7 @@ impl Planner {
                 let p = sim::place_foot(robot, pose, s, c, foot, *d);
                 let f = foot.other();
                 if !in_box(p)
+                    || g as usize + 1 + bound.steps((f, p), target) > max_steps
                     || closed.contains(&key(f, p))
                     || foot_collides_any(robot, p, &scene.circles, &scene.polygons)
                 {
@@ -237,7 +256,7 @@ impl Planner {
                 heap.push(Reverse((ord(Real::from(g + 1) + WEIGHT * hv), idx)));
             }
         }
-        (None, true)
+        (None, LatticeEnd::Exhausted)
     }
 }
 

@@ -12,6 +12,10 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+/// Largest replay buffer, transitions (about 5 GB of f32 observations for the paper's
+/// 8-float observation; the paper's is 10⁶).
+pub const MAX_BUFFER_SIZE: usize = 50_000_000;
+
 /// TD3's hyperparameters. Names follow RL Baselines3 Zoo's `td3.yml`; defaults are the
 /// paper's (Sec. V-B-1) and the published `hyperparams/td3.yml`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -150,8 +154,14 @@ impl Td3Config {
         }
         check_non_negative("td3.leaky_slope", f64::from(self.leaky_slope))?;
         check_positive("td3.learning_rate", f64::from(self.learning_rate))?;
-        if self.buffer_size == 0 {
-            return Err(Error::config("td3.buffer_size", "must be >= 1"));
+        if self.buffer_size == 0 || self.buffer_size > MAX_BUFFER_SIZE {
+            return Err(Error::config(
+                "td3.buffer_size",
+                format!(
+                    "must be in 1..={MAX_BUFFER_SIZE} (about 100 bytes a transition), got {}",
+                    self.buffer_size
+                ),
+            ));
         }
         if self.batch_size == 0 {
             return Err(Error::config("td3.batch_size", "must be >= 1"));

@@ -29,7 +29,7 @@ mod train;
 fn to_py_err(e: Error) -> PyErr {
     let msg = e.to_string();
     match e {
-        Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+        Error::Io { error, .. } if error.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(msg)
         }
         Error::Io { .. } => PyOSError::new_err(msg),
@@ -87,6 +87,15 @@ fn parse_collision(s: &str) -> PyResult<CollisionModel> {
 fn pose(what: &str, p: [f64; 3]) -> PyResult<Pose2> {
     if p.iter().any(|v| !v.is_finite()) {
         return Err(invalid(format!("{what} pose must be finite, got {p:?}")));
+    }
+    let m = footstepnet::scene::MAX_COORDINATE;
+    if p[0].abs() > m || p[1].abs() > m || p[2].abs() > 1e3 {
+        return Err(invalid(format!(
+            "{what} pose [{}, {}, {}] is out of range (x, y within ±{m} m, θ within ±1000 rad)",
+            footstepnet::error::short_number(p[0]),
+            footstepnet::error::short_number(p[1]),
+            footstepnet::error::short_number(p[2])
+        )));
     }
     Ok(Pose2::new(p[0], p[1], p[2]))
 }

@@ -67,37 +67,124 @@ class FootstepsPlanningEnv(gym.Env):
         preset: a preset name (``"any-obstacle-multigoal"``) or a full id.
         collision: ``"exact"`` (rectangle–circle, default) or ``"corners"`` (the reference's
             test: a foot corner strictly inside the obstacle).
-        render_mode: only ``None``.
+        render_mode: ``None`` or ``"rgb_array"`` (``render()`` returns a top-down
+            ``(256, 256, 3)`` uint8 image: the footsteps since the reset, the support foot,
+            the target and the obstacle; what Stable-Baselines3's ``make_vec_env`` and
+            video recorders ask for). For a picture of a plan, ``Planner.plan(...).svg()``.
 
     Reset options (each optional, as the reference): ``start_foot_pose`` ``[x, y, θ]``,
     ``start_support_foot`` (``"left"``/``"right"``), ``target_foot_pose``,
     ``target_support_foot``, ``obstacle_radius``, and our ``obstacle_position`` ``[x, y]``.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, preset: str = "any", collision: str = "exact", render_mode: Optional[str] = None):
-        if render_mode is not None:
-            raise ValueError(f"render_mode {render_mode!r} is not supported (use Planner.plan(...).svg())")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(
+                f"render_mode {render_mode!r} is not supported: None or 'rgb_array' "
+                "(for a picture of a plan, Planner.plan(...).svg())"
+            )
         self._env = _native.Env(_preset(preset), collision)
         self.preset = _preset(preset)
         self.action_space, self.observation_space = _spaces(self._env.action_high)
-        self.render_mode = None
+        self.render_mode = render_mode
         self._seeded = False
+        self._trail: list[tuple[str, tuple[float, float, float]]] = []
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
         if seed is None and not self._seeded:
             seed = int(self.np_random.integers(0, 2**63))
         self._seeded = True
-        return self._env.reset(seed, _options_json(options)), {}
+        r = (options or {}).get("obstacle_radius") if isinstance(options, dict) else None
+        if r is not None and not (0.0 <= float(r) <= float(OBS_HIGH[7])):
+            raise ValueError(
+                f"obstacle_radius must be in [0, {float(OBS_HIGH[7])}] m (the observation box), got {r}"
+            )
+        obs = self._env.reset(seed, _options_json(options))
+        if self.render_mode is not None:
+            st = self._env.state()
+            self._trail = [(st["support_foot"], st["support_pose"])]
+        return obs, {}
 
     def step(self, action):
-        return self._env.step(action)
+        out = self._env.step(action)
+        if self.render_mode is not None:
+            st = self._env.state()
+            self._trail.append((st["support_foot"], st["support_pose"]))
+        return out
+
+    def render(self):
+        """The scene as an RGB image (``render_mode="rgb_array"``), else ``None``."""
+        if self.render_mode != "rgb_array":
+            return None
+        return render_rgb(self._env.state(), self._trail)
 
     def state(self) -> dict[str, Any]:
         """Support and target feet and poses, and the obstacle ``(x, y, r)`` or ``None``."""
         return self._env.state()
+
+
+#: The Sigmaban foot of the reference's environments (length, width), m.
+_FOOT = (0.14, 0.08)
+_COLORS = {
+    "left": np.array([60, 110, 200], np.uint8),
+    "right": np.array([40, 160, 90], np.uint8),
+    "target": np.array([235, 140, 30], np.uint8),
+    "obstacle": np.array([200, 60, 60], np.uint8),
+}
+
+
+def render_rgb(state: dict[str, Any], trail: Optional[list] = None, size: int = 256) -> np.ndarray:
+    """A top-down ``(size, size, 3)`` uint8 image of an environment's ``state()``: the
+    footsteps of ``trail`` (``(foot, (x, y, θ))``, older ones paler), the support foot,
+    the target foot (orange) and the obstacle (red), on a white field with a 0.5 m grid,
+    x to the right and y up, framed round all of them."""
+    feet = list(trail or []) + [(state["support_foot"], state["support_pose"])]
+    pts = [p[:2] for _, p in feet] + [state["target_pose"][:2]]
+    obstacle = state.get("obstacle")
+    if obstacle is not None:
+        ox, oy, r = obstacle
+        pts += [(ox - r, oy - r), (ox + r, oy + r)]
+    lo = np.min(np.array(pts, float), axis=0) - 0.3
+    hi = np.max(np.array(pts, float), axis=0) + 0.3
+    half = max(float(np.max(hi - lo)) / 2.0, 0.5)
+    centre = (lo + hi) / 2.0
+    scale = size / (2.0 * half)  # pixels per metre
+    img = np.full((size, size, 3), 255, np.uint8)
+    # World coordinates of every pixel centre (row 0 at the top: y up).
+    cols = (np.arange(size) + 0.5) / scale + centre[0] - half
+    rows = centre[1] + half - (np.arange(size) + 0.5) / scale
+    X, Y = np.meshgrid(cols, rows)
+    step = 0.5
+    grid = (np.abs(X / step - np.round(X / step)) * step * scale < 0.5) | (
+        np.abs(Y / step - np.round(Y / step)) * step * scale < 0.5
+    )
+    img[grid] = (225, 225, 225)
+    if obstacle is not None:
+        img[(X - ox) ** 2 + (Y - oy) ** 2 <= r * r] = _COLORS["obstacle"]
+
+    def foot(pose, color, fill: bool = True) -> None:
+        x, y, th = pose
+        c, s = np.cos(th), np.sin(th)
+        u = (X - x) * c + (Y - y) * s
+        v = -(X - x) * s + (Y - y) * c
+        inside = (np.abs(u) <= _FOOT[0] / 2) & (np.abs(v) <= _FOOT[1] / 2)
+        if fill:
+            img[inside] = color
+        else:
+            edge = 1.5 / scale
+            img[inside & ((np.abs(u) >= _FOOT[0] / 2 - edge) | (np.abs(v) >= _FOOT[1] / 2 - edge))] = color
+
+    n = len(feet)
+    for i, (f, p) in enumerate(feet):
+        # Older footsteps fade towards white.
+        fade = 0.65 * (1.0 - (i + 1) / n) if n > 1 else 0.0
+        col = (_COLORS[f] * (1.0 - fade) + 255 * fade).astype(np.uint8)
+        foot(p, col)
+    foot(state["target_pose"], _COLORS["target"], fill=False)
+    return img
 
 
 def register_envs() -> None:
