@@ -112,6 +112,39 @@ def test_bad_input_raises_value_error():
         footstepnet.FootstepsPlanningEnv("sideways")
     with pytest.raises(ValueError, match="collision"):
         footstepnet.FootstepsPlanningEnv("any", collision="circles")
+    # Beyond the observation box's radius, or absurd poses: errors, not clipped or NaN
+    # observations.
+    with pytest.raises(ValueError, match="observation box"):
+        env.reset(options={"obstacle_radius": 5.0})
+    with pytest.raises(ValueError, match="out of range"):
+        env.reset(options={"start_foot_pose": [1e308, 0, 0]})
+    with pytest.raises(ValueError, match="render_mode"):
+        footstepnet.FootstepsPlanningEnv("any", render_mode="ansi")
+
+
+def test_rgb_array_renders_the_scene():
+    """What SB3's make_vec_env and video recorders ask for: gym.make(id, render_mode=
+    "rgb_array"), then render() after each step."""
+    env = gym.make("footsteps-planning-any-withball-v0", render_mode="rgb_array")
+    env.reset(seed=3)
+    first = env.render()
+    assert first.shape == (256, 256, 3) and first.dtype == np.uint8
+    for _ in range(4):
+        env.step(np.array([0.08, 0.0, 0.0], dtype=np.float32))
+    img = env.render()
+    assert img.shape == (256, 256, 3)
+    # The ball (red), the target (orange) and the support foot (left blue, right green)
+    # are drawn; the earlier footsteps paler.
+    colors = {tuple(int(v) for v in c) for c in img.reshape(-1, 3)}
+    support = (60, 110, 200) if env.unwrapped.state()["support_foot"] == "left" else (40, 160, 90)
+    for c in [(200, 60, 60), (235, 140, 30), support]:
+        assert c in colors, c
+    assert not np.array_equal(first, img)
+    plain = gym.make("footsteps-planning-any-v0")
+    plain.reset(seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert plain.render() is None
 
 
 def test_replays_the_reference_transitions(parity_episodes):
