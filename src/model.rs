@@ -62,6 +62,25 @@ pub struct ModelMeta {
     pub feasible_actions: bool,
     /// Version of footstepnet that wrote the file.
     pub created_by: String,
+    /// Checksum of the `model.safetensors` written with this file
+    /// (`fnv1a64:<16 hex digits>`), set by [`Model::to_bytes`]: the two files are written
+    /// one after the other, and a run killed between the two renames leaves new weights
+    /// beside old metadata (or the reverse), which loading then refuses instead of
+    /// reading same-shaped tensors under the wrong metadata. Files without it load
+    /// unchecked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tensors_checksum: Option<String>,
+}
+
+/// FNV-1a (64-bit) of `bytes` as `fnv1a64:<hex>`: an integrity check of a file pair, not
+/// a cryptographic hash (a dozen lines; no crate needed for it).
+fn tensors_checksum(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("fnv1a64:{h:016x}")
 }
 
 /// A trained model.
@@ -222,6 +241,14 @@ impl Model {
         let meta: ModelMeta =
             serde_json::from_str(json).map_err(|e| bad(format!("model.json: {e}")))?;
         meta.validate()?;
+        if let Some(want) = &meta.tensors_checksum {
+            let got = tensors_checksum(tensors);
+            if &got != want {
+                return Err(bad(format!(
+                    "model.safetensors does not match model.json (checksum {got}, the metadata says {want}): the pair was not written together (a save cut short?) or one file was replaced"
+                )));
+            }
+        }
         let file =
             TensorFile::parse(tensors).map_err(|e| bad(format!("model.safetensors: {e}")))?;
         let actor = read_mlp(&file, "actor", &meta.actor)?;
@@ -318,7 +345,11 @@ impl Model {
             push_mlp(&mut owned, name, net);
         }
         let bytes = crate::tensors::to_bytes(&owned, None).map_err(bad)?;
-        let json = serde_json::to_string_pretty(&self.meta).map_err(|e| bad(e.to_string()))?;
+        let meta = ModelMeta {
+            tensors_checksum: Some(tensors_checksum(&bytes)),
+            ..self.meta.clone()
+        };
+        let json = serde_json::to_string_pretty(&meta).map_err(|e| bad(e.to_string()))?;
         Ok((bytes, json))
     }
 
@@ -355,6 +386,7 @@ impl Model {
             forecast_calibration: None,
             feasible_actions: false,
             created_by: format!("footstepnet {}", env!("CARGO_PKG_VERSION")),
+            tensors_checksum: None,
         }
     }
 
@@ -399,13 +431,37 @@ impl Model {
     /// [`Error::Model`] describing the mismatch.
     pub fn check_robot(&self, robot: &RobotConfig) -> Result<()> {
         if &self.meta.robot == robot {
-            Ok(())
-        } else {
-            Err(bad(format!(
-                "the model was trained for another robot ({:?}), not {:?}; train one for this robot with `footstepnet train`",
-                self.meta.robot, robot
-            )))
+            return Ok(());
         }
+        // Name the fields that differ, as in the robot file: `key = model's / given`.
+        let fields = |r: &RobotConfig| -> Vec<(String, String)> {
+            match serde_json::to_value(r) {
+                Ok(serde_json::Value::Object(m)) => {
+                    m.into_iter().map(|(k, v)| (k, v.to_string())).collect()
+                }
+                _ => Vec::new(),
+            }
+        };
+        let (mine, given) = (fields(&self.meta.robot), fields(robot));
+        let mut diff: Vec<String> = Vec::new();
+        for (k, v) in &mine {
+            let g = given
+                .iter()
+                .find(|(gk, _)| gk == k)
+                .map(|(_, g)| g.as_str());
+            if g != Some(v.as_str()) {
+                diff.push(format!("{k} {v} (model) vs {}", g.unwrap_or("default")));
+            }
+        }
+        for (k, g) in &given {
+            if !mine.iter().any(|(mk, _)| mk == k) {
+                diff.push(format!("{k} default (model) vs {g}"));
+            }
+        }
+        Err(bad(format!(
+            "the model was trained for another robot: {}; train one for this robot with `footstepnet train`",
+            diff.join(", ")
+        )))
     }
 }
 
@@ -442,4 +498,27 @@ pub(crate) fn read_mlp(file: &TensorFile<'_>, prefix: &str, config: &MlpConfig) 
         net.set_layer(i, &w, &b).map_err(bad)?;
     }
     Ok(net)
+}
+
+#[cfg(test)]
+mod checksum_tests {
+    use super::*;
+
+    /// A weights file from another save (same shapes, other numbers) beside this
+    /// metadata is refused; metadata without a checksum (files of earlier versions)
+    /// still loads.
+    #[test]
+    fn a_mismatched_file_pair_is_refused() {
+        let m = Model::embedded().unwrap();
+        let (mut tensors, json) = m.to_bytes().unwrap();
+        assert!(Model::from_bytes(&tensors, &json).is_ok());
+        // The last byte is inside the last tensor's data: another number, same shape.
+        let n = tensors.len();
+        tensors[n - 1] ^= 0x01;
+        let e = Model::from_bytes(&tensors, &json).unwrap_err().to_string();
+        assert!(e.contains("does not match model.json"), "{e}");
+        let mut meta: serde_json::Value = serde_json::from_str(&json).unwrap();
+        meta.as_object_mut().unwrap().remove("tensors_checksum");
+        assert!(Model::from_bytes(&tensors, &meta.to_string()).is_ok());
+    }
 }

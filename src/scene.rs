@@ -138,6 +138,12 @@ impl Scene {
     /// # Errors
     /// [`Error::InvalidInput`] naming what is malformed or out of range.
     pub fn from_json(text: &str) -> Result<Self> {
+        // An object, as documented (serde would also take the fields as an array).
+        if !text.trim_start().starts_with('{') {
+            return Err(Error::InvalidInput(
+                "scene: expected a JSON object {\"start\": ..., \"target\": ..., \"circles\": [...], \"polygons\": [...]}".into(),
+            ));
+        }
         let f: SceneFile =
             serde_json::from_str(text).map_err(|e| Error::InvalidInput(format!("scene: {e}")))?;
         let pose = |p: [Real; 3]| Pose2::new(p[0], p[1], p[2]);

@@ -59,7 +59,21 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
     };
     cfg.ara.time_limit = Some(Duration::from_secs_f64(time_limit));
     let scene = sc.scene(0);
+    let began = std::time::Instant::now();
     let plan = plan_ara_scene(&scene, &robot, &cfg)?;
+    let spent = began.elapsed().as_secs_f64();
+    let failure = if spent < 0.9 * time_limit {
+        format!(
+            "ARA* found no plan: it stopped after {} s, before its time limit of {} s (no plan in its lattice, or its start or goal foot collides once snapped to the lattice)",
+            footstepnet::error::short_number((spent * 1e3).round() / 1e3),
+            footstepnet::error::short_number(time_limit)
+        )
+    } else {
+        format!(
+            "no plan found within {} s",
+            footstepnet::error::short_number(time_limit)
+        )
+    };
     let footsteps: Vec<footstepnet::planner::Footstep> = plan.as_ref().map_or_else(
         || {
             vec![footstepnet::planner::Footstep {
@@ -76,7 +90,7 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
     );
     let mut problems = footstepnet::planner::check_scene_plan(&robot, &footsteps, &scene);
     if plan.is_none() {
-        problems.push(format!("no plan found within {time_limit} s"));
+        problems.push(failure.clone());
     }
     let reached = plan.is_some();
     let valid = problems.is_empty();
@@ -126,7 +140,7 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
                 p.eps_bound.map_or("none".into(), |e| format!("{e:.1}")),
                 if valid { "valid" } else { "INVALID" }
             ),
-            None => println!("no plan found within {time_limit} s"),
+            None => println!("{failure}"),
         }
         for p in &problems {
             println!("problem: {p}");

@@ -17,8 +17,9 @@ pub struct EvalArgs {
     /// Fix the obstacle radius, m (scenes with an obstacle).
     #[arg(long)]
     pub obstacle_radius: Option<f64>,
-    /// Foot-obstacle test: exact (default) or corners.
-    #[arg(long, default_value = "exact")]
+    /// Foot-obstacle test of the actor's evaluation: exact (default) or corners (with
+    /// --rollouts the planner is evaluated, always with the exact test).
+    #[arg(long, default_value = "exact", conflicts_with = "rollouts")]
     pub collision: String,
     /// Episodes.
     #[arg(long, default_value_t = 1000)]

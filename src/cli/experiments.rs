@@ -156,11 +156,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             if !(ara_time_limit.is_finite() && ara_time_limit > 0.0 && ara_time_limit <= 3600.0) {
                 anyhow::bail!("--ara-time-limit must be in (0, 3600] s");
             }
-            let kinds: Vec<SceneKind> = situations
-                .split(',')
-                .map(SceneKind::parse)
-                .collect::<footstepnet::Result<_>>()
-                .map_err(|e| anyhow::anyhow!("--situations: {e}"))?;
+            let kinds = parse_situations(&situations)?;
             let m = load_model(model.as_ref())?;
             if let Some(r) = &robot {
                 let robot = footstepnet::RobotConfig::from_toml_file(r)
@@ -392,11 +388,7 @@ fn run_compare(
     if beam == 0 || beam > 1_000_000 {
         anyhow::bail!("--beam must be in 1..=1000000");
     }
-    let kinds: Vec<SceneKind> = situations
-        .split(',')
-        .map(SceneKind::parse)
-        .collect::<footstepnet::Result<_>>()
-        .map_err(|e| anyhow::anyhow!("--situations: {e}"))?;
+    let kinds = parse_situations(situations)?;
     let m = load_model(model)?;
     let mut planner = super::planner_for(model, &m)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -670,4 +662,18 @@ fn table2_markdown(cols: &[table2::Table2Column], episodes: usize, seed: u64, wa
         format!("{} ({})", c.episodes, c.excluded_episodes)
     }));
     s
+}
+
+/// `--situations A,B,...`: each known kind once, in the order given (a repeat is an
+/// error, not a second run of the same episodes).
+fn parse_situations(list: &str) -> Result<Vec<SceneKind>> {
+    let mut kinds: Vec<SceneKind> = Vec::new();
+    for name in list.split(',') {
+        let k = SceneKind::parse(name).map_err(|e| anyhow::anyhow!("--situations: {e}"))?;
+        if kinds.contains(&k) {
+            anyhow::bail!("--situations: {} is listed twice", name.trim());
+        }
+        kinds.push(k);
+    }
+    Ok(kinds)
 }

@@ -90,8 +90,15 @@ pub fn parse_numbers(what: &str, s: &str, n: usize) -> Result<(Vec<f64>, Option<
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     if parts.len() != n && parts.len() != n + 1 {
         anyhow::bail!(
-            "{what} {s:?}: expected {n} comma-separated numbers{}",
-            if n == 3 { " and an optional foot" } else { "" }
+            "{what} {s:?}: expected {n} comma-separated numbers{}, got {} fields",
+            if n == 3 && what != "--obstacle" {
+                " and an optional foot (X,Y,DEG[,left|right])"
+            } else if what == "--obstacle" {
+                " (X,Y,R)"
+            } else {
+                ""
+            },
+            parts.len()
         );
     }
     let mut v = Vec::with_capacity(n);

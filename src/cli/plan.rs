@@ -21,7 +21,7 @@ pub struct PlanArgs {
     /// deterministic roll-out; K > 1 adds K−1 perturbed ones and keeps the shortest
     /// valid plan. Without it, `plan` runs the anytime planner (valid plan whenever its
     /// search space holds one, then shorter ones until --budget-ms).
-    #[arg(long)]
+    #[arg(long, conflicts_with_all = ["budget_ms", "budget_rounds"])]
     pub rollouts: Option<usize>,
     /// Time budget of the anytime planner, ms (it stops earlier when rounds stop
     /// improving the plan).
@@ -87,6 +87,12 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
                 "--budget-ms must be in (0, 600000], got {}",
                 footstepnet::error::short_number(budget_ms)
             );
+        }
+        if budget_rounds == Some(0) {
+            anyhow::bail!("--budget-rounds must be >= 1");
+        }
+        if horizon == Some(0) {
+            anyhow::bail!("--horizon must be >= 1");
         }
         let opts = footstepnet::planner::AnytimeOptions {
             budget: match budget_rounds {

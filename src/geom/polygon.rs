@@ -84,9 +84,12 @@ impl ConvexPolygon {
         let area2: Real = (0..n)
             .map(|i| cross(vertices[i], vertices[(i + 1) % n]))
             .sum();
-        if area2 < 0.0 {
+        let reversed = area2 < 0.0;
+        if reversed {
             vertices.reverse();
         }
+        // Messages name vertices by their index in the input, not the reversed list.
+        let input_index = |k: usize| if reversed { n - 1 - k } else { k };
         let area = area2.abs() / 2.0;
         // Every turn must be to the left, and the turns must add up to one full turn
         // (a pentagram turns left at every vertex but winds twice).
@@ -99,7 +102,7 @@ impl ConvexPolygon {
             if z.abs() <= 1e-12 * scale {
                 return Err(Error::InvalidInput(format!(
                     "polygon vertex {} at ({}, {}) is collinear with its neighbours (remove it)",
-                    (i + 1) % n,
+                    input_index((i + 1) % n),
                     b.x,
                     b.y
                 )));
@@ -107,7 +110,7 @@ impl ConvexPolygon {
             if z < 0.0 {
                 return Err(Error::InvalidInput(format!(
                     "polygon is not convex: it turns the other way at vertex {} ({}, {})",
-                    (i + 1) % n,
+                    input_index((i + 1) % n),
                     b.x,
                     b.y
                 )));
