@@ -240,10 +240,13 @@ impl Model {
     pub fn from_bytes(tensors: &[u8], json: &str) -> Result<Model> {
         let meta: ModelMeta =
             serde_json::from_str(json).map_err(|e| bad(format!("model.json: {e}")))?;
+        let mut meta = meta;
         meta.validate()?;
-        if let Some(want) = &meta.tensors_checksum {
+        // Checked, then dropped: it belongs to the file pair, not to the model (a model
+        // read from files equals the same model held in memory; saving writes it anew).
+        if let Some(want) = meta.tensors_checksum.take() {
             let got = tensors_checksum(tensors);
-            if &got != want {
+            if got != want {
                 return Err(bad(format!(
                     "model.safetensors does not match model.json (checksum {got}, the metadata says {want}): the pair was not written together (a save cut short?) or one file was replaced"
                 )));

@@ -476,6 +476,48 @@ impl Planner {
             funnel = Some(fu);
         }
 
+        // 2c. Still nothing: the guide may lead through a slot the feet cannot pass (a
+        // point with the foot's half-width fits a 13 cm gap in a wall; two feet do not).
+        // The way round with the obstacles grown by half the biped's narrowest width,
+        // when it differs: guided roll-outs along it, now and in the rounds below.
+        let mut body_path: Option<(Vec<crate::geom::Vec2>, usize)> = None;
+        if best.is_none() && scene.obstacle_count() > 0 {
+            let g = Guide::new(
+                t_pos,
+                &scene.circles,
+                &scene.polygons,
+                scene.planning_bounds(1.0),
+                1.0,
+                0.05,
+                super::guide::body_half_width(&robot, clip.geometry()),
+            );
+            if let Some(p) = g.path(s_pos, t_pos) {
+                let w = path_length(&p);
+                if w > 1.05 * way {
+                    let c =
+                        ((2.0 * w / robot.max_forward.max(1e-3)) as usize + 40).min(req.max_steps);
+                    let mut cands = Vec::with_capacity(2);
+                    for &l in &carrots[..2] {
+                        let (f, r) =
+                            self.guided_rollout(&req, Some(&p), l, c, first_deadline, None);
+                        cands.push((f, r, "body-guided-rollout"));
+                    }
+                    for (v, f, tag) in rank(cands) {
+                        let joined = match (&funnel, v) {
+                            (Some(fu), false) => fu.join_attempt(&robot, &clip, scene, &f),
+                            _ => None,
+                        };
+                        offer(f, v, tag, &mut best, &mut fallback);
+                        if let Some(g) = joined {
+                            let v = ok(&g, true);
+                            offer(g, v, &format!("{tag}+funnel"), &mut best, &mut fallback);
+                        }
+                    }
+                    body_path = Some((p, c));
+                }
+            }
+        }
+
         // 3. Perturbed roll-outs; round a blocked way only for BLOCKED_LOOP_SHARE of the
         // budget, the rest goes to the polish.
         let loop_over = || match opts.budget {
@@ -502,7 +544,11 @@ impl Planner {
                 let (f, r) = self.guided_rollout(&req, None, 0.0, c, dl, Some(&mut rng));
                 cands.push((f, r, "perturbed-rollout"));
             }
-            if let (true, Some(p)) = (blocked || best.is_none(), &guide_path) {
+            if let (true, Some((p, bc))) = (best.is_none() && rounds % 2 == 1, &body_path) {
+                let l = carrots[rounds as usize % carrots.len()];
+                let (f, r) = self.guided_rollout(&req, Some(p), l, *bc, dl, Some(&mut rng));
+                cands.push((f, r, "body-guided-rollout"));
+            } else if let (true, Some(p)) = (blocked || best.is_none(), &guide_path) {
                 let l = carrots[rounds as usize % carrots.len()];
                 let (f, r) = self.guided_rollout(&req, Some(p), l, c, dl, Some(&mut rng));
                 cands.push((f, r, "guided-rollout"));

@@ -27,6 +27,23 @@ pub(crate) struct Guide {
     polygons: Vec<ConvexPolygon>,
 }
 
+/// Half the narrowest way a biped can walk through (m): through a gap the feet go
+/// one behind the other sideways (the gap at least a foot long) or side by side facing
+/// along it (at least the closest stance, spacing less the most inward step, plus a
+/// foot's width). A guide whose obstacles are inflated by this ([`Guide`]'s `inflate`)
+/// does not lead through a slot that only a point with a foot's half-width fits (a
+/// 13 cm gap in a wall); one inflated by half the foot's width may. A heuristic for
+/// where to walk, not a proof: feet can straddle a thin obstacle.
+#[must_use]
+pub fn body_half_width(
+    robot: &crate::robot::RobotConfig,
+    geometry: &crate::stepset::StepGeometry,
+) -> Real {
+    let (lo, _) = geometry.gauge_bounds();
+    let side_by_side = robot.feet_spacing + lo[1] + robot.foot_width;
+    (0.5 * robot.foot_length.min(side_by_side)).max(0.5 * robot.foot_width)
+}
+
 impl Guide {
     /// Builds the field for a target over the box `lo..hi` (grown by `margin`) with
     /// cells of `h` metres.

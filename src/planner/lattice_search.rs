@@ -130,8 +130,25 @@ impl Planner {
             0.05,
             0.5 * robot.foot_width,
         );
+        // The same field with the obstacles grown by half the biped's narrowest width
+        // (`guide::body_half_width`): where it reaches, it is the cost-to-go, so that a
+        // slot only a point fits does not hold the search at its mouth (with a 13 cm
+        // gap in a 6 m wall, 400 000 expansions went to the gap and none round the
+        // wall); where it does not (a target in a tight spot), the plain field.
+        let body = Guide::new_multi(
+            &stances,
+            &scene.circles,
+            &scene.polygons,
+            (lo, hi),
+            margin,
+            0.05,
+            super::guide::body_half_width(robot, self.clip.geometry()),
+        );
         let h = |p: Pose2| {
-            let d = guide.distance(p.position());
+            let d = match body.distance(p.position()) {
+                d if d.is_finite() => d,
+                _ => guide.distance(p.position()),
+            };
             let a = (wrap_angle(p.theta - target.1.theta).abs() - rot).max(0.0);
             (d / stride).max(a / rot) + 1.0
         };
@@ -417,6 +434,37 @@ mod tests {
             let problems = super::super::check_footsteps(&p.robot, &f, &s.circles, &s.polygons);
             assert!(problems.is_empty(), "{problems:?}");
         }
+    }
+
+    /// A wall with a slot a point with the foot's half-width fits but two feet do not:
+    /// the search goes round the wall instead of spending its expansions at the slot's
+    /// mouth (before the body-width field it hit its cap there).
+    #[test]
+    fn the_lattice_goes_round_a_wall_whose_slot_is_too_narrow() {
+        use crate::geom::{ConvexPolygon, Vec2};
+        use crate::model::Model;
+        let p = Planner::new(&Model::embedded().unwrap());
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-0.6, -0.35, 0.0)),
+            (Foot::Left, Pose2::new(0.6, -0.35, 0.0)),
+        );
+        let wall = |y0: f64, y1: f64| {
+            ConvexPolygon::new(vec![
+                Vec2::new(0.03, y0),
+                Vec2::new(0.2, y0),
+                Vec2::new(0.2, y1),
+                Vec2::new(0.03, y1),
+            ])
+            .unwrap()
+        };
+        s.polygons.push(wall(-3.0, -0.41));
+        s.polygons.push(wall(-0.28, 3.0));
+        let (f, end) = p.lattice_search(&s, 200, None, None);
+        let f = f.unwrap_or_else(|| panic!("no plan: {end:?}"));
+        let problems = super::super::check_footsteps(&p.robot, &f, &s.circles, &s.polygons);
+        assert!(problems.is_empty(), "{problems:?}");
+        // Round an end of the wall.
+        assert!(f.iter().any(|x| x.pose.y.abs() > 3.0), "{}", f.len());
     }
 
     #[test]

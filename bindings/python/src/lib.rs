@@ -169,14 +169,15 @@ fn clip_obs(o: &Obs, lo: &[f32; OBS_DIM], hi: &[f32; OBS_DIM]) -> Obs {
 }
 
 fn action3(a: &Bound<'_, PyAny>) -> PyResult<[f64; 3]> {
+    // Any stride (a slice `a[::2]` is not contiguous).
     let v: Vec<f64> = if let Ok(arr) = a.cast::<PyArray1<f32>>() {
         arr.readonly()
-            .as_slice()?
+            .as_array()
             .iter()
             .map(|&x| f64::from(x))
             .collect()
     } else if let Ok(arr) = a.cast::<PyArray1<f64>>() {
-        arr.readonly().as_slice()?.to_vec()
+        arr.readonly().as_array().to_vec()
     } else {
         a.extract().map_err(|_| {
             invalid("action must be a sequence of 3 numbers (dx [m], dy [m], dθ [rad])")
@@ -570,16 +571,22 @@ impl PyRobot {
             let inner = match fields {
                 None => RobotConfig::default(),
                 Some(d) => {
-                    let mut t = toml::Table::new();
+                    // The fields as `to_dict` gives them: numbers, and `step_set` as a
+                    // dict (so `Robot(**r.to_dict())` is `r`).
                     for (k, v) in d.iter() {
                         let k: String = k.extract()?;
-                        let v: f64 = v
-                            .extract()
-                            .map_err(|_| invalid(format!("robot field {k} must be a number")))?;
-                        t.insert(k, toml::Value::Float(v));
+                        if k != "step_set" && v.extract::<f64>().is_err() {
+                            return Err(invalid(format!("robot field {k} must be a number")));
+                        }
                     }
+                    let text: String = d
+                        .py()
+                        .import("json")?
+                        .call_method1("dumps", (d,))
+                        .and_then(|t| t.extract())
+                        .map_err(|e| invalid(format!("robot: {e}")))?;
                     let r: RobotConfig =
-                        t.try_into().map_err(|e| invalid(format!("robot: {e}")))?;
+                        serde_json::from_str(&text).map_err(|e| invalid(format!("robot: {e}")))?;
                     r.validate().py()?;
                     r
                 }
@@ -613,6 +620,13 @@ impl PyRobot {
         d.get_item(name).map(Bound::unbind).map_err(|_| {
             pyo3::exceptions::PyAttributeError::new_err(format!("Robot has no field {name:?}"))
         })
+    }
+
+    #[allow(clippy::unused_self)] // pyo3's __setattr__ takes self
+    fn __setattr__(&self, name: &str, _value: &Bound<'_, PyAny>) -> PyResult<()> {
+        Err(pyo3::exceptions::PyAttributeError::new_err(format!(
+            "Robot is immutable: make another, e.g. Robot(**{{**robot.to_dict(), {name:?}: value}})"
+        )))
     }
 
     fn __eq__(&self, other: &Self) -> bool {
@@ -1002,7 +1016,7 @@ impl PyPlanner {
         &mut self,
         py: Python<'py>,
         start: [f64; 3],
-        targets: PyReadonlyArray2<'py, f64>,
+        targets: &Bound<'py, PyAny>,
         obstacles: Option<Vec<[f64; 3]>>,
         start_foot: &str,
         target_feet: Option<&Bound<'py, PyAny>>,
@@ -1013,6 +1027,14 @@ impl PyPlanner {
     )> {
         guard(|| {
             let s = (parse_foot("start_foot", start_foot)?, pose("start", start)?);
+            // Lists, float32 or integer arrays too: as numpy.asarray(targets, float64).
+            let kw = PyDict::new(py);
+            kw.set_item("dtype", "float64")?;
+            let targets: PyReadonlyArray2<'py, f64> = py
+                .import("numpy")?
+                .call_method("asarray", (targets,), Some(&kw))
+                .and_then(|a| a.extract())
+                .map_err(|_| invalid("targets must be an (M, 3) array of numbers (x, y, θ)"))?;
             let a = targets.as_array();
             if a.ncols() != 3 {
                 return Err(invalid(format!(
@@ -1085,9 +1107,7 @@ fn evaluate<'py>(
     guard: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     self::guard(|| {
-        if episodes == 0 {
-            return Err(invalid("episodes must be >= 1"));
-        }
+        footstepnet::eval::check_episodes("episodes", episodes).py()?;
         let cfg = env_config(env, collision)?;
         let embedded;
         let m = if let Some(m) = &model {

@@ -134,6 +134,45 @@ def test_bad_input_raises_with_the_librarys_message(tmp_path):
         footstepnet.Planner(footstepnet.Model(), robot=big)
     with pytest.raises(ValueError, match="unknown field"):
         footstepnet.Robot(foot_size=0.1)
+    # A path that is not a model folder is not read as its parent folder.
+    with pytest.raises(FileNotFoundError):
+        footstepnet.Model(REPO / "models" / "default" / "typo")
+    with pytest.raises(ValueError, match="not a model folder"):
+        footstepnet.Model(REPO / "README.md")
+    # Out-of-range poses are errors, never a made-up "1 step" from NaN.
+    with pytest.raises(ValueError, match="out of range"):
+        p.forecast(DEMO_START, (1e300, 0, 0))
+    with pytest.raises(ValueError, match="out of range"):
+        p.forecast(DEMO_START, DEMO_TARGET, [(1e300, 1e300, 1e300)])
+    with pytest.raises(ValueError, match="out of range"):
+        p.forecast_batch(DEMO_START, np.array([[1e6, 0.0, 0.0]]))
+    # Counts that would first allocate terabytes.
+    with pytest.raises(ValueError, match="episodes must be in"):
+        footstepnet.evaluate(env="any", episodes=10**10)
+
+
+def test_inputs_take_what_numpy_takes():
+    """Lists, float32 and integer arrays, and strided slices, as numpy would read them;
+    a Robot round-trips through to_dict (step sets included) and says it is immutable."""
+    p = footstepnet.Planner()
+    t = [[0.5, 0.2, 0.0], [1.0, 0.0, 0.3]]
+    ref, _, best = p.forecast_batch(DEMO_START, np.array(t))
+    for arg in (t, np.array(t, dtype=np.float32), np.array([[1, 0, 0], [2, 1, 0]])):
+        steps, _, b = p.forecast_batch(DEMO_START, arg)
+        assert steps.shape == (2,) and b is not None
+    assert np.allclose(p.forecast_batch(DEMO_START, t)[0], ref)
+    import gymnasium as gym
+
+    env = gym.make("footsteps-planning-any-v0").unwrapped
+    env.reset(seed=0)
+    a = env.step(np.array([0.05, 9.0, 0.0, 9.0, 0.1, 9.0], dtype=np.float32)[::2])
+    env.reset(seed=0)
+    b = env.step(np.array([0.05, 0.0, 0.1], dtype=np.float32))
+    assert np.array_equal(a[0], b[0])
+    nao = footstepnet.Model(REPO / "models" / "nao-like").robot
+    assert footstepnet.Robot(**nao.to_dict()) == nao
+    with pytest.raises(AttributeError, match="immutable"):
+        nao.foot_length = 0.2
 
 
 def test_model_folder_robot_and_meta(tmp_path):
