@@ -253,6 +253,47 @@ pub fn neutral_pose(support: Pose2, support_foot: Foot, spacing: Real) -> Pose2 
     support.compose(Pose2::new(0.0, support_foot.sigma() * spacing, 0.0))
 }
 
+/// The range checks of an environment's reset options (finite numbers checked first):
+/// poses within ±[`MAX_COORDINATE`] and ±1000 rad, the obstacle within ±[`MAX_COORDINATE`].
+///
+/// # Errors
+/// [`crate::Error::InvalidInput`] naming the option.
+#[cold]
+pub(crate) fn check_reset_ranges(
+    start: Option<[Real; 3]>,
+    target: Option<[Real; 3]>,
+    radius: Option<Real>,
+    position: Option<[Real; 2]>,
+) -> crate::Result<()> {
+    use crate::error::short_number;
+    for (name, p) in [("start_foot_pose", start), ("target_foot_pose", target)] {
+        if let Some(p) = p {
+            if p[0].abs() > MAX_COORDINATE || p[1].abs() > MAX_COORDINATE || p[2].abs() > 1e3 {
+                return Err(crate::Error::InvalidInput(format!(
+                    "{name} [{}, {}, {}] is out of range (x, y within ±{MAX_COORDINATE} m, θ within ±1000 rad)",
+                    short_number(p[0]),
+                    short_number(p[1]),
+                    short_number(p[2])
+                )));
+            }
+        }
+    }
+    if let Some(r) = radius.filter(|r| *r > MAX_COORDINATE) {
+        return Err(crate::Error::InvalidInput(format!(
+            "obstacle_radius must be in [0, {MAX_COORDINATE}] m, got {}",
+            short_number(r)
+        )));
+    }
+    if let Some(p) = position.filter(|p| p.iter().any(|x| x.abs() > MAX_COORDINATE)) {
+        return Err(crate::Error::InvalidInput(format!(
+            "obstacle_position must be within ±{MAX_COORDINATE} m, got [{}, {}]",
+            short_number(p[0]),
+            short_number(p[1])
+        )));
+    }
+    Ok(())
+}
+
 /// Largest coordinate (and radius) of a pose or an obstacle, m: footstep scenes are
 /// metres across, and beyond this `f64` poses lose the millimetres a footstep needs.
 pub const MAX_COORDINATE: Real = 1.0e4;

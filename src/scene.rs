@@ -447,14 +447,16 @@ fn check_pose(what: &str, p: Pose2) -> Result<()> {
     }
     if p.x.abs() > MAX_COORDINATE || p.y.abs() > MAX_COORDINATE {
         return Err(Error::InvalidInput(format!(
-            "{what} ({:.4e}, {:.4e}) is out of range: coordinates must be within ±{MAX_COORDINATE} m",
-            p.x, p.y
+            "{what} ({}, {}) is out of range: coordinates must be within ±{MAX_COORDINATE} m",
+            crate::error::short_number(p.x),
+            crate::error::short_number(p.y)
         )));
     }
     if p.theta.abs() > 1.0e3 {
         return Err(Error::InvalidInput(format!(
-            "{what} heading {} rad is out of range (|θ| ≤ 1000 rad)",
-            p.theta
+            "{what} heading {} rad ({}°) is out of range (|θ| ≤ 1000 rad)",
+            crate::error::short_number(p.theta),
+            crate::error::short_number(p.theta.to_degrees())
         )));
     }
     Ok(())

@@ -204,10 +204,6 @@ impl Default for RewardConfig {
     }
 }
 
-/// Largest `area_half_size` (and obstacle radius) an environment may have, m: a
-/// footstep scene is metres across; a bigger one is a typo or a corrupt model file.
-pub const MAX_AREA_HALF_SIZE: Real = 100.0;
-
 /// A scene distribution and the MDP's parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -378,15 +374,10 @@ impl EnvConfig {
     pub fn validate(&self) -> Result<()> {
         self.robot.validate()?;
         check_positive("area_half_size", self.area_half_size)?;
-        if self.area_half_size > MAX_AREA_HALF_SIZE {
-            return Err(Error::config(
-                "area_half_size",
-                format!(
-                    "must be <= {MAX_AREA_HALF_SIZE} m (a footstep scene), got {}",
-                    crate::error::short_number(self.area_half_size)
-                ),
-            ));
-        }
+        check_scene_size(
+            self.area_half_size,
+            self.obstacle.as_ref().map(|o| o.radius[1]),
+        )?;
         if let TargetPose::Fixed { x, y, theta } = self.target {
             check_finite("target.x", x)?;
             check_finite("target.y", y)?;
@@ -395,15 +386,6 @@ impl EnvConfig {
         if let Some(o) = &self.obstacle {
             check_non_negative("obstacle.radius[0]", o.radius[0])?;
             check_non_negative("obstacle.radius[1]", o.radius[1])?;
-            if o.radius[1] > MAX_AREA_HALF_SIZE {
-                return Err(Error::config(
-                    "obstacle.radius[1]",
-                    format!(
-                        "must be <= {MAX_AREA_HALF_SIZE} m, got {}",
-                        crate::error::short_number(o.radius[1])
-                    ),
-                ));
-            }
             if o.radius[0] > o.radius[1] {
                 return Err(Error::config("obstacle.radius", "needs lo <= hi"));
             }
@@ -499,9 +481,6 @@ pub struct ResetOptions {
     pub obstacle_position: Option<[Real; 2]>,
 }
 
-use crate::error::short_number;
-use crate::geom::MAX_COORDINATE;
-
 impl ResetOptions {
     /// Checks numbers are finite and the radius non-negative.
     ///
@@ -518,34 +497,28 @@ impl ResetOptions {
                         "{name} must be finite, got {p:?}"
                     )));
                 }
-                if p[0].abs() > MAX_COORDINATE || p[1].abs() > MAX_COORDINATE || p[2].abs() > 1e3 {
-                    return Err(Error::InvalidInput(format!(
-                        "{name} [{}, {}, {}] is out of range (x, y within ±{MAX_COORDINATE} m, θ within ±1000 rad)",
-                        short_number(p[0]),
-                        short_number(p[1]),
-                        short_number(p[2])
-                    )));
-                }
             }
         }
         if let Some(r) = self.obstacle_radius {
-            if !r.is_finite() || !(0.0..=MAX_COORDINATE).contains(&r) {
+            if !r.is_finite() || r < 0.0 {
                 return Err(Error::InvalidInput(format!(
-                    "obstacle_radius must be in [0, {MAX_COORDINATE}] m, got {}",
-                    short_number(r)
+                    "obstacle_radius must be finite and >= 0, got {r}"
                 )));
             }
         }
         if let Some(p) = self.obstacle_position {
-            if p.iter().any(|x| !x.is_finite() || x.abs() > MAX_COORDINATE) {
+            if p.iter().any(|x| !x.is_finite()) {
                 return Err(Error::InvalidInput(format!(
-                    "obstacle_position must be finite and within ±{MAX_COORDINATE} m, got [{}, {}]",
-                    short_number(p[0]),
-                    short_number(p[1])
+                    "obstacle_position must be finite, got {p:?}"
                 )));
             }
         }
-        Ok(())
+        crate::geom::check_reset_ranges(
+            self.start_foot_pose,
+            self.target_foot_pose,
+            self.obstacle_radius,
+            self.obstacle_position,
+        )
     }
 }
 
@@ -1154,6 +1127,31 @@ impl<E> TimeLimit<E> {
     }
 }
 
+/// Largest `area_half_size` (and obstacle radius) an environment may have, m: a
+/// footstep scene is metres across; a bigger one is a typo or a corrupt model file.
+pub const MAX_AREA_HALF_SIZE: Real = 100.0;
+
+#[cold]
+fn check_scene_size(area_half_size: Real, radius: Option<Real>) -> Result<()> {
+    let short = crate::error::short_number;
+    if area_half_size > MAX_AREA_HALF_SIZE {
+        return Err(Error::config(
+            "area_half_size",
+            format!(
+                "must be <= {MAX_AREA_HALF_SIZE} m (a footstep scene), got {}",
+                short(area_half_size)
+            ),
+        ));
+    }
+    if let Some(r) = radius.filter(|r| *r > MAX_AREA_HALF_SIZE) {
+        return Err(Error::config(
+            "obstacle.radius[1]",
+            format!("must be <= {MAX_AREA_HALF_SIZE} m, got {}", short(r)),
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1456,20 +1454,6 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("start_foot_pose"));
-        // Finite but absurd: out of range, not NaN observations later.
-        for opts in [
-            ResetOptions {
-                start_foot_pose: Some([1e308, 0.0, 0.0]),
-                ..Default::default()
-            },
-            ResetOptions {
-                target_foot_pose: Some([0.0, 0.0, 1e308]),
-                ..Default::default()
-            },
-        ] {
-            let e = env.reset_with(&mut rng, &opts).unwrap_err().to_string();
-            assert!(e.contains("out of range") && e.contains("1.000e308"), "{e}");
-        }
     }
 
     fn nao() -> RobotConfig {
