@@ -117,6 +117,9 @@ pub struct SceneForecast {
     pub in_training_range: bool,
 }
 
+/// Most candidates [`Planner::forecast_candidates`] runs through the networks at once.
+pub const FORECAST_CHUNK: usize = 4096;
+
 /// Budget of the planner behind a [`SceneForecast`] the critic cannot make, ms.
 pub const SCENE_FORECAST_BUDGET_MS: u64 = 3;
 
@@ -250,8 +253,14 @@ impl Planner {
         let r = &self.reward;
         for &(tf, tp) in targets {
             let (ts, tc) = tp.theta.sin_cos();
-            let o =
+            let mut o =
                 crate::env::obs::encode_with_trig(support.1, s, c, support.0, tp, ts, tc, tf, near);
+            // As `Planner::observe`: a model that never saw "no obstacle" reads a
+            // radius-0 stand-in (without it the batch forecast of an obstacle-free scene
+            // differed from the single one by up to 0.8 steps).
+            if self.stand_in {
+                crate::env::obs::fill_absent_obstacle(&mut o);
+            }
             let d = crate::env::obs::target_distance(&o);
             let a = crate::geom::wrap_angle(tp.theta - support.1.theta).abs();
             let s0 = if r.shaping {
@@ -387,13 +396,19 @@ impl Planner {
         targets: &[(Foot, Pose2)],
         obstacles: &[Circle],
     ) -> (Vec<Forecast>, Option<usize>) {
-        let out = if targets.len() < 8 {
+        let out: Vec<Forecast> = if targets.len() < 8 {
             targets
                 .iter()
                 .map(|&t| self.forecast(support, t, obstacles))
                 .collect()
         } else {
-            self.forecast_batch(support, targets, obstacles)
+            // Batches of at most FORECAST_CHUNK candidates: the networks' scratch grows
+            // with the batch (about 1.1 KB a candidate), so a million candidates no
+            // longer take a gigabyte at once; the weights are reused as well per chunk.
+            targets
+                .chunks(FORECAST_CHUNK)
+                .flat_map(|c| self.forecast_batch(support, c, obstacles))
+                .collect()
         };
         let best = out
             .iter()
@@ -565,6 +580,32 @@ mod batch_tests {
             &[],
         );
         assert!(nan.steps.is_nan(), "{nan:?}");
+    }
+
+    /// More candidates than one chunk: the same forecasts as one at a time, across the
+    /// chunk boundary.
+    #[test]
+    fn chunked_batches_equal_single_forecasts() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let start = (Foot::Left, Pose2::new(0.0, 0.0, 0.0));
+        let n = super::FORECAST_CHUNK + 5;
+        let targets: Vec<(Foot, Pose2)> = (0..n)
+            .map(|i| {
+                let a = i as f64 * 0.01;
+                (Foot::Right, Pose2::new(1.5 * a.cos(), 1.5 * a.sin(), a))
+            })
+            .collect();
+        let (all, best) = p.forecast_candidates(start, &targets, &[]);
+        assert_eq!(all.len(), n);
+        assert!(best.is_some());
+        for i in [0, super::FORECAST_CHUNK - 1, super::FORECAST_CHUNK, n - 1] {
+            let one = p.forecast(start, targets[i], &[]);
+            assert!(
+                (one.steps - all[i].steps).abs() < 1e-4,
+                "{i}: {one:?} {:?}",
+                all[i]
+            );
+        }
     }
 
     #[test]

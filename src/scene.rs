@@ -245,49 +245,13 @@ impl Scene {
     /// change a plan there, only the size of the grids built over the box).
     #[must_use]
     pub fn planning_bounds(&self, margin: Real) -> (Vec2, Vec2) {
-        let s = self.start.1.position();
-        let t = self.target.1.position();
-        let mut lo = Vec2::new(s.x.min(t.x), s.y.min(t.y));
-        let mut hi = Vec2::new(s.x.max(t.x), s.y.max(t.y));
-        let mut boxes: Vec<(Vec2, Vec2)> = self
-            .circles
-            .iter()
-            .map(|c| {
-                let r = Vec2::new(c.radius, c.radius);
-                (c.center - r, c.center + r)
-            })
-            .chain(self.polygons.iter().map(|p| {
-                p.vertices().iter().fold(
-                    (
-                        Vec2::new(Real::INFINITY, Real::INFINITY),
-                        Vec2::new(Real::NEG_INFINITY, Real::NEG_INFINITY),
-                    ),
-                    |(a, b), v| {
-                        (
-                            Vec2::new(a.x.min(v.x), a.y.min(v.y)),
-                            Vec2::new(b.x.max(v.x), b.y.max(v.y)),
-                        )
-                    },
-                )
-            }))
-            .collect();
-        loop {
-            let before = boxes.len();
-            boxes.retain(|&(a, b)| {
-                let near = a.x <= hi.x + margin
-                    && b.x >= lo.x - margin
-                    && a.y <= hi.y + margin
-                    && b.y >= lo.y - margin;
-                if near {
-                    lo = Vec2::new(lo.x.min(a.x), lo.y.min(a.y));
-                    hi = Vec2::new(hi.x.max(b.x), hi.y.max(b.y));
-                }
-                !near
-            });
-            if boxes.len() == before {
-                return (lo, hi);
-            }
-        }
+        planning_bounds(
+            self.start.1.position(),
+            self.target.1.position(),
+            &self.circles,
+            &self.polygons,
+            margin,
+        )
     }
 
     /// The axis-aligned box holding the start, the target and every obstacle:
@@ -311,6 +275,57 @@ impl Scene {
             }
         }
         (lo, hi)
+    }
+}
+
+/// [`Scene::planning_bounds`] of a start and target position among obstacles.
+#[must_use]
+pub fn planning_bounds(
+    s: Vec2,
+    t: Vec2,
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+    margin: Real,
+) -> (Vec2, Vec2) {
+    let mut lo = Vec2::new(s.x.min(t.x), s.y.min(t.y));
+    let mut hi = Vec2::new(s.x.max(t.x), s.y.max(t.y));
+    let mut boxes: Vec<(Vec2, Vec2)> = circles
+        .iter()
+        .map(|c| {
+            let r = Vec2::new(c.radius, c.radius);
+            (c.center - r, c.center + r)
+        })
+        .chain(polygons.iter().map(|p| {
+            p.vertices().iter().fold(
+                (
+                    Vec2::new(Real::INFINITY, Real::INFINITY),
+                    Vec2::new(Real::NEG_INFINITY, Real::NEG_INFINITY),
+                ),
+                |(a, b), v| {
+                    (
+                        Vec2::new(a.x.min(v.x), a.y.min(v.y)),
+                        Vec2::new(b.x.max(v.x), b.y.max(v.y)),
+                    )
+                },
+            )
+        }))
+        .collect();
+    loop {
+        let before = boxes.len();
+        boxes.retain(|&(a, b)| {
+            let near = a.x <= hi.x + margin
+                && b.x >= lo.x - margin
+                && a.y <= hi.y + margin
+                && b.y >= lo.y - margin;
+            if near {
+                lo = Vec2::new(lo.x.min(a.x), lo.y.min(a.y));
+                hi = Vec2::new(hi.x.max(b.x), hi.y.max(b.y));
+            }
+            !near
+        });
+        if boxes.len() == before {
+            return (lo, hi);
+        }
     }
 }
 

@@ -240,6 +240,26 @@ fn a_far_obstacle_does_not_stop_the_plan() {
         v["forecast_steps"].as_f64().is_some_and(|s| s < 40.0),
         "{v}"
     );
+    // ARA* too (its grid grew to 10 000 × 10 000 cells and was refused).
+    let out = bin()
+        .args([
+            "ara",
+            "--start",
+            "0,0,0",
+            "--target",
+            "1,0,0",
+            "--obstacle",
+            "0.5,0,0.1",
+            "--obstacle",
+            "100,100,0.1",
+            "--time-limit",
+            "1",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["valid"], true, "{v}");
     let v = run(&["--horizon", "3", "--budget-rounds", "3"]);
     assert_eq!(v["valid"], true, "{v}");
     assert_eq!(v["steps"], 3, "{v}");

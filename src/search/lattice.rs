@@ -24,7 +24,8 @@
 //! * **Heuristic** (spec §4): [`Heuristic::PathCost`] (16-connected 2D Dijkstra over a grid
 //!   around the scene, obstacles inflated by half the foot width) or
 //!   [`Heuristic::EuclStepCost`]. Both return "unreachable" outside the grid (bounding box of
-//!   start, target and obstacles plus [`AraPlannerConfig::margin`]), which bounds the search.
+//!   start, target and the obstacles reaching into it, [`crate::scene::planning_bounds`],
+//!   plus [`AraPlannerConfig::margin`]), which bounds the search.
 //! * **Search**: [`crate::search::ara`] (SBPL's ARAPlanner), initial ε 8, step 0.2, 10 s
 //!   wall-clock limit *including* the heuristic's Dijkstra (spec §7).
 //! * **Angle bins**: the ROS values by default (A 64, B 128; [`AraPlannerConfig::angle_bins`]
@@ -950,24 +951,17 @@ impl HeuristicGrid {
         let cell = config.cell_size;
         let m = config.margin;
         let (target_side, target_pose) = target;
-        let (mut lo, mut hi) = (
-            [start.x.min(target_pose.x), start.y.min(target_pose.y)],
-            [start.x.max(target_pose.x), start.y.max(target_pose.y)],
+        // The start, the target and the obstacles reaching into their box grown by the
+        // margin (transitively): one far away cannot touch a footstep there, and only
+        // grew the grid (a ball 100 m away made it 10 000 × 10 000 cells, refused).
+        let (l, h) = crate::scene::planning_bounds(
+            start.position(),
+            target_pose.position(),
+            obstacles,
+            polygons,
+            m,
         );
-        for o in obstacles {
-            lo = [
-                lo[0].min(o.center.x - o.radius),
-                lo[1].min(o.center.y - o.radius),
-            ];
-            hi = [
-                hi[0].max(o.center.x + o.radius),
-                hi[1].max(o.center.y + o.radius),
-            ];
-        }
-        for v in polygons.iter().flat_map(ConvexPolygon::vertices) {
-            lo = [lo[0].min(v.x), lo[1].min(v.y)];
-            hi = [hi[0].max(v.x), hi[1].max(v.y)];
-        }
+        let (lo, hi) = ([l.x, l.y], [h.x, h.y]);
         let to_cell = |v: Real| (v / cell).floor() as i64;
         let (x0, y0) = (to_cell(lo[0] - m), to_cell(lo[1] - m));
         let (w, h) = (to_cell(hi[0] + m) - x0 + 1, to_cell(hi[1] + m) - y0 + 1);
