@@ -121,29 +121,24 @@ impl Planner {
         if stances.is_empty() {
             stances.push(target.1.position());
         }
-        let guide = Guide::new_multi(
-            &stances,
-            &scene.circles,
-            &scene.polygons,
-            (lo, hi),
-            margin,
-            0.05,
-            0.5 * robot.foot_width,
-        );
+        let field = |inflate: Real| {
+            Guide::new_multi(
+                &stances,
+                &scene.circles,
+                &scene.polygons,
+                (lo, hi),
+                margin,
+                0.05,
+                inflate,
+            )
+        };
+        let guide = field(0.5 * robot.foot_width);
         // The same field with the obstacles grown by half the biped's narrowest width
         // (`guide::body_half_width`): where it reaches, it is the cost-to-go, so that a
         // slot only a point fits does not hold the search at its mouth (with a 13 cm
         // gap in a 6 m wall, 400 000 expansions went to the gap and none round the
         // wall); where it does not (a target in a tight spot), the plain field.
-        let body = Guide::new_multi(
-            &stances,
-            &scene.circles,
-            &scene.polygons,
-            (lo, hi),
-            margin,
-            0.05,
-            super::guide::body_half_width(robot, self.clip.geometry()),
-        );
+        let body = field(super::guide::body_half_width(robot, self.clip.geometry()));
         let h = |p: Pose2| {
             let d = match body.distance(p.position()) {
                 d if d.is_finite() => d,
