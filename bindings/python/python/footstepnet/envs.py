@@ -248,6 +248,8 @@ class VectorEnv(gym.vector.VectorEnv):
         mode = _AUTORESET.get(autoreset_mode)
         if mode is None:
             raise ValueError(f"autoreset_mode must be next_step or same_step, got {autoreset_mode!r}")
+        # An unknown preset is named as such (before asking for its time limit).
+        one = _native.Env(_preset(env_id), collision)
         if max_episode_steps is None:
             key = env_id if env_id in ENV_IDS else f"footsteps-planning-{_preset(env_id)}-v0"
             if key not in ENV_IDS:
@@ -259,7 +261,6 @@ class VectorEnv(gym.vector.VectorEnv):
         self.num_envs = int(num_envs)
         self._same_step = mode == gym.vector.AutoresetMode.SAME_STEP
         self._env = _native.VecEnv(_preset(env_id), self.num_envs, int(max_episode_steps), collision, self._same_step)
-        one = _native.Env(_preset(env_id), collision)
         self.single_action_space, self.single_observation_space = _spaces(one.action_high)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
