@@ -111,7 +111,9 @@ pub struct SceneForecast {
     /// (budget [`SCENE_FORECAST_BUDGET_MS`]), used otherwise, since the critic sees only
     /// the nearest obstacle and extrapolates badly beyond its training range; `"proof"`:
     /// no plan exists, the start being proved trapped
-    /// ([`crate::planner::certify::prove_first_step`]), and the steps are ∞.
+    /// ([`crate::planner::certify::prove_first_step`]), and the steps are ∞; `"bound"`:
+    /// no plan within the step cap can reach the target (a proven lower bound,
+    /// [`crate::planner::StepBound`]), and the steps are ∞.
     pub method: &'static str,
     /// Is the target within the distance the model was trained on?
     pub in_training_range: bool,
@@ -187,6 +189,18 @@ impl Planner {
     ) -> crate::Result<SceneForecast> {
         scene.validate(&self.robot, false)?;
         let in_range = self.in_training_range(scene);
+        if crate::planner::StepBound::new(&self.robot, self.clip.geometry())
+            .steps(scene.start, scene.target)
+            > max_steps
+        {
+            // No plan of at most `max_steps` can reach it (a proven bound): not an error,
+            // so that one far candidate among several is forecast as out of reach.
+            return Ok(SceneForecast {
+                steps: Real::INFINITY,
+                method: "bound",
+                in_training_range: in_range,
+            });
+        }
         if self.start_proved_trapped(scene) {
             // No plan exists: the critic would extrapolate a number, the planner say ∞
             // after its budget; the proof says it in microseconds.
@@ -497,8 +511,15 @@ pub fn calibrate(
             .map(|p| p.0 / inv.modelled_return(p.2, p.1))
             .collect(),
     )
-    .max(1e-3);
-    let c = median(pts.iter().map(|p| p.2 - inv.steps(p.0 / k, p.1)).collect());
+    .clamp(
+        crate::model::CALIBRATION_MIN_A,
+        crate::model::CALIBRATION_MAX_A,
+    );
+    // Within what loading accepts (a fit outside would save a model no one can load).
+    let c = median(pts.iter().map(|p| p.2 - inv.steps(p.0 / k, p.1)).collect()).clamp(
+        -crate::model::CALIBRATION_MAX_B,
+        crate::model::CALIBRATION_MAX_B,
+    );
     let n = pts.len() as Real;
     let err = |k: Real, c: Real| {
         pts.iter()

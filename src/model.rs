@@ -83,6 +83,14 @@ fn tensors_checksum(bytes: &[u8]) -> String {
     format!("fnv1a64:{h:016x}")
 }
 
+/// Range of a forecast calibration `[a, b]` ([`ModelMeta::forecast_calibration`]): what
+/// [`crate::forecast::calibrate`] writes (it clamps its fit into it) and loading accepts.
+pub const CALIBRATION_MIN_A: f64 = 1e-3;
+/// See [`CALIBRATION_MIN_A`].
+pub const CALIBRATION_MAX_A: f64 = 1e3;
+/// See [`CALIBRATION_MIN_A`].
+pub const CALIBRATION_MAX_B: f64 = 1e3;
+
 /// A trained model.
 #[derive(Debug, Clone)]
 pub struct Model {
@@ -155,13 +163,16 @@ impl ModelMeta {
             }
         }
         if let Some(c) = self.forecast_calibration {
-            // steps ≈ a·(critic's steps) + b: a near 1, b a few steps (a fit, 1.23 and
-            // 0 for the default model); far outside, the file is corrupt.
-            if !(c[0].is_finite() && c[1].is_finite() && c[0] > 0.1 && c[0] <= 10.0)
-                || c[1].abs() > 100.0
+            // steps ≈ inverse(−Q / a) + b: a near 1 (1.23 for the default model, the
+            // fit's floor 1e-3 for a critic far off), b a few steps; far outside what
+            // `calibrate` writes, the file is corrupt.
+            if !(c[0].is_finite()
+                && c[1].is_finite()
+                && (CALIBRATION_MIN_A..=CALIBRATION_MAX_A).contains(&c[0])
+                && c[1].abs() <= CALIBRATION_MAX_B)
             {
                 return Err(bad(format!(
-                    "forecast_calibration [{}, {}] must be [a, b] with a in (0.1, 10] and |b| <= 100",
+                    "forecast_calibration [{}, {}] must be [a, b] with a in [1e-3, 1000] and |b| <= 1000",
                     crate::error::short_number(c[0]),
                     crate::error::short_number(c[1])
                 )));
@@ -523,5 +534,25 @@ mod checksum_tests {
         let mut meta: serde_json::Value = serde_json::from_str(&json).unwrap();
         meta.as_object_mut().unwrap().remove("tensors_checksum");
         assert!(Model::from_bytes(&tensors, &meta.to_string()).is_ok());
+    }
+
+    /// Loading takes every calibration `calibrate` can write (its fit is clamped into the
+    /// same range) and refuses a corrupt one.
+    #[test]
+    fn calibrations_in_the_written_range_load() {
+        let m = Model::embedded().unwrap();
+        let (_, json) = m.to_bytes().unwrap();
+        let m0 = Model::embedded().unwrap();
+        let (tensors, _) = m0.to_bytes().unwrap();
+        let with = |c: serde_json::Value| {
+            let mut meta: serde_json::Value = serde_json::from_str(&json).unwrap();
+            meta.as_object_mut().unwrap().remove("tensors_checksum");
+            meta["forecast_calibration"] = c;
+            Model::from_bytes(&tensors, &meta.to_string())
+        };
+        assert!(with(serde_json::json!([CALIBRATION_MIN_A, 0.0])).is_ok());
+        assert!(with(serde_json::json!([0.0243, -CALIBRATION_MAX_B])).is_ok());
+        assert!(with(serde_json::json!([1e308, 1e308])).is_err());
+        assert!(with(serde_json::json!([1.0, 5000.0])).is_err());
     }
 }

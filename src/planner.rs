@@ -152,6 +152,19 @@ impl PlanRequest {
     /// # Errors
     /// [`Error::InvalidInput`] naming the problem.
     pub fn validate(&self, robot: &RobotConfig) -> Result<()> {
+        self.validate_with(robot, &crate::stepset::StepGeometry::new(robot))
+    }
+
+    /// [`PlanRequest::validate`] with the robot's step set compiled once (a planner holds
+    /// it; compiling a 64-row polytope takes about 1.5 ms).
+    ///
+    /// # Errors
+    /// As [`PlanRequest::validate`].
+    pub fn validate_with(
+        &self,
+        robot: &RobotConfig,
+        geometry: &crate::stepset::StepGeometry,
+    ) -> Result<()> {
         crate::scene::validate_parts(
             robot,
             (self.start, self.target),
@@ -165,9 +178,9 @@ impl PlanRequest {
                 self.max_steps
             )));
         }
-        let need = StepBound::new(robot, &crate::stepset::StepGeometry::new(robot))
-            .steps(self.start, self.target);
-        if need > self.max_steps {
+        // A horizon plans only its first steps towards the target, whatever the cap.
+        let need = StepBound::new(robot, geometry).steps(self.start, self.target);
+        if self.horizon.is_none() && need > self.max_steps {
             let dist = (self.target.1.position() - self.start.1.position()).norm();
             return Err(Error::InvalidInput(format!(
                 "no plan of at most {} steps exists: the target is {} m from the start and \
@@ -497,7 +510,7 @@ impl Planner {
     /// obstacle. Failing to reach is not an error: the plan says `valid: false`.
     pub fn plan(&mut self, req: &PlanRequest) -> Result<Plan> {
         use rand::SeedableRng;
-        req.validate(&self.robot)?;
+        req.validate_with(&self.robot, self.clip.geometry())?;
         let full = req.rollouts > 1;
         let cap = if full {
             req.max_steps

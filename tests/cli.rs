@@ -263,6 +263,66 @@ fn a_far_obstacle_does_not_stop_the_plan() {
     let v = run(&["--horizon", "3", "--budget-rounds", "3"]);
     assert_eq!(v["valid"], true, "{v}");
     assert_eq!(v["steps"], 3, "{v}");
+    // The first 3 steps of an attempt that never reached a target boxed in by walls
+    // are not a valid plan.
+    let out = bin()
+        .args([
+            "plan",
+            "--start",
+            "-1,0,0",
+            "--target",
+            "1,0,0",
+            "--json",
+            "--budget-ms",
+            "2",
+            "--horizon",
+            "3",
+            "--polygon",
+            "0.5,-0.5,1.5,-0.5,1.5,-0.45,0.5,-0.45",
+            "--polygon",
+            "0.5,0.45,1.5,0.45,1.5,0.5,0.5,0.5",
+            "--polygon",
+            "0.5,-0.5,0.55,-0.5,0.55,0.5,0.5,0.5",
+            "--polygon",
+            "1.45,-0.5,1.5,-0.5,1.5,0.5,1.45,0.5",
+        ])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["valid"], false, "{v}");
+    assert_eq!(v["source"], "none", "{v}");
+    // A horizon walks its first steps towards a target past the step cap.
+    let out = bin()
+        .args([
+            "plan",
+            "--start",
+            "0,0,0",
+            "--target",
+            "30,0,0",
+            "--rollouts",
+            "1",
+            "--horizon",
+            "10",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (v["valid"].clone(), v["steps"].clone()),
+        (true.into(), 10.into()),
+        "{v}"
+    );
+    // A far candidate among several is forecast as out of reach, not an error.
+    let out = bin()
+        .args([
+            "forecast", "--start", "0,0,0", "--target", "1,0,0", "--target", "30,0,0", "--json",
+        ])
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["best"], 0, "{v}");
+    assert_eq!(v["candidates"][1]["method"], "bound", "{v}");
     let out = bin()
         .args([
             "plan",

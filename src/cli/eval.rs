@@ -19,7 +19,7 @@ pub struct EvalArgs {
     pub obstacle_radius: Option<f64>,
     /// Foot-obstacle test of the actor's evaluation: exact (default) or corners (with
     /// --rollouts the planner is evaluated, always with the exact test).
-    #[arg(long, default_value = "exact", conflicts_with = "rollouts")]
+    #[arg(long, default_value = "exact")]
     pub collision: String,
     /// Episodes.
     #[arg(long, default_value_t = 1000)]
@@ -60,6 +60,11 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
         obstacle_radius,
         ..Default::default()
     };
+    if rollouts.is_some() && collision != "exact" {
+        anyhow::bail!(
+            "--collision {collision} applies to the actor's evaluation: the planner (--rollouts) is evaluated with the exact test"
+        );
+    }
     let (r, _) = if let Some(k) = rollouts {
         let mut planner = footstepnet::planner::Planner::new(&m);
         footstepnet::eval::evaluate_planner(

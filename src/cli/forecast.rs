@@ -37,8 +37,10 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
         best = b;
         methods = vec![("critic", true); fcs.len()];
     } else {
-        for s in &scenes {
-            let f = planner.forecast_scene(s)?;
+        for (i, s) in scenes.iter().enumerate() {
+            let f = planner
+                .forecast_scene(s)
+                .map_err(|e| anyhow::anyhow!("--target {i}: {e}"))?;
             fcs.push(footstepnet::forecast::Forecast {
                 steps: f.steps,
                 q: f64::NAN,
@@ -71,6 +73,8 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
                 format!("{:.1} steps", f.steps)
             } else if m.0 == "proof" {
                 "no plan exists (the start is trapped)".to_string()
+            } else if m.0 == "bound" {
+                "out of reach: no plan of at most 200 steps can reach it".to_string()
             } else {
                 "no plan found within the budget".to_string()
             };

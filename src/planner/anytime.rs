@@ -230,7 +230,7 @@ impl Planner {
         let mut req = PlanRequest::from_scene(scene);
         req.max_steps = opts.max_steps;
         req.allow_start_in_obstacle = opts.allow_start_in_obstacle;
-        req.validate(&self.robot)?;
+        req.validate_with(&self.robot, self.clip.geometry())?;
         // A trapped start is proved in microseconds (and an open one found in fewer):
         // no need to search. (The proof is open for a start already on the target.)
         let start_proof = if scene.obstacle_count() == 0 {
@@ -1114,7 +1114,10 @@ mod tests {
             (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
         );
         assert!(p.plan_anytime(&nan, &AnytimeOptions::default()).is_err());
-        assert!(p.forecast_scene(&far).is_err());
+        // A forecast says it is out of reach (a flagged answer, so that one far candidate
+        // does not fail a forecast of several).
+        let f = p.forecast_scene(&far).unwrap();
+        assert!(f.steps.is_infinite() && f.method == "bound" && !f.in_training_range);
         let beyond = Scene::new(
             (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
             (Foot::Right, Pose2::new(6.0, 0.0, 0.0)),

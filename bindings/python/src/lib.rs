@@ -573,16 +573,24 @@ impl PyRobot {
                 Some(d) => {
                     // The fields as `to_dict` gives them: numbers, and `step_set` as a
                     // dict (so `Robot(**r.to_dict())` is `r`).
+                    // Numbers as floats (numpy scalars included: json.dumps takes no
+                    // np.float32), the step set as given.
+                    let plain = PyDict::new(d.py());
                     for (k, v) in d.iter() {
-                        let k: String = k.extract()?;
-                        if k != "step_set" && v.extract::<f64>().is_err() {
-                            return Err(invalid(format!("robot field {k} must be a number")));
+                        let name: String = k.extract()?;
+                        if name == "step_set" {
+                            plain.set_item(&name, v)?;
+                        } else {
+                            let x: f64 = v.extract().map_err(|_| {
+                                invalid(format!("robot field {name} must be a number"))
+                            })?;
+                            plain.set_item(&name, x)?;
                         }
                     }
                     let text: String = d
                         .py()
                         .import("json")?
-                        .call_method1("dumps", (d,))
+                        .call_method1("dumps", (plain,))
                         .and_then(|t| t.extract())
                         .map_err(|e| invalid(format!("robot: {e}")))?;
                     let r: RobotConfig =
@@ -959,7 +967,8 @@ impl PyPlanner {
     /// `forecast_scene`): `(steps, method, in_training_range)`. `method` is `"critic"`
     /// (the critic can read the scene: at most one circle, no polygon, the target within
     /// the training distance), `"planner"` (an anytime plan's steps, 3 ms; infinite when
-    /// none is found) or `"proof"` (the start is proved trapped: no plan exists, steps
+    /// none is found), `"proof"` (the start is proved trapped: no plan exists, steps
+    /// infinite) or `"bound"` (no plan of at most 200 steps can reach the target: steps
     /// infinite).
     #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right"))]
     #[allow(clippy::too_many_arguments)]

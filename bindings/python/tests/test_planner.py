@@ -171,6 +171,7 @@ def test_inputs_take_what_numpy_takes():
     assert np.array_equal(a[0], b[0])
     nao = footstepnet.Model(REPO / "models" / "nao-like").robot
     assert footstepnet.Robot(**nao.to_dict()) == nao
+    assert footstepnet.Robot(foot_length=np.float32(0.16)).foot_length == pytest.approx(0.16)
     with pytest.raises(AttributeError, match="immutable"):
         nao.foot_length = 0.2
 

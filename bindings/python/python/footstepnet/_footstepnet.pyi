@@ -146,7 +146,7 @@ class Planner:
         start_foot: str = "left",
         target_foot: str = "right",
     ) -> tuple[float, str, bool]:
-        """(steps, method, in_training_range): method "critic", "planner" (an anytime plan, inf if none) or "proof" (start proved trapped: no plan, inf)."""
+        """(steps, method, in_training_range): method "critic", "planner" (an anytime plan, inf if none) "proof" (start proved trapped: no plan, inf) or "bound" (no plan of at most 200 steps reaches it, inf)."""
     def forecast(self, start: _Pose, target: _Pose, obstacles: _Obstacles = None, *, start_foot: str = "left", target_foot: str = "right") -> tuple[float, float]:
         """(steps, q): the critic's estimate of the steps to the target."""
     def forecast_batch(
