@@ -147,6 +147,14 @@ impl TrainConfig {
         if self.n_envs == 0 || self.n_envs > 1024 {
             return Err(Error::config("n_envs", "must be in 1..=1024"));
         }
+        // The checkpoint is TOML, whose integers are signed 64-bit: a larger seed would
+        // fail the first checkpoint, after the run folder was made.
+        if i64::try_from(self.seed).is_err() {
+            return Err(Error::config(
+                "seed",
+                format!("must be below 2^63, got {}", self.seed),
+            ));
+        }
         for (n, v) in [
             ("n_timesteps", self.n_timesteps),
             ("eval_freq", self.eval_freq),
@@ -1251,6 +1259,12 @@ placement = { kind = "around_start", distance = [0.0, 0.3] }
             .unwrap_err()
             .to_string();
         assert!(e.contains("keep_clear"), "{e}");
+        // A seed the TOML checkpoint cannot hold is refused before any folder is made.
+        let big = TrainConfig {
+            seed: 1 << 63,
+            ..cfg.clone()
+        };
+        assert!(big.validate().unwrap_err().to_string().contains("seed"));
     }
 
     /// One process per run folder; a lock left by a dead process is taken over.
