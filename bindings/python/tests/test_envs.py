@@ -122,6 +122,21 @@ def test_bad_input_raises_value_error():
         footstepnet.FootstepsPlanningEnv("any", render_mode="ansi")
 
 
+def test_vector_env_takes_a_list_of_seeds():
+    """gymnasium's reset(seed=[...]): environment i as a single one reset with seed i."""
+    v = footstepnet.VectorEnv("footsteps-planning-any-withball-v0", 3)
+    seeds = [7, 0, 123]
+    obs, _ = v.reset(seed=seeds)
+    for i, s in enumerate(seeds):
+        o, _ = gym.make("footsteps-planning-any-withball-v0").reset(seed=s)
+        assert np.array_equal(o, obs[i])
+    same, _ = v.reset(seed=np.int64(7))
+    listed, _ = v.reset(seed=[7, 8, 9])
+    assert np.array_equal(same, listed)
+    with pytest.raises(ValueError, match="2 seeds for 3"):
+        v.reset(seed=[1, 2])
+
+
 def test_rgb_array_renders_the_scene():
     """What SB3's make_vec_env and video recorders ask for: gym.make(id, render_mode=
     "rgb_array"), then render() after each step."""

@@ -267,8 +267,12 @@ class VectorEnv(gym.vector.VectorEnv):
         self._seeded = False
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        if isinstance(seed, (list, tuple, np.ndarray)):
+            return self._reset_each(list(seed), options)
+        if isinstance(seed, np.integer):
+            seed = int(seed)
         if seed is not None and not isinstance(seed, int):
-            raise ValueError("VectorEnv.reset takes one int seed (environment i gets seed + i)")
+            raise ValueError("VectorEnv.reset takes an int seed (environment i gets seed + i) or a list of num_envs seeds")
         super().reset(seed=seed)
         if seed is None and not self._seeded:
             seed = int(self.np_random.integers(0, 2**62))
@@ -278,6 +282,28 @@ class VectorEnv(gym.vector.VectorEnv):
         if mask is not None:
             mask = [bool(m) for m in np.asarray(mask).reshape(-1)]
         return self._env.reset(seed, _options_json(options), mask), {}
+
+    def _reset_each(self, seeds: list, options: Optional[dict]):
+        """gymnasium's list of seeds: environment i reset with seeds[i] (as a single
+        environment reset with it), one masked reset each."""
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"reset got {len(seeds)} seeds for {self.num_envs} environments")
+        options = dict(options or {})
+        if options.pop("reset_mask", None) is not None:
+            raise ValueError("reset takes a list of seeds or a reset_mask, not both")
+        opts = _options_json(options)
+        obs = None
+        for i, s in enumerate(seeds):
+            if s is None:
+                s = int(self.np_random.integers(0, 2**62))
+            s = int(s)
+            if not 0 <= s < 2**64:
+                raise ValueError(f"seed {s} of environment {i} must be in [0, 2**64)")
+            mask = [j == i for j in range(self.num_envs)]
+            # The native reset seeds environment i with (seed + i) mod 2**64.
+            obs = self._env.reset((s - i) % 2**64, opts, mask)
+        self._seeded = True
+        return obs, {}
 
     def step(self, actions):
         obs, rewards, terminated, truncated, final = self._env.step(np.asarray(actions))
