@@ -253,8 +253,37 @@ pub fn neutral_pose(support: Pose2, support_foot: Foot, spacing: Real) -> Pose2 
     support.compose(Pose2::new(0.0, support_foot.sigma() * spacing, 0.0))
 }
 
+/// Checks a pose for a plan or a scene, naming it `what`: finite, x and y within
+/// ±[`MAX_COORDINATE`], the heading within ±1000 rad.
+///
+/// # Errors
+/// [`crate::Error::InvalidInput`] naming `what` and the number.
+pub fn check_pose(what: &str, p: Pose2) -> crate::Result<()> {
+    if !p.is_finite() {
+        return Err(crate::Error::InvalidInput(format!(
+            "{what} must be finite, got ({}, {}, {})",
+            p.x, p.y, p.theta
+        )));
+    }
+    if p.x.abs() > MAX_COORDINATE || p.y.abs() > MAX_COORDINATE {
+        return Err(crate::Error::InvalidInput(format!(
+            "{what} ({}, {}) is out of range: coordinates must be within ±{MAX_COORDINATE} m",
+            crate::error::short_number(p.x),
+            crate::error::short_number(p.y)
+        )));
+    }
+    if p.theta.abs() > 1.0e3 {
+        return Err(crate::Error::InvalidInput(format!(
+            "{what} heading {} rad ({}°) is out of range (|θ| ≤ 1000 rad)",
+            crate::error::short_number(p.theta),
+            crate::error::short_number(p.theta.to_degrees())
+        )));
+    }
+    Ok(())
+}
+
 /// The range checks of an environment's reset options (finite numbers checked first):
-/// poses within ±[`MAX_COORDINATE`] and ±1000 rad, the obstacle within ±[`MAX_COORDINATE`].
+/// poses as [`check_pose`], the obstacle within ±[`MAX_COORDINATE`].
 ///
 /// # Errors
 /// [`crate::Error::InvalidInput`] naming the option.
@@ -268,14 +297,7 @@ pub(crate) fn check_reset_ranges(
     use crate::error::short_number;
     for (name, p) in [("start_foot_pose", start), ("target_foot_pose", target)] {
         if let Some(p) = p {
-            if p[0].abs() > MAX_COORDINATE || p[1].abs() > MAX_COORDINATE || p[2].abs() > 1e3 {
-                return Err(crate::Error::InvalidInput(format!(
-                    "{name} [{}, {}, {}] is out of range (x, y within ±{MAX_COORDINATE} m, θ within ±1000 rad)",
-                    short_number(p[0]),
-                    short_number(p[1]),
-                    short_number(p[2])
-                )));
-            }
+            check_pose(name, Pose2::new(p[0], p[1], p[2]))?;
         }
     }
     if let Some(r) = radius.filter(|r| *r > MAX_COORDINATE) {

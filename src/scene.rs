@@ -336,8 +336,8 @@ fn check_numbers(
     circles: &[Circle],
     polygons: &[ConvexPolygon],
 ) -> Result<()> {
-    check_pose("start pose", start.1)?;
-    check_pose("target pose", target.1)?;
+    crate::geom::check_pose("start pose", start.1)?;
+    crate::geom::check_pose("target pose", target.1)?;
     if circles.len() + polygons.len() > MAX_OBSTACLES {
         return Err(Error::InvalidInput(format!(
             "a scene may hold at most {MAX_OBSTACLES} obstacles, got {}",
@@ -451,30 +451,6 @@ pub fn foot_collides_any(
 
 fn strip(e: &Error) -> String {
     e.to_string().replace("invalid input: ", "")
-}
-
-fn check_pose(what: &str, p: Pose2) -> Result<()> {
-    if !p.is_finite() {
-        return Err(Error::InvalidInput(format!(
-            "{what} must be finite, got ({}, {}, {})",
-            p.x, p.y, p.theta
-        )));
-    }
-    if p.x.abs() > MAX_COORDINATE || p.y.abs() > MAX_COORDINATE {
-        return Err(Error::InvalidInput(format!(
-            "{what} ({}, {}) is out of range: coordinates must be within ±{MAX_COORDINATE} m",
-            crate::error::short_number(p.x),
-            crate::error::short_number(p.y)
-        )));
-    }
-    if p.theta.abs() > 1.0e3 {
-        return Err(Error::InvalidInput(format!(
-            "{what} heading {} rad ({}°) is out of range (|θ| ≤ 1000 rad)",
-            crate::error::short_number(p.theta),
-            crate::error::short_number(p.theta.to_degrees())
-        )));
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -85,19 +85,9 @@ fn parse_collision(s: &str) -> PyResult<CollisionModel> {
 }
 
 fn pose(what: &str, p: [f64; 3]) -> PyResult<Pose2> {
-    if p.iter().any(|v| !v.is_finite()) {
-        return Err(invalid(format!("{what} pose must be finite, got {p:?}")));
-    }
-    let m = footstepnet::scene::MAX_COORDINATE;
-    if p[0].abs() > m || p[1].abs() > m || p[2].abs() > 1e3 {
-        return Err(invalid(format!(
-            "{what} pose [{}, {}, {}] is out of range (x, y within ±{m} m, θ within ±1000 rad)",
-            footstepnet::error::short_number(p[0]),
-            footstepnet::error::short_number(p[1]),
-            footstepnet::error::short_number(p[2])
-        )));
-    }
-    Ok(Pose2::new(p[0], p[1], p[2]))
+    let pose = Pose2::new(p[0], p[1], p[2]);
+    footstepnet::geom::check_pose(&format!("{what} pose"), pose).py()?;
+    Ok(pose)
 }
 
 /// A scene from the planner methods' arguments (poses, circles, polygons, feet).
