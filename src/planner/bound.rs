@@ -53,16 +53,15 @@ impl StepBound {
         let one = (reach + s).min(ax.hypot(lateral)) * (1.0 + SLACK);
         let two =
             (2.0 * reach + 2.0 * s * (0.5 * turn.min(std::f64::consts::PI)).sin()) * (1.0 + SLACK);
-        // The tolerances as the planner's "reached" reads them (on the f32 observation:
-        // its angle is the `acos` of an f32 cosine, about `2⁻²⁵ / sin(at)` wider than
-        // `at`), as the proofs widen them.
-        let at = robot.angle_tolerance();
+        // The tolerances as the planner's "reached" reads them (on the f32 observation),
+        // widened as the proofs widen them.
+        let (distance_tolerance, angle_tolerance) = super::certify::reached_tolerances(robot);
         Self {
             one,
             two,
             turn,
-            distance_tolerance: robot.distance_tolerance * (1.0 + 1e-5),
-            angle_tolerance: ((at.cos() - 1e-6).max(-1.0)).acos() + 1e-9,
+            distance_tolerance,
+            angle_tolerance,
         }
     }
 

@@ -74,7 +74,7 @@ fn checked_bounds(geometry: &StepGeometry) -> ([Real; 3], [Real; 3]) {
 /// on the f32 observation: its distance is within a few f32 ulps, its angle the `acos`
 /// of an f32 cosine (half an ulp is 2⁻²⁵: about `2⁻²⁵ / sin(at)` of angle, which a
 /// relative widening does not cover for tolerances of a degree or two).
-fn reached_tolerances(robot: &RobotConfig) -> (Real, Real) {
+pub(crate) fn reached_tolerances(robot: &RobotConfig) -> (Real, Real) {
     let at = robot.angle_tolerance();
     (
         robot.distance_tolerance * (1.0 + 1e-5),
