@@ -93,8 +93,9 @@ pub enum Budget {
     /// A number of improvement rounds, whatever the time (deterministic: for tests and
     /// references). No clock bounds the first plan either: where no roll-out gives a
     /// valid one, the funnel and the last-resort lattice search run to their own caps
-    /// (4 M boxes, 400 000 expansions: seconds, measured 19 s for a target past a
-    /// 20-step cap).
+    /// (4 M boxes, 400 000 expansions: seconds; 24.6 s were measured in a scene without
+    /// a way through before the body-width guide — a target past the step cap is
+    /// refused up front by [`super::StepBound`]).
     Rounds(u32),
 }
 
@@ -361,16 +362,21 @@ impl Planner {
         let mut guide_path: Option<Vec<crate::geom::Vec2>> = None;
         let mut blocked = false;
         let mut way = straight;
-        if scene.obstacle_count() > 0 {
-            let g = Guide::new(
+        // A 2-D field round the obstacles grown by `inflate`, over the planning box.
+        let plan_box = scene.planning_bounds(1.0);
+        let guide_round = |inflate: Real| {
+            Guide::new(
                 t_pos,
                 &scene.circles,
                 &scene.polygons,
-                scene.planning_bounds(1.0),
+                plan_box,
                 1.0,
                 0.05,
-                0.5 * robot.foot_width,
-            );
+                inflate,
+            )
+        };
+        if scene.obstacle_count() > 0 {
+            let g = guide_round(0.5 * robot.foot_width);
             if let Some(p) = g.path(s_pos, t_pos) {
                 way = path_length(&p);
                 blocked = way > 1.01 * straight;
@@ -378,7 +384,9 @@ impl Planner {
             }
         }
         // No roll-out needs more than about twice the way's strides (plus turning).
-        let cap0 = ((2.0 * way / robot.max_forward.max(1e-3)) as usize + 40).min(req.max_steps);
+        let way_cap =
+            |w: Real| ((2.0 * w / robot.max_forward.max(1e-3)) as usize + 40).min(req.max_steps);
+        let cap0 = way_cap(way);
         let cap = |best: &Option<(Vec<Footstep>, String)>| {
             best.as_ref().map_or(cap0, |b| cap0.min(b.0.len() - 1))
         };
@@ -482,20 +490,11 @@ impl Planner {
         // when it differs: guided roll-outs along it, now and in the rounds below.
         let mut body_path: Option<(Vec<crate::geom::Vec2>, usize)> = None;
         if best.is_none() && scene.obstacle_count() > 0 {
-            let g = Guide::new(
-                t_pos,
-                &scene.circles,
-                &scene.polygons,
-                scene.planning_bounds(1.0),
-                1.0,
-                0.05,
-                super::guide::body_half_width(&robot, clip.geometry()),
-            );
+            let g = guide_round(super::guide::body_half_width(&robot, clip.geometry()));
             if let Some(p) = g.path(s_pos, t_pos) {
                 let w = path_length(&p);
                 if w > 1.05 * way {
-                    let c =
-                        ((2.0 * w / robot.max_forward.max(1e-3)) as usize + 40).min(req.max_steps);
+                    let c = way_cap(w);
                     let mut cands = Vec::with_capacity(2);
                     for &l in &carrots[..2] {
                         let (f, r) =
@@ -1089,25 +1088,23 @@ mod tests {
     #[test]
     fn bad_scenes_are_errors() {
         let mut p = Planner::new(&Model::embedded().unwrap());
-        let far = Scene::new(
-            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
-            (Foot::Right, Pose2::new(500.0, 0.0, 0.0)),
-        );
-        let e = p
-            .plan_anytime(&far, &AnytimeOptions::default())
-            .unwrap_err()
-            .to_string();
+        let ahead = |x: f64| {
+            Scene::new(
+                (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+                (Foot::Right, Pose2::new(x, 0.0, 0.0)),
+            )
+        };
+        let mut refused = |s: &Scene| {
+            p.plan_anytime(s, &AnytimeOptions::default())
+                .unwrap_err()
+                .to_string()
+        };
+        let e = refused(&ahead(500.0));
         assert!(e.contains("no plan of at most 200 steps"), "{e}");
         // Past the proven bound though within a loose reach (200 steps of 0.08 m a foot
         // do not make 40 m): an error up front, not a long search.
-        let far = Scene::new(
-            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
-            (Foot::Right, Pose2::new(40.0, 0.0, 0.0)),
-        );
-        let e = p
-            .plan_anytime(&far, &AnytimeOptions::default())
-            .unwrap_err()
-            .to_string();
+        let far = ahead(40.0);
+        let e = refused(&far);
         assert!(e.contains("needs at least"), "{e}");
         let nan = Scene::new(
             (Foot::Left, Pose2::new(0.0, f64::NAN, 0.0)),

@@ -50,6 +50,12 @@ impl Planner {
     ) -> (Option<Vec<Footstep>>, LatticeEnd) {
         let t0 = Instant::now();
         let robot = &self.robot;
+        // No plan within the cap from here (a proven bound, obstacles aside): prune —
+        // before any field is built.
+        let bound = super::StepBound::new(robot, self.clip.geometry());
+        if bound.steps(scene.start, scene.target) > max_steps {
+            return (None, LatticeEnd::Exhausted);
+        }
         let margin = 1.5;
         let (lo, hi) = scene.planning_bounds(margin);
         let scale = self.scale;
@@ -161,11 +167,6 @@ impl Planner {
                 && p.y >= lo.y - margin
                 && p.y <= hi.y + margin
         };
-        // No plan within the cap from here (a proven bound, obstacles aside): prune.
-        let bound = super::StepBound::new(robot, self.clip.geometry());
-        if bound.steps(scene.start, target) > max_steps {
-            return (None, LatticeEnd::Exhausted);
-        }
         let mut nodes = vec![Node {
             foot: scene.start.0,
             pose: scene.start.1,
