@@ -181,7 +181,8 @@ impl Planner {
     /// forecast (the default's is 200).
     ///
     /// # Errors
-    /// As [`Planner::forecast_scene`] (a target past `max_steps` is an error).
+    /// As [`Planner::forecast_scene`] (a target past `max_steps` is not an error: its
+    /// forecast is `"bound"`, ∞ steps).
     pub fn forecast_scene_within(
         &mut self,
         scene: &crate::scene::Scene,

@@ -249,9 +249,8 @@ impl Model {
     /// [`Error::Model`] for malformed JSON, corrupt or truncated tensors, a missing or
     /// misshapen tensor, non-finite weights, or metadata that does not validate.
     pub fn from_bytes(tensors: &[u8], json: &str) -> Result<Model> {
-        let meta: ModelMeta =
+        let mut meta: ModelMeta =
             serde_json::from_str(json).map_err(|e| bad(format!("model.json: {e}")))?;
-        let mut meta = meta;
         meta.validate()?;
         // Checked, then dropped: it belongs to the file pair, not to the model (a model
         // read from files equals the same model held in memory; saving writes it anew).
@@ -447,7 +446,7 @@ impl Model {
         if &self.meta.robot == robot {
             return Ok(());
         }
-        // Name the fields that differ, as in the robot file: `key = model's / given`.
+        // Name the fields that differ: `key model's (model) vs given`.
         let fields = |r: &RobotConfig| -> Vec<(String, String)> {
             match serde_json::to_value(r) {
                 Ok(serde_json::Value::Object(m)) => {

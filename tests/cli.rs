@@ -217,6 +217,11 @@ fn out_of_range_counts_and_paths_are_exit_code_2() {
 /// never calls a failed attempt valid; the forecast behind `plan` keeps `--max-steps`.
 #[test]
 fn a_far_obstacle_does_not_stop_the_plan() {
+    let json = |args: &[&str]| {
+        let out = bin().args(args).output().unwrap();
+        assert!(out.status.code().is_some_and(|c| c <= 1), "{args:?}");
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
     let run = |extra: &[&str]| {
         let mut a = vec![
             "plan",
@@ -229,9 +234,7 @@ fn a_far_obstacle_does_not_stop_the_plan() {
             "--json",
         ];
         a.extend_from_slice(extra);
-        let out = bin().args(&a).output().unwrap();
-        assert!(out.status.code().is_some_and(|c| c <= 1), "{a:?}");
-        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+        json(&a)
     };
     let v = run(&["--obstacle", "100,100,0.1", "--budget-ms", "50"]);
     assert_eq!(v["valid"], true, "{v}");
@@ -241,86 +244,70 @@ fn a_far_obstacle_does_not_stop_the_plan() {
         "{v}"
     );
     // ARA* too (its grid grew to 10 000 × 10 000 cells and was refused).
-    let out = bin()
-        .args([
-            "ara",
-            "--start",
-            "0,0,0",
-            "--target",
-            "1,0,0",
-            "--obstacle",
-            "0.5,0,0.1",
-            "--obstacle",
-            "100,100,0.1",
-            "--time-limit",
-            "1",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json(&[
+        "ara",
+        "--start",
+        "0,0,0",
+        "--target",
+        "1,0,0",
+        "--obstacle",
+        "0.5,0,0.1",
+        "--obstacle",
+        "100,100,0.1",
+        "--time-limit",
+        "1",
+        "--json",
+    ]);
     assert_eq!(v["valid"], true, "{v}");
     let v = run(&["--horizon", "3", "--budget-rounds", "3"]);
     assert_eq!(v["valid"], true, "{v}");
     assert_eq!(v["steps"], 3, "{v}");
     // The first 3 steps of an attempt that never reached a target boxed in by walls
     // are not a valid plan.
-    let out = bin()
-        .args([
-            "plan",
-            "--start",
-            "-1,0,0",
-            "--target",
-            "1,0,0",
-            "--json",
-            "--budget-ms",
-            "2",
-            "--horizon",
-            "3",
-            "--polygon",
-            "0.5,-0.5,1.5,-0.5,1.5,-0.45,0.5,-0.45",
-            "--polygon",
-            "0.5,0.45,1.5,0.45,1.5,0.5,0.5,0.5",
-            "--polygon",
-            "0.5,-0.5,0.55,-0.5,0.55,0.5,0.5,0.5",
-            "--polygon",
-            "1.45,-0.5,1.5,-0.5,1.5,0.5,1.45,0.5",
-        ])
-        .output()
-        .unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json(&[
+        "plan",
+        "--start",
+        "-1,0,0",
+        "--target",
+        "1,0,0",
+        "--json",
+        "--budget-ms",
+        "2",
+        "--horizon",
+        "3",
+        "--polygon",
+        "0.5,-0.5,1.5,-0.5,1.5,-0.45,0.5,-0.45",
+        "--polygon",
+        "0.5,0.45,1.5,0.45,1.5,0.5,0.5,0.5",
+        "--polygon",
+        "0.5,-0.5,0.55,-0.5,0.55,0.5,0.5,0.5",
+        "--polygon",
+        "1.45,-0.5,1.5,-0.5,1.5,0.5,1.45,0.5",
+    ]);
     assert_eq!(v["valid"], false, "{v}");
     assert_eq!(v["source"], "none", "{v}");
     // A horizon walks its first steps towards a target past the step cap.
-    let out = bin()
-        .args([
-            "plan",
-            "--start",
-            "0,0,0",
-            "--target",
-            "30,0,0",
-            "--rollouts",
-            "1",
-            "--horizon",
-            "10",
-            "--json",
-        ])
-        .output()
-        .unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json(&[
+        "plan",
+        "--start",
+        "0,0,0",
+        "--target",
+        "30,0,0",
+        "--rollouts",
+        "1",
+        "--horizon",
+        "10",
+        "--json",
+    ]);
     assert_eq!(
         (v["valid"].clone(), v["steps"].clone()),
         (true.into(), 10.into()),
         "{v}"
     );
     // A far candidate among several is forecast as out of reach, not an error.
-    let out = bin()
-        .args([
-            "forecast", "--start", "0,0,0", "--target", "1,0,0", "--target", "30,0,0", "--json",
-        ])
-        .output()
-        .unwrap();
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = json(&[
+        "forecast", "--start", "0,0,0", "--target", "1,0,0", "--target", "30,0,0", "--json",
+    ]);
     assert_eq!(v["best"], 0, "{v}");
     assert_eq!(v["candidates"][1]["method"], "bound", "{v}");
     let out = bin()
