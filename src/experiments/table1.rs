@@ -557,10 +557,33 @@ pub fn fill_ara_cache(
 ) -> Result<()> {
     let rj = robot_json(robot)?;
     let (seed, limit) = (run.seed, run.ara_limit);
-    jobs.par_iter().with_max_len(1).try_for_each(|&job| {
+    for_each_in_order(jobs, |&job| {
         AraQuery::new(robot, &rj, job, seed, limit).outcomes(robot, limit, cache)?;
         progress();
         Ok(())
+    })
+}
+
+/// Runs `f` on every item on rayon's threads, each thread taking the next item not yet
+/// started, so items start in their order (a `par_iter` splits the range in halves: a run
+/// stopped part-way would leave episodes `0..k` and `n/2..n/2 + k` done, not `0..2k`).
+/// Stops taking items after the first error, which it returns.
+fn for_each_in_order<T: Sync>(items: &[T], f: impl Fn(&T) -> Result<()> + Sync) -> Result<()> {
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    let workers = rayon::current_num_threads().clamp(1, items.len().max(1));
+    (0..workers).into_par_iter().try_for_each(|_| loop {
+        if failed.load(Relaxed) {
+            return Ok(());
+        }
+        let Some(item) = items.get(next.fetch_add(1, Relaxed)) else {
+            return Ok(());
+        };
+        if let Err(e) = f(item) {
+            failed.store(true, Relaxed);
+            return Err(e);
+        }
     })
 }
 
@@ -752,6 +775,56 @@ pub fn csv_row(i: usize, radius: Real, e: &Table1Episode) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn items_start_in_their_order_and_an_error_stops_the_rest() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let started = Mutex::new(Vec::new());
+        let items: Vec<usize> = (0..64).collect();
+        pool.install(|| {
+            for_each_in_order(&items, |&i| {
+                started.lock().unwrap().push(i);
+                std::thread::sleep(Duration::from_micros(200));
+                Ok(())
+            })
+        })
+        .unwrap();
+        let started = started.into_inner().unwrap();
+        let mut sorted = started.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, items, "every item once");
+        // Two threads may record the two items in flight in either order; a split range
+        // would start item 32 second.
+        for (pos, &i) in started.iter().enumerate() {
+            assert!(
+                pos.abs_diff(i) < 2,
+                "item {i} started at position {pos}: {started:?}"
+            );
+        }
+        let done = Mutex::new(0usize);
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let r = one.install(|| {
+            for_each_in_order(&items, |&i| {
+                if i == 5 {
+                    return Err(Error::InvalidInput("five".into()));
+                }
+                *done.lock().unwrap() += 1;
+                Ok(())
+            })
+        });
+        assert!(matches!(r, Err(Error::InvalidInput(m)) if m == "five"));
+        assert_eq!(
+            *done.lock().unwrap(),
+            5,
+            "items after the error are not started"
+        );
+    }
+
     use super::*;
 
     fn limit(ms: u64) -> AraBudget {
