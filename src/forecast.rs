@@ -425,14 +425,67 @@ impl Planner {
                 .flat_map(|c| self.forecast_batch(support, c, obstacles))
                 .collect()
         };
-        let best = out
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| !f.steps.is_nan())
-            .min_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
-            .map(|(i, _)| i);
+        let best = best_of(&out);
         (out, best)
     }
+
+    /// [`Planner::forecast_candidates`] for input nobody has checked (the bindings' batch
+    /// forecasts): the start, every target and every circle are checked as a scene's
+    /// ([`crate::scene::validate_parts`]: finite, within range, at most
+    /// [`crate::scene::MAX_OBSTACLES`] circles, the start foot clear of them, no target
+    /// so deep in one that no pose within the tolerance is clear), and a target that no
+    /// plan of at most `max_steps` can reach ([`crate::planner::StepBound`]) is forecast
+    /// at ∞ steps with a NaN `q` — the critic's value that far out is an extrapolation
+    /// (a flat 1 000 steps beyond about 25 m), not a forecast. `best` is the candidate
+    /// with the fewest finite steps.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidInput`] naming the start, the target (`target {i}`) or the
+    /// circle that is wrong.
+    pub fn forecast_candidates_checked(
+        &mut self,
+        support: (Foot, Pose2),
+        targets: &[(Foot, Pose2)],
+        obstacles: &[Circle],
+        max_steps: usize,
+    ) -> crate::Result<(Vec<Forecast>, Option<usize>)> {
+        crate::scene::validate_parts(&self.robot, (support, support), obstacles, &[], false)?;
+        for (i, &(_, t)) in targets.iter().enumerate() {
+            crate::geom::check_pose(&format!("target {i} pose"), t)?;
+            if let Some((j, o)) = obstacles
+                .iter()
+                .enumerate()
+                .find(|(_, o)| crate::env::target_blocked(t, &self.robot, o))
+            {
+                return Err(crate::Error::InvalidInput(format!(
+                    "target {i} at ({:.3}, {:.3}) overlaps circle {j} (centre ({:.3}, {:.3}), \
+                     radius {:.3}) so much that no pose within the distance tolerance is clear",
+                    t.x, t.y, o.center.x, o.center.y, o.radius
+                )));
+            }
+        }
+        let (mut out, _) = self.forecast_candidates(support, targets, obstacles);
+        let bound = crate::planner::StepBound::new(&self.robot, self.clip.geometry());
+        for (f, &t) in out.iter_mut().zip(targets) {
+            if bound.steps(support, t) > max_steps {
+                *f = Forecast {
+                    steps: Real::INFINITY,
+                    q: Real::NAN,
+                };
+            }
+        }
+        let best = best_of(&out);
+        Ok((out, best))
+    }
+}
+
+/// The candidate with the fewest steps (NaN and infinite forecasts left out).
+fn best_of(out: &[Forecast]) -> Option<usize> {
+    out.iter()
+        .enumerate()
+        .filter(|(_, f)| f.steps.is_finite())
+        .min_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
+        .map(|(i, _)| i)
 }
 
 /// How well a calibration fits.
@@ -573,6 +626,59 @@ mod batch_tests {
     use crate::model::Model;
     use crate::planner::Planner;
     use rand::{Rng, SeedableRng};
+
+    /// The checked batch: bad input is an error naming it, a target out of reach of the
+    /// step cap is ∞ (never the critic's flat extrapolation), the rest is the critic's.
+    #[test]
+    fn the_checked_batch_names_bad_input_and_bounds_far_targets() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let start = (Foot::Left, Pose2::new(0.0, 0.0, 0.0));
+        let near = (Foot::Right, Pose2::new(1.0, 0.3, 0.2));
+        let far = (Foot::Right, Pose2::new(40.0, 0.0, 0.0));
+        let ball = [Circle::new(0.5, -0.6, 0.1)];
+        let (f, best) = p
+            .forecast_candidates_checked(start, &[far, near], &ball, 200)
+            .unwrap();
+        let (raw, _) = p.forecast_candidates(start, &[far, near], &ball);
+        assert!(f[0].steps.is_infinite() && f[0].q.is_nan(), "{:?}", f[0]);
+        assert!(
+            raw[0].steps.is_finite(),
+            "the critic alone answers a number"
+        );
+        assert_eq!(f[1], raw[1]);
+        assert_eq!(best, Some(1));
+        // Within the cap, the far target is the critic's again.
+        let (f, _) = p
+            .forecast_candidates_checked(start, &[far], &ball, 100_000)
+            .unwrap();
+        assert_eq!(f[0], raw[0]);
+        // Every candidate out of reach: no best.
+        let (_, best) = p
+            .forecast_candidates_checked(start, &[far], &[], 200)
+            .unwrap();
+        assert_eq!(best, None);
+        let mut err = |targets: &[(Foot, Pose2)], obs: &[Circle], start| {
+            p.forecast_candidates_checked(start, targets, obs, 200)
+                .unwrap_err()
+                .to_string()
+        };
+        let nan = (Foot::Right, Pose2::new(f64::NAN, 0.0, 0.0));
+        assert!(err(&[near, nan], &ball, start).contains("target 1 pose must be finite"));
+        let huge = (Foot::Right, Pose2::new(1e300, 0.0, 0.0));
+        assert!(err(&[huge], &ball, start).contains("target 0 pose"));
+        let inside = (Foot::Right, Pose2::new(0.5, -0.6, 0.0));
+        let e = err(&[near, inside], &[Circle::new(0.5, -0.6, 0.3)], start);
+        assert!(e.contains("target 1") && e.contains("circle 0"), "{e}");
+        let e = err(&[near], &[Circle::new(0.0, 0.0, 0.1)], start);
+        assert!(e.contains("start foot"), "{e}");
+        let e = err(&[near], &[Circle::new(0.0, 0.0, f64::NAN)], start);
+        assert!(
+            e.contains("circle 0") && !e.contains("input: invalid"),
+            "{e}"
+        );
+        let many = vec![Circle::new(9.0, 9.0, 0.01); crate::scene::MAX_OBSTACLES + 1];
+        assert!(err(&[near], &many, start).contains("at most 4096 obstacles"));
+    }
 
     /// The critic reads only scenes like its training ones: a ball far away or larger
     /// than any it saw goes to the planner, and a NaN target is no "1 step".

@@ -190,8 +190,13 @@ impl PlanRequest {
                 crate::error::short_number(dist),
             )));
         }
-        if self.horizon == Some(0) {
-            return Err(Error::InvalidInput("horizon must be >= 1".into()));
+        if let Some(h) = self.horizon {
+            if h == 0 || h > self.max_steps {
+                return Err(Error::InvalidInput(format!(
+                    "horizon must be in 1..=max_steps ({}), got {h}",
+                    self.max_steps
+                )));
+            }
         }
         if self.rollouts == 0 || self.rollouts > 10_000 {
             return Err(Error::InvalidInput(format!(
@@ -857,6 +862,26 @@ mod tests {
         let e = Planner::load(&tmp).unwrap_err().to_string();
         assert!(e.contains("assistant"), "{e}");
         std::fs::remove_dir_all(&tmp).unwrap();
+    }
+
+    /// A horizon past the step cap (a C caller's `SIZE_MAX` for "no limit") is an error,
+    /// not an empty plan: `h + 1` once wrapped to 0 and cut the plan to nothing.
+    #[test]
+    fn a_horizon_must_be_within_the_step_cap() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let mut req = PlanRequest::new(
+            (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+            (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
+        );
+        for (rollouts, h) in [(1, usize::MAX), (16, usize::MAX), (1, 201), (16, 0)] {
+            req.rollouts = rollouts;
+            req.horizon = Some(h);
+            let e = p.plan(&req).unwrap_err().to_string();
+            assert!(e.contains("horizon must be in 1..=max_steps (200)"), "{e}");
+        }
+        req.horizon = Some(200);
+        let plan = p.plan(&req).unwrap();
+        assert!(plan.valid && plan.reached, "{plan:?}");
     }
 
     #[test]

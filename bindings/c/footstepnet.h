@@ -9,6 +9,19 @@
 #include <stdint.h>
 #include <stdlib.h>
 
+// Most obstacles (circles and polygons together) a scene or one call may hold.
+#define FSN_MAX_OBSTACLES 4096
+
+// Most vertices of one polygon.
+#define FSN_MAX_POLYGON_VERTICES 256
+
+// Most candidate targets of one [`fsn_forecast`] call.
+#define FSN_MAX_TARGETS 16777216
+
+// Poses and obstacle coordinates must be within ±this many metres (headings within
+// ±1000 rad).
+#define FSN_MAX_COORDINATE 10000.0
+
 // [`FsnFootstep::foot`] of the left foot.
 #define FSN_FOOT_LEFT 0
 
@@ -53,6 +66,9 @@ typedef enum {
   // No plan exists: the start is proved trapped (every feasible first step meets an
   // obstacle or the support foot); `steps` is infinite.
   FSN_FORECAST_METHOD_PROOF = 2,
+  // No plan of at most 200 steps can reach the target (a proven lower bound on the
+  // steps, from the robot's step limits); `steps` is infinite.
+  FSN_FORECAST_METHOD_BOUND = 3,
 } FsnForecastMethod;
 
 // A trained model (opaque).
@@ -297,7 +313,15 @@ const char *fsn_planner_problem(const FsnPlanner *planner, size_t index);
 // Forecasts the steps from the support foot `start` to each of `n_targets` candidate
 // targets (foot and pose each) with the critic, around `n_obstacles` circles: writes
 // `steps[i]` (and `q[i]`, the critic's raw value, when `q` is not NULL) and, when `best`
-// is not NULL, the index of the fewest steps (`SIZE_MAX` for no target).
+// is not NULL, the index of the fewest finite steps (`SIZE_MAX` when there is none).
+// The input is checked as a scene's: poses and circles finite and within
+// ±[`FSN_MAX_COORDINATE`] m, at most [`FSN_MAX_OBSTACLES`] circles, the start foot
+// clear of them, no target so deep in one that no pose within the tolerance is clear
+// ([`FsnStatus::InvalidInput`] naming it). A target no plan of at most 200 steps can
+// reach (a proven bound) gets `steps[i] = INFINITY` and `q[i] = NAN`, never the
+// critic's extrapolation. The critic sees the nearest circle only: for scenes with
+// several obstacles or polygons use [`fsn_forecast_scene`], which says which method
+// it used.
 //
 // # Safety
 // `planner` must be live; `targets`, `steps` (and `q` if not NULL) must hold

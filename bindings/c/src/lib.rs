@@ -56,6 +56,25 @@ pub enum FsnStatus {
     Panic = 6,
 }
 
+/// Most obstacles (circles and polygons together) a scene or one call may hold.
+pub const FSN_MAX_OBSTACLES: usize = 4096;
+/// Most vertices of one polygon.
+pub const FSN_MAX_POLYGON_VERTICES: usize = 256;
+/// Most candidate targets of one [`fsn_forecast`] call.
+pub const FSN_MAX_TARGETS: usize = 16_777_216;
+/// Poses and obstacle coordinates must be within ±this many metres (headings within
+/// ±1000 rad).
+pub const FSN_MAX_COORDINATE: f64 = 10_000.0;
+
+const _: () = assert!(FSN_MAX_OBSTACLES == footstepnet::scene::MAX_OBSTACLES);
+const _: () = assert!(FSN_MAX_POLYGON_VERTICES == footstepnet::geom::polygon::MAX_POLYGON_VERTICES);
+const _: () = assert!(FSN_MAX_COORDINATE == footstepnet::scene::MAX_COORDINATE);
+const MAX_OBSTACLES: usize = FSN_MAX_OBSTACLES;
+const MAX_POLYGON_VERTICES: usize = FSN_MAX_POLYGON_VERTICES;
+const MAX_TARGETS: usize = FSN_MAX_TARGETS;
+/// The step cap past which [`fsn_forecast`] answers ∞ (the anytime planner's default).
+const MAX_STEPS: usize = 200;
+
 /// [`FsnFootstep::foot`] of the left foot.
 pub const FSN_FOOT_LEFT: i32 = 0;
 /// [`FsnFootstep::foot`] of the right foot.
@@ -207,6 +226,9 @@ pub enum FsnForecastMethod {
     /// No plan exists: the start is proved trapped (every feasible first step meets an
     /// obstacle or the support foot); `steps` is infinite.
     Proof = 2,
+    /// No plan of at most 200 steps can reach the target (a proven lower bound on the
+    /// steps, from the robot's step limits); `steps` is infinite.
+    Bound = 3,
 }
 
 /// The outcome of [`fsn_forecast_scene`].
@@ -333,13 +355,25 @@ fn footstep(what: &str, s: FsnFootstep) -> Result<(Foot, Pose2), Failure> {
     Ok((foot(what, s.foot)?, p))
 }
 
-/// A slice from a C pointer and length (NULL allowed when the length is 0).
+/// A slice from a C pointer and length (NULL allowed when the length is 0). A length
+/// above `max` is an error before any memory is read (a negative count cast to `size_t`
+/// would otherwise read far past the caller's array).
 ///
 /// # Safety
-/// `ptr` must point to `len` valid values when `len > 0`.
-unsafe fn slice<'a, T>(what: &str, ptr: *const T, len: usize) -> Result<&'a [T], Failure> {
+/// `ptr` must point to `len` valid values when `0 < len <= max`.
+unsafe fn slice<'a, T>(
+    what: &str,
+    ptr: *const T,
+    len: usize,
+    max: usize,
+) -> Result<&'a [T], Failure> {
     if len == 0 {
         return Ok(&[]);
+    }
+    if len > max {
+        return Err(invalid(format!(
+            "{what}: at most {max} may be given, got {len} (a negative count cast to size_t?)"
+        )));
     }
     if ptr.is_null() {
         return Err(null(what));
@@ -424,16 +458,9 @@ unsafe fn write_footsteps(
     Ok(())
 }
 
-fn circles(c: &[FsnCircle]) -> Result<Vec<Circle>, Failure> {
-    c.iter()
-        .enumerate()
-        .map(|(i, o)| {
-            let c = Circle::new(o.x, o.y, o.radius);
-            c.validate()
-                .map_err(|e| footstepnet::Error::InvalidInput(format!("obstacle {i}: {e}")))?;
-            Ok(c)
-        })
-        .collect()
+/// The caller's circles (checked where they are used, as a scene's: `circle {i}: ...`).
+fn circles(c: &[FsnCircle]) -> Vec<Circle> {
+    c.iter().map(|o| Circle::new(o.x, o.y, o.radius)).collect()
 }
 
 /// The message of the last failed call on this thread ("" after a success). The pointer
@@ -603,7 +630,15 @@ pub unsafe extern "C" fn fsn_planner_set_assistant(
         let p = unsafe { handle("planner", planner) }?;
         // SAFETY: as above.
         let m = unsafe { handle_ref("model", model) }?;
-        p.inner = p.inner.clone().with_assistant(&m.inner)?;
+        // A model that does not fit is FSN_STATUS_MODEL, as a folder's assistant/ is.
+        p.inner = p
+            .inner
+            .clone()
+            .with_assistant(&m.inner)
+            .map_err(|e| match e {
+                footstepnet::Error::InvalidInput(msg) => Failure(FsnStatus::Model, msg),
+                other => other.into(),
+            })?;
         Ok(())
     })
 }
@@ -669,7 +704,7 @@ pub unsafe extern "C" fn fsn_plan(
         // SAFETY: NULL or the caller's options.
         let o = unsafe { plan_options(options) };
         // SAFETY: the caller's array of n_obstacles circles.
-        let obs = circles(unsafe { slice("obstacles", obstacles, n_obstacles) }?)?;
+        let obs = circles(unsafe { slice("obstacles", obstacles, n_obstacles, MAX_OBSTACLES) }?);
         let mut req = PlanRequest::new(footstep("start", start)?, footstep("target", target)?);
         req.obstacles = obs;
         apply_plan_options(&mut req, &o);
@@ -785,7 +820,15 @@ pub unsafe extern "C" fn fsn_planner_problem(
 /// Forecasts the steps from the support foot `start` to each of `n_targets` candidate
 /// targets (foot and pose each) with the critic, around `n_obstacles` circles: writes
 /// `steps[i]` (and `q[i]`, the critic's raw value, when `q` is not NULL) and, when `best`
-/// is not NULL, the index of the fewest steps (`SIZE_MAX` for no target).
+/// is not NULL, the index of the fewest finite steps (`SIZE_MAX` when there is none).
+/// The input is checked as a scene's: poses and circles finite and within
+/// ±[`FSN_MAX_COORDINATE`] m, at most [`FSN_MAX_OBSTACLES`] circles, the start foot
+/// clear of them, no target so deep in one that no pose within the tolerance is clear
+/// ([`FsnStatus::InvalidInput`] naming it). A target no plan of at most 200 steps can
+/// reach (a proven bound) gets `steps[i] = INFINITY` and `q[i] = NAN`, never the
+/// critic's extrapolation. The critic sees the nearest circle only: for scenes with
+/// several obstacles or polygons use [`fsn_forecast_scene`], which says which method
+/// it used.
 ///
 /// # Safety
 /// `planner` must be live; `targets`, `steps` (and `q` if not NULL) must hold
@@ -813,14 +856,16 @@ pub unsafe extern "C" fn fsn_forecast(
         let p = unsafe { &mut *planner };
         let s = footstep("start", start)?;
         // SAFETY: the caller's arrays.
-        let ts = unsafe { slice("targets", targets, n_targets) }?
+        let ts = unsafe { slice("targets", targets, n_targets, MAX_TARGETS) }?
             .iter()
             .enumerate()
             .map(|(i, t)| footstep(&format!("targets[{i}]"), *t))
             .collect::<Result<Vec<_>, _>>()?;
         // SAFETY: the caller's array.
-        let obs = circles(unsafe { slice("obstacles", obstacles, n_obstacles) }?)?;
-        let (f, b) = p.inner.forecast_candidates(s, &ts, &obs);
+        let obs = circles(unsafe { slice("obstacles", obstacles, n_obstacles, MAX_OBSTACLES) }?);
+        let (f, b) = p
+            .inner
+            .forecast_candidates_checked(s, &ts, &obs, MAX_STEPS)?;
         for (i, x) in f.iter().enumerate() {
             // SAFETY: i < n_targets, the caller's buffer sizes.
             unsafe {
@@ -1008,7 +1053,7 @@ pub unsafe extern "C" fn fsn_scene_add_circles(
         // SAFETY: a live scene.
         let s = unsafe { handle("scene", scene) }?;
         // SAFETY: the caller's array of n circles.
-        let cs = unsafe { slice("circles", circles, n) }?;
+        let cs = unsafe { slice("circles", circles, n, MAX_OBSTACLES) }?;
         let before = s.inner.circles.len();
         for c in cs {
             if let Err(e) = s.inner.add_circle(Circle::new(c.x, c.y, c.radius)) {
@@ -1037,7 +1082,7 @@ pub unsafe extern "C" fn fsn_scene_add_polygon(
         // SAFETY: a live scene.
         let s = unsafe { handle("scene", scene) }?;
         // SAFETY: the caller's array of n points.
-        let v = unsafe { slice("vertices", vertices, n) }?;
+        let v = unsafe { slice("vertices", vertices, n, MAX_POLYGON_VERTICES) }?;
         s.inner
             .add_polygon(v.iter().map(|p| Vec2::new(p.x, p.y)).collect())?;
         Ok(())
@@ -1216,6 +1261,7 @@ pub unsafe extern "C" fn fsn_forecast_scene(
             "critic" => FsnForecastMethod::Critic,
             "planner" => FsnForecastMethod::Planner,
             "proof" => FsnForecastMethod::Proof,
+            "bound" => FsnForecastMethod::Bound,
             m => {
                 return Err(Failure(
                     FsnStatus::Panic,

@@ -182,7 +182,7 @@ fn c_example_plans_the_demo_scene_like_the_cli() {
     assert!((est0 - v["forecast_steps"].as_f64().unwrap()).abs() < 1e-12);
     assert!(
         text.contains(&format!(
-            "error {} invalid input: obstacle 0",
+            "error {} invalid input: circle 0: obstacle radius must be finite",
             FsnStatus::InvalidInput as i32
         )),
         "{text}"
@@ -958,6 +958,178 @@ fn scene_and_anytime_statuses() {
         fsn_scene_free(sc2);
         fsn_scene_free(scene);
         fsn_scene_free(std::ptr::null_mut());
+        fsn_planner_free(planner);
+    }
+}
+
+/// A C user's review (session 13): "unlimited" horizons, far and bad forecast targets,
+/// counts past the limits and a model that does not fit are statuses with messages,
+/// never an empty "valid" plan, a panic status, a silent number or a read past the array.
+#[test]
+fn limits_far_targets_and_misfits_are_statuses() {
+    unsafe {
+        let mut planner = std::ptr::null_mut();
+        assert_eq!(fsn_planner_new_default(&raw mut planner), FsnStatus::Ok);
+        let (start, target, obstacles) = demo();
+        let mut r = FsnPlanResult {
+            n_footsteps: 0,
+            steps: 0,
+            reached: false,
+            valid: false,
+            n_problems: 0,
+        };
+        let mut buf = vec![start; 256];
+        for rollouts in [1, 16] {
+            let mut o = fsn_plan_options_default();
+            o.horizon = usize::MAX;
+            o.rollouts = rollouts;
+            let st = fsn_plan(
+                planner,
+                start,
+                target,
+                obstacles.as_ptr(),
+                1,
+                &raw const o,
+                buf.as_mut_ptr(),
+                buf.len(),
+                &raw mut r,
+            );
+            assert_eq!(st, FsnStatus::InvalidInput, "rollouts {rollouts}");
+            assert!(last_error().contains("horizon must be in 1..=max_steps (200)"));
+        }
+        // Counts past the limits are refused before the arrays are read (a dangling
+        // pointer: reading it would crash).
+        let dangling = std::ptr::NonNull::<FsnCircle>::dangling().as_ptr();
+        let st = fsn_plan(
+            planner,
+            start,
+            target,
+            dangling,
+            usize::MAX,
+            std::ptr::null(),
+            buf.as_mut_ptr(),
+            buf.len(),
+            &raw mut r,
+        );
+        assert_eq!(st, FsnStatus::InvalidInput);
+        assert!(last_error().contains("at most 4096"), "{}", last_error());
+        let mut scene = std::ptr::null_mut();
+        assert_eq!(fsn_scene_new(start, target, &raw mut scene), FsnStatus::Ok);
+        assert_eq!(
+            fsn_scene_add_circles(scene, dangling, usize::MAX - 2),
+            FsnStatus::InvalidInput
+        );
+        let v = std::ptr::NonNull::<FsnPoint>::dangling().as_ptr();
+        assert_eq!(
+            fsn_scene_add_polygon(scene, v, FSN_MAX_POLYGON_VERTICES + 1),
+            FsnStatus::InvalidInput
+        );
+        assert!(last_error().contains("at most 256"), "{}", last_error());
+        // A bad circle's message says so once.
+        let nan = [FsnCircle {
+            x: f64::NAN,
+            y: 0.0,
+            radius: 0.1,
+        }];
+        let st = fsn_plan(
+            planner,
+            start,
+            target,
+            nan.as_ptr(),
+            1,
+            std::ptr::null(),
+            buf.as_mut_ptr(),
+            buf.len(),
+            &raw mut r,
+        );
+        assert_eq!(st, FsnStatus::InvalidInput);
+        assert_eq!(
+            last_error().matches("invalid input").count(),
+            1,
+            "{}",
+            last_error()
+        );
+        // A target past the step cap: the scene forecast is a bound, the batch ∞.
+        let far = FsnFootstep { x: 60.0, ..target };
+        let mut sc = std::ptr::null_mut();
+        assert_eq!(fsn_scene_new(start, far, &raw mut sc), FsnStatus::Ok);
+        let mut f = FsnSceneForecast {
+            steps: 0.0,
+            method: FsnForecastMethod::Critic,
+            in_training_range: true,
+        };
+        assert_eq!(fsn_forecast_scene(planner, sc, &raw mut f), FsnStatus::Ok);
+        assert_eq!(f.method, FsnForecastMethod::Bound);
+        assert!(f.steps.is_infinite() && !f.in_training_range);
+        let targets = [far, target];
+        let (mut steps, mut q, mut best) = ([0.0; 2], [0.0; 2], 7usize);
+        let forecast = |t: &[FsnFootstep], obs: &[FsnCircle], s, q: *mut f64, best| {
+            fsn_forecast(
+                planner,
+                start,
+                t.as_ptr(),
+                t.len(),
+                obs.as_ptr(),
+                obs.len(),
+                s,
+                q,
+                best,
+            )
+        };
+        let st = forecast(
+            &targets,
+            &obstacles,
+            steps.as_mut_ptr(),
+            q.as_mut_ptr(),
+            &raw mut best,
+        );
+        assert_eq!(st, FsnStatus::Ok);
+        assert!(steps[0].is_infinite() && q[0].is_nan() && steps[1].is_finite());
+        assert_eq!(best, 1);
+        let st = forecast(
+            &targets[..1],
+            &[],
+            steps.as_mut_ptr(),
+            q.as_mut_ptr(),
+            &raw mut best,
+        );
+        assert_eq!(st, FsnStatus::Ok);
+        assert_eq!(best, usize::MAX, "no finite forecast: no best");
+        // Checked as a scene: a start on a circle, a target past ±10 km.
+        let on_start = [FsnCircle {
+            x: start.x,
+            y: start.y,
+            radius: 0.1,
+        }];
+        let st = forecast(
+            &targets[1..],
+            &on_start,
+            steps.as_mut_ptr(),
+            q.as_mut_ptr(),
+            &raw mut best,
+        );
+        assert_eq!(st, FsnStatus::InvalidInput);
+        assert!(last_error().contains("start foot"), "{}", last_error());
+        let huge = [FsnFootstep { x: 1e300, ..target }];
+        let st = forecast(
+            &huge,
+            &[],
+            steps.as_mut_ptr(),
+            q.as_mut_ptr(),
+            &raw mut best,
+        );
+        assert_eq!(st, FsnStatus::InvalidInput);
+        assert!(last_error().contains("target 0 pose"), "{}", last_error());
+        // An assistant for another robot is a model that does not fit.
+        let dir = crate_dir().join("../../models/nao-like");
+        let dir = std::ffi::CString::new(dir.to_str().unwrap()).unwrap();
+        let mut nao = std::ptr::null_mut();
+        assert_eq!(fsn_model_load(dir.as_ptr(), &raw mut nao), FsnStatus::Ok);
+        assert_eq!(fsn_planner_set_assistant(planner, nao), FsnStatus::Model);
+        assert!(last_error().contains("another robot"), "{}", last_error());
+        fsn_model_free(nao);
+        fsn_scene_free(sc);
+        fsn_scene_free(scene);
         fsn_planner_free(planner);
     }
 }
