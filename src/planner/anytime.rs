@@ -411,7 +411,10 @@ impl Planner {
                 cands.push((f, r, "guided-rollout"));
             }
         }
-        let (f, r) = self.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
+        // The plain roll-out runs to its end whatever the clock says (at most `cap0`
+        // actor steps, a fraction of a millisecond): a CPU-starved call still answers the
+        // paper's roll-out, never a prefix cut by the deadline.
+        let (f, r) = self.guided_rollout(&req, None, 0.0, cap0, None, None);
         cands.push((f, r, "rollout"));
         if !blocked {
             // A clear way: roll-outs towards carrots on it too, each facing along the
@@ -467,7 +470,33 @@ impl Planner {
             }
         }
 
-        // 2b. Still nothing valid: the target's funnel (footsteps a few steps before it,
+        // 2b. Still nothing valid: the guide may lead through a slot the feet cannot pass
+        // (a point with the foot's half-width fits a 13 cm gap in a wall; two feet do
+        // not), or round a corner too tightly for the body (the plain guide hugs a box's
+        // end at half a foot's width; the carrots then pull the feet into it). The way
+        // round with the obstacles grown by half the biped's narrowest width: guided
+        // roll-outs along it, now and in the rounds below (cheap: before the funnel).
+        let mut body_path: Option<(Vec<crate::geom::Vec2>, usize)> = None;
+        if best.is_none() && scene.obstacle_count() > 0 {
+            let g = guide_round(super::guide::body_half_width(&robot, clip.geometry()));
+            if let Some(p) = g.path(s_pos, t_pos) {
+                let c = way_cap(path_length(&p));
+                let mut cands = Vec::with_capacity(2);
+                for &l in &carrots[..2] {
+                    let (f, r) = self.guided_rollout(&req, Some(&p), l, c, first_deadline, None);
+                    cands.push((f, r, "body-guided-rollout"));
+                }
+                for (v, f, tag) in rank(cands) {
+                    if !v {
+                        attempts.push((f.clone(), tag));
+                    }
+                    offer(f, v, tag, &mut best, &mut fallback);
+                }
+                body_path = Some((p, c));
+            }
+        }
+
+        // 2c. Still nothing valid: the target's funnel (footsteps a few steps before it,
         // searched backwards), joined by the roll-outs' valid prefixes. A target flanked
         // by obstacles may be reachable only through a keyhole no roll-out lands in.
         let mut funnel: Option<Funnel> = None;
@@ -482,39 +511,6 @@ impl Planner {
                 offer(g, v, &format!("{tag}+funnel"), &mut best, &mut fallback);
             }
             funnel = Some(fu);
-        }
-
-        // 2c. Still nothing: the guide may lead through a slot the feet cannot pass (a
-        // point with the foot's half-width fits a 13 cm gap in a wall; two feet do not).
-        // The way round with the obstacles grown by half the biped's narrowest width,
-        // when it differs: guided roll-outs along it, now and in the rounds below.
-        let mut body_path: Option<(Vec<crate::geom::Vec2>, usize)> = None;
-        if best.is_none() && scene.obstacle_count() > 0 {
-            let g = guide_round(super::guide::body_half_width(&robot, clip.geometry()));
-            if let Some(p) = g.path(s_pos, t_pos) {
-                let w = path_length(&p);
-                if w > 1.05 * way {
-                    let c = way_cap(w);
-                    let mut cands = Vec::with_capacity(2);
-                    for &l in &carrots[..2] {
-                        let (f, r) =
-                            self.guided_rollout(&req, Some(&p), l, c, first_deadline, None);
-                        cands.push((f, r, "body-guided-rollout"));
-                    }
-                    for (v, f, tag) in rank(cands) {
-                        let joined = match (&funnel, v) {
-                            (Some(fu), false) => fu.join_attempt(&robot, &clip, scene, &f),
-                            _ => None,
-                        };
-                        offer(f, v, tag, &mut best, &mut fallback);
-                        if let Some(g) = joined {
-                            let v = ok(&g, true);
-                            offer(g, v, &format!("{tag}+funnel"), &mut best, &mut fallback);
-                        }
-                    }
-                    body_path = Some((p, c));
-                }
-            }
         }
 
         // 3. Perturbed roll-outs; round a blocked way only for BLOCKED_LOOP_SHARE of the
