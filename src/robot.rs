@@ -64,7 +64,7 @@ impl Default for RobotConfig {
             max_rotation_deg: 20.0,
             distance_tolerance: 0.05,
             angle_tolerance_deg: 5.0,
-            step_set: StepSet::Ellipsoid,
+            step_set: StepSet::Ellipsoid {},
             feet_clearance: 0.0,
         }
     }
@@ -380,6 +380,16 @@ mod tests {
     #[test]
     fn unknown_toml_key_rejected() {
         assert!(toml::from_str::<RobotConfig>("foot_lenght = 0.1").is_err());
+        // Every step set type refuses keys it does not have, the default one too.
+        let e = toml::from_str::<RobotConfig>("[step_set]\ntype = \"ellipsoid\"\nmax_inward = 0.1")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("max_inward"), "{e}");
+        let r: RobotConfig = toml::from_str("[step_set]\ntype = \"ellipsoid\"").unwrap();
+        assert!(r.step_set.is_default());
+        let j: RobotConfig =
+            serde_json::from_str(&serde_json::to_string(&RobotConfig::default()).unwrap()).unwrap();
+        assert_eq!(j, RobotConfig::default());
     }
 
     /// The `[step_set]` table: each type parses, unknown types and keys are errors, bad

@@ -65,12 +65,13 @@ use crate::geom::{Pose2, Real};
 use serde::{Deserialize, Serialize};
 
 /// The feasible step set of a robot file's `[step_set]` table (see the module docs).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum StepSet {
-    /// The paper's ellipsoid of Eq. (1) (the robot's `max_*` fields).
-    #[default]
-    Ellipsoid,
+    /// The paper's ellipsoid of Eq. (1) (the robot's `max_*` fields). A struct variant
+    /// with no fields, not a unit one: serde lets a unit variant of a tagged enum take
+    /// any unknown key (`max_inward` under `type = "ellipsoid"` was silently ignored).
+    Ellipsoid {},
     /// Separate inward and toe-in limits; outward and toe-out are `max_lateral` and
     /// `max_rotation_deg`, forward and backward `max_forward` and `max_backward`.
     AsymmetricEllipsoid {
@@ -86,11 +87,18 @@ pub enum StepSet {
     },
 }
 
+impl Default for StepSet {
+    /// The paper's ellipsoid.
+    fn default() -> Self {
+        StepSet::Ellipsoid {}
+    }
+}
+
 impl StepSet {
     /// Is this the paper's ellipsoid (the default)?
     #[must_use]
     pub fn is_default(&self) -> bool {
-        *self == StepSet::Ellipsoid
+        *self == StepSet::Ellipsoid {}
     }
 }
 
@@ -153,7 +161,7 @@ impl StepGeometry {
     pub fn new(robot: &crate::robot::RobotConfig) -> Self {
         Self::try_new(robot).unwrap_or_else(|_| {
             Self::try_new(&crate::robot::RobotConfig {
-                step_set: StepSet::Ellipsoid,
+                step_set: StepSet::Ellipsoid {},
                 ..robot.clone()
             })
             .unwrap_or_else(|_| unreachable!("the ellipsoid always compiles"))
@@ -169,7 +177,7 @@ impl StepGeometry {
     pub fn try_new(robot: &crate::robot::RobotConfig) -> Result<Self> {
         let rot = robot.max_rotation();
         let (kind, scale, lo, hi) = match &robot.step_set {
-            StepSet::Ellipsoid => (
+            StepSet::Ellipsoid {} => (
                 Kind::Reference {
                     fwd: robot.max_forward,
                     bwd: robot.max_backward,
