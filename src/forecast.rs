@@ -430,18 +430,19 @@ impl Planner {
     }
 
     /// [`Planner::forecast_candidates`] for input nobody has checked (the bindings' batch
-    /// forecasts): the start, every target and every circle are checked as a scene's
+    /// forecasts): the start and the circles are checked as a scene's
     /// ([`crate::scene::validate_parts`]: finite, within range, at most
-    /// [`crate::scene::MAX_OBSTACLES`] circles, the start foot clear of them, no target
-    /// so deep in one that no pose within the tolerance is clear), and a target that no
-    /// plan of at most `max_steps` can reach ([`crate::planner::StepBound`]) is forecast
-    /// at ∞ steps with a NaN `q` — the critic's value that far out is an extrapolation
-    /// (a flat 1 000 steps beyond about 25 m), not a forecast. `best` is the candidate
-    /// with the fewest finite steps.
+    /// [`crate::scene::MAX_OBSTACLES`] circles, the start foot clear of them) and every
+    /// target's pose too. A target no foot can be placed on (so deep in a circle that no
+    /// pose within the tolerance is clear) or that no plan of at most `max_steps` can
+    /// reach ([`crate::planner::StepBound`]) is forecast at ∞ steps with a NaN `q`: no
+    /// plan reaches it, and the critic's value there is no forecast (beyond about 25 m a
+    /// flat 1 000 steps). Candidates are often drawn at random, so such a target is an
+    /// answer, not an error. `best` is the candidate with the fewest finite steps.
     ///
     /// # Errors
     /// [`crate::Error::InvalidInput`] naming the start, the target (`target {i}`) or the
-    /// circle that is wrong.
+    /// circle whose numbers are wrong, or the circle the start foot overlaps.
     pub fn forecast_candidates_checked(
         &mut self,
         support: (Foot, Pose2),
@@ -452,22 +453,15 @@ impl Planner {
         crate::scene::validate_parts(&self.robot, (support, support), obstacles, &[], false)?;
         for (i, &(_, t)) in targets.iter().enumerate() {
             crate::geom::check_pose(&format!("target {i} pose"), t)?;
-            if let Some((j, o)) = obstacles
-                .iter()
-                .enumerate()
-                .find(|(_, o)| crate::env::target_blocked(t, &self.robot, o))
-            {
-                return Err(crate::Error::InvalidInput(format!(
-                    "target {i} at ({:.3}, {:.3}) overlaps circle {j} (centre ({:.3}, {:.3}), \
-                     radius {:.3}) so much that no pose within the distance tolerance is clear",
-                    t.x, t.y, o.center.x, o.center.y, o.radius
-                )));
-            }
         }
         let (mut out, _) = self.forecast_candidates(support, targets, obstacles);
         let bound = crate::planner::StepBound::new(&self.robot, self.clip.geometry());
         for (f, &t) in out.iter_mut().zip(targets) {
-            if bound.steps(support, t) > max_steps {
+            if bound.steps(support, t) > max_steps
+                || obstacles
+                    .iter()
+                    .any(|o| crate::env::target_blocked(t.1, &self.robot, o))
+            {
                 *f = Forecast {
                     steps: Real::INFINITY,
                     q: Real::NAN,
@@ -491,6 +485,8 @@ fn best_of(out: &[Forecast]) -> Option<usize> {
 /// How well a calibration fits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CalibrationReport {
+    /// Roll-outs run.
+    pub rollouts: usize,
     /// Roll-outs used (valid ones).
     pub episodes: usize,
     /// `[k, c]` fitted.
@@ -499,6 +495,22 @@ pub struct CalibrationReport {
     pub relative_error_before: Real,
     /// ... and after.
     pub relative_error_after: Real,
+}
+
+impl CalibrationReport {
+    /// The warning `footstepnet calibrate` prints when under half the roll-outs reached
+    /// their targets: the fit then rests on few, easy targets, and the model itself is
+    /// likely undertrained. `None` otherwise.
+    #[must_use]
+    pub fn few_successes_warning(&self) -> Option<String> {
+        (self.episodes * 2 < self.rollouts).then(|| {
+            format!(
+                "warning: only {} of {} roll-outs reached their targets: the calibration rests on \
+                 few, easy targets, and the model is likely undertrained (see `footstepnet eval`)",
+                self.episodes, self.rollouts
+            )
+        })
+    }
 }
 
 /// Fits the forecast calibration `[k, c]` on roll-outs of the model from `episodes`
@@ -582,6 +594,7 @@ pub fn calibrate(
             / n
     };
     Ok(CalibrationReport {
+        rollouts: episodes,
         episodes: pts.len(),
         calibration: [k, c],
         relative_error_before: err(1.0, 0.0),
@@ -592,6 +605,22 @@ pub fn calibrate(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn few_successful_rollouts_warn() {
+        let r = |episodes, rollouts| CalibrationReport {
+            rollouts,
+            episodes,
+            calibration: [1.1, 0.0],
+            relative_error_before: 0.1,
+            relative_error_after: 0.05,
+        };
+        let w = r(120, 2000).few_successes_warning().expect("6 % must warn");
+        assert!(w.contains("120 of 2000"), "{w}");
+        assert!(r(999, 2000).few_successes_warning().is_some());
+        assert!(r(1000, 2000).few_successes_warning().is_none());
+        assert!(r(1990, 2000).few_successes_warning().is_none());
+    }
 
     #[test]
     fn inversion_recovers_exact_returns() {
@@ -631,6 +660,16 @@ mod batch_tests {
     /// step cap is ∞ (never the critic's flat extrapolation), the rest is the critic's.
     #[test]
     fn the_checked_batch_names_bad_input_and_bounds_far_targets() {
+        fn err(
+            p: &mut Planner,
+            targets: &[(Foot, Pose2)],
+            obs: &[Circle],
+            start: (Foot, Pose2),
+        ) -> String {
+            p.forecast_candidates_checked(start, targets, obs, 200)
+                .unwrap_err()
+                .to_string()
+        }
         let mut p = Planner::new(&Model::embedded().unwrap());
         let start = (Foot::Left, Pose2::new(0.0, 0.0, 0.0));
         let near = (Foot::Right, Pose2::new(1.0, 0.3, 0.2));
@@ -657,27 +696,31 @@ mod batch_tests {
             .forecast_candidates_checked(start, &[far], &[], 200)
             .unwrap();
         assert_eq!(best, None);
-        let mut err = |targets: &[(Foot, Pose2)], obs: &[Circle], start| {
-            p.forecast_candidates_checked(start, targets, obs, 200)
-                .unwrap_err()
-                .to_string()
-        };
         let nan = (Foot::Right, Pose2::new(f64::NAN, 0.0, 0.0));
-        assert!(err(&[near, nan], &ball, start).contains("target 1 pose must be finite"));
+        assert!(err(&mut p, &[near, nan], &ball, start).contains("target 1 pose must be finite"));
         let huge = (Foot::Right, Pose2::new(1e300, 0.0, 0.0));
-        assert!(err(&[huge], &ball, start).contains("target 0 pose"));
+        assert!(err(&mut p, &[huge], &ball, start).contains("target 0 pose"));
+        // A target no foot can be placed on is out of reach, not an error.
         let inside = (Foot::Right, Pose2::new(0.5, -0.6, 0.0));
-        let e = err(&[near, inside], &[Circle::new(0.5, -0.6, 0.3)], start);
-        assert!(e.contains("target 1") && e.contains("circle 0"), "{e}");
-        let e = err(&[near], &[Circle::new(0.0, 0.0, 0.1)], start);
+        let (f, best) = p
+            .forecast_candidates_checked(
+                start,
+                &[inside, near],
+                &[Circle::new(0.5, -0.6, 0.3)],
+                200,
+            )
+            .unwrap();
+        assert!(f[0].steps.is_infinite() && f[0].q.is_nan() && f[1].steps.is_finite());
+        assert_eq!(best, Some(1));
+        let e = err(&mut p, &[near], &[Circle::new(0.0, 0.0, 0.1)], start);
         assert!(e.contains("start foot"), "{e}");
-        let e = err(&[near], &[Circle::new(0.0, 0.0, f64::NAN)], start);
+        let e = err(&mut p, &[near], &[Circle::new(0.0, 0.0, f64::NAN)], start);
         assert!(
             e.contains("circle 0") && !e.contains("input: invalid"),
             "{e}"
         );
         let many = vec![Circle::new(9.0, 9.0, 0.01); crate::scene::MAX_OBSTACLES + 1];
-        assert!(err(&[near], &many, start).contains("at most 4096 obstacles"));
+        assert!(err(&mut p, &[near], &many, start).contains("at most 4096 obstacles"));
     }
 
     /// The critic reads only scenes like its training ones: a ball far away or larger

@@ -47,6 +47,28 @@ pub struct EvalReport {
     pub self_collision_rate: Real,
 }
 
+/// Below this evaluation success rate a trained model is not fit to plan with (the
+/// default models reach 96–100 %; an OP3-like robot stopped at 300 k steps reached 6 %).
+pub const FIT_SUCCESS_RATE: Real = 0.9;
+
+impl EvalReport {
+    /// The warning `footstepnet train` prints after its final evaluation when the success
+    /// rate is below [`FIT_SUCCESS_RATE`]; `None` for a fit model.
+    #[must_use]
+    pub fn unfit_warning(&self) -> Option<String> {
+        // `!(x >= t)`: a NaN rate (no episode) warns too.
+        (!(self.success_rate >= FIT_SUCCESS_RATE)).then(|| {
+            format!(
+                "warning: the model reaches only {:.1} % of its evaluation targets (under {:.0} %): \
+                 it is not fit to plan with; train longer (--resume with a larger --steps) or check \
+                 the robot's limits",
+                self.success_rate * 100.0,
+                FIT_SUCCESS_RATE * 100.0
+            )
+        })
+    }
+}
+
 fn nan() -> Real {
     Real::NAN
 }
@@ -54,4 +76,31 @@ fn nan() -> Real {
 /// Reads a number or `null` (how JSON writes NaN) as NaN.
 fn nan_from_null<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Real, D::Error> {
     Ok(Option::<Real>::deserialize(d)?.unwrap_or(Real::NAN))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unfit_model_warns() {
+        let r = |success_rate| EvalReport {
+            episodes: 100,
+            success_rate,
+            collision_rate: 0.0,
+            truncation_rate: 0.0,
+            mean_steps: 30.0,
+            sd_steps: 5.0,
+            start_overlap_rate: 0.0,
+            clear_start_success_rate: success_rate,
+            trapped_start_rate: 0.0,
+            self_collision_rate: 0.0,
+        };
+        let w = r(0.06).unfit_warning().expect("6 % must warn");
+        assert!(w.contains("6.0 %"), "{w}");
+        assert!(r(0.899).unfit_warning().is_some());
+        assert!(r(Real::NAN).unfit_warning().is_some());
+        assert!(r(0.9).unfit_warning().is_none());
+        assert!(r(0.997).unfit_warning().is_none());
+    }
 }

@@ -259,6 +259,33 @@ fn a_far_obstacle_does_not_stop_the_plan() {
         "--json",
     ]);
     assert_eq!(v["valid"], true, "{v}");
+    // ARA* uses no model: it plans for a robot nobody has trained one for, and its plan
+    // is checked against that robot's step set (with --model, the model must fit).
+    let robot = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/configs/robots/polytope-example.toml"
+    );
+    let ara = [
+        "ara",
+        "--robot",
+        robot,
+        "--start",
+        "0,0,0",
+        "--target",
+        "0.6,0.1,0",
+        "--time-limit",
+        "1",
+        "--json",
+    ];
+    let v = json(&ara);
+    assert_eq!(v["valid"], true, "{v}");
+    let mut with_model = ara.to_vec();
+    with_model.extend([
+        "--model",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/models/default"),
+    ]);
+    let out = bin().args(&with_model).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
     let v = run(&["--horizon", "3", "--budget-rounds", "3"]);
     assert_eq!(v["valid"], true, "{v}");
     assert_eq!(v["steps"], 3, "{v}");
@@ -310,6 +337,13 @@ fn a_far_obstacle_does_not_stop_the_plan() {
     ]);
     assert_eq!(v["best"], 0, "{v}");
     assert_eq!(v["candidates"][1]["method"], "bound", "{v}");
+    assert!(v["candidates"][1]["q"].is_null(), "{v}");
+    // The near one is still the critic's, with its critic value.
+    assert_eq!(v["candidates"][0]["method"], "critic", "{v}");
+    assert!(
+        v["candidates"][0]["q"].as_f64().is_some_and(|q| q < 0.0),
+        "{v}"
+    );
     let out = bin()
         .args([
             "plan",

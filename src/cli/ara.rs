@@ -47,12 +47,12 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
             footstepnet::error::short_number(time_limit)
         );
     }
-    let sc = parse_scene(&scene, false)?;
+    let sc = parse_scene(&scene, false, true)?;
     if sc.targets.len() != 1 {
         anyhow::bail!("ara takes one --target");
     }
     let target = sc.targets[0];
-    let robot = sc.model.meta.robot.clone();
+    let robot = sc.robot.clone();
     let mut cfg = AraPlannerConfig {
         set,
         ..AraPlannerConfig::default()

@@ -39,5 +39,8 @@ pub fn run(args: CalibrateArgs) -> Result<ExitCode> {
         r.relative_error_after * 100.0,
         model.display()
     );
+    if let Some(w) = r.few_successes_warning() {
+        eprintln!("{w}");
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -17,7 +17,7 @@ pub struct ForecastArgs {
 /// Runs `footstepnet forecast`.
 pub fn run(args: ForecastArgs) -> Result<ExitCode> {
     let ForecastArgs { scene, json } = args;
-    let sc = parse_scene(&scene, false)?;
+    let sc = parse_scene(&scene, false, false)?;
     let mut planner = super::planner_for(sc.model_path.as_ref(), &sc.model)?;
     let robot = planner.robot().clone();
     let scenes: Vec<_> = (0..sc.targets.len()).map(|k| sc.scene(k)).collect();
@@ -41,10 +41,13 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
             let f = planner
                 .forecast_scene(s)
                 .map_err(|e| anyhow::anyhow!("--target {i}: {e}"))?;
-            fcs.push(footstepnet::forecast::Forecast {
-                steps: f.steps,
-                q: f64::NAN,
-            });
+            // A critic forecast keeps its critic value; the other methods have none.
+            let q = if f.method == "critic" {
+                planner.forecast(sc.start, sc.targets[i], &sc.obstacles).q
+            } else {
+                f64::NAN
+            };
+            fcs.push(footstepnet::forecast::Forecast { steps: f.steps, q });
             methods.push((f.method, f.in_training_range));
         }
         best = fcs

@@ -81,7 +81,8 @@ pub struct SceneArgs {
     /// Model folder (default: the embedded model).
     #[arg(long)]
     pub model: Option<PathBuf>,
-    /// Robot TOML file: the model must have been trained for it.
+    /// Robot TOML file: the model must have been trained for it (`ara`, which uses no
+    /// model, plans for any robot unless --model is given too).
     #[arg(long)]
     pub robot: Option<PathBuf>,
 }
@@ -134,6 +135,8 @@ pub struct ParsedScene {
     pub targets: Vec<(footstepnet::Foot, footstepnet::Pose2)>,
     pub obstacles: Vec<footstepnet::Circle>,
     pub polygons: Vec<footstepnet::ConvexPolygon>,
+    /// The `--robot` file's robot, else the model's.
+    pub robot: RobotConfig,
     pub model: footstepnet::model::Model,
     /// `--model`, if given.
     pub model_path: Option<PathBuf>,
@@ -156,7 +159,9 @@ pub const DEMO_START: &str = "-1.2,0.6,-30,left";
 pub const DEMO_TARGET: &str = "0,0,0,right";
 pub const DEMO_OBSTACLE: &str = "-0.55,0.25,0.15";
 
-pub fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
+/// The scene of a command's options; `any_robot`: `--robot` without `--model` need not
+/// match the embedded model (ARA*, which uses no model).
+pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedScene> {
     use footstepnet::Foot;
     let file = match &a.scene {
         Some(p) => Some(footstepnet::scene::Scene::load(p)?),
@@ -228,11 +233,17 @@ pub fn parse_scene(a: &SceneArgs, demo: bool) -> Result<ParsedScene> {
         );
     }
     let model = load_model(a.model.as_ref())?;
+    let mut robot = model.meta.robot.clone();
     if let Some(r) = &a.robot {
-        let robot = RobotConfig::from_toml_file(r).context("reading the robot file")?;
-        model.check_robot(&robot)?;
+        robot = RobotConfig::from_toml_file(r).context("reading the robot file")?;
+        // ARA* needs no model: `ara --robot FILE` plans for any robot, trained or not
+        // (with --model too, the model must fit it, as everywhere).
+        if !(any_robot && a.model.is_none()) {
+            model.check_robot(&robot)?;
+        }
     }
     Ok(ParsedScene {
+        robot,
         start,
         targets,
         obstacles,

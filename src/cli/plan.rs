@@ -62,7 +62,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         numbers,
         json,
     } = args;
-    let sc = parse_scene(&scene, true)?;
+    let sc = parse_scene(&scene, true, false)?;
     if sc.targets.len() != 1 {
         anyhow::bail!("plan takes one --target (use `forecast` to choose among candidates)");
     }

@@ -50,6 +50,12 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
         cfg.robot = footstepnet::RobotConfig::from_toml_file(path)?;
     }
     cfg.validate()?;
+    if resume && !out.join("checkpoint.safetensors").exists() {
+        eprintln!(
+            "note: {} holds no checkpoint.safetensors: nothing to resume, starting a new run",
+            out.display()
+        );
+    }
     let mut obs = BarObserver::new(cfg.n_timesteps);
     let model = footstepnet::rl::train::train(&cfg, &out, resume, &mut obs)?;
     obs.bar.finish();
@@ -61,6 +67,9 @@ pub fn run(args: TrainArgs) -> Result<ExitCode> {
             e.mean_steps,
             out.display()
         );
+        if let Some(w) = e.unfit_warning() {
+            eprintln!("{w}");
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

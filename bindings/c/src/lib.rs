@@ -823,10 +823,10 @@ pub unsafe extern "C" fn fsn_planner_problem(
 /// is not NULL, the index of the fewest finite steps (`SIZE_MAX` when there is none).
 /// The input is checked as a scene's: poses and circles finite and within
 /// ±[`FSN_MAX_COORDINATE`] m, at most [`FSN_MAX_OBSTACLES`] circles, the start foot
-/// clear of them, no target so deep in one that no pose within the tolerance is clear
-/// ([`FsnStatus::InvalidInput`] naming it). A target no plan of at most 200 steps can
-/// reach (a proven bound) gets `steps[i] = INFINITY` and `q[i] = NAN`, never the
-/// critic's extrapolation. The critic sees the nearest circle only: for scenes with
+/// clear of them ([`FsnStatus::InvalidInput`] naming what is wrong). A target no foot
+/// can stand on (so deep in a circle that no pose within the tolerance is clear) or that
+/// no plan of at most 200 steps can reach (a proven bound) gets `steps[i] = INFINITY`
+/// and `q[i] = NAN`, never the critic's extrapolation. The critic sees the nearest circle only: for scenes with
 /// several obstacles or polygons use [`fsn_forecast_scene`], which says which method
 /// it used.
 ///
