@@ -15,7 +15,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList, PyTuple};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use rayon::prelude::*;
@@ -634,6 +634,14 @@ impl PyRobot {
     fn __repr__(&self) -> String {
         format!("Robot({:?})", self.inner)
     }
+
+    /// Pickling (and `copy`): `Robot(**to_dict())` rebuilds the robot exactly.
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyAny>)> {
+        Ok((PyTuple::empty(py), self.to_dict(py)?))
+    }
 }
 
 fn json_to_py<'py>(py: Python<'py>, s: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -713,6 +721,44 @@ impl PyModel {
             self.inner.meta.env_preset, self.inner.meta.training_steps
         )
     }
+
+    /// Pickling (and `copy`, `multiprocessing`): the model's files as bytes, its
+    /// assistant's too; unpickling checks them as loading a folder does.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        guard(|| {
+            let files = |m: &Model| -> PyResult<(Bound<'py, PyBytes>, String)> {
+                let (tensors, json) = m.to_bytes().py()?;
+                Ok((PyBytes::new(py, &tensors), json))
+            };
+            let assistant = self.assistant.as_ref().map(files).transpose()?;
+            let args = (files(&self.inner)?, assistant)
+                .into_pyobject(py)?
+                .into_any();
+            let rebuild = py
+                .import("footstepnet._footstepnet")?
+                .getattr("_model_from_files")?;
+            Ok((rebuild, args))
+        })
+    }
+}
+
+/// Unpickles a [`PyModel`] (its `__reduce__`).
+#[pyfunction]
+#[pyo3(name = "_model_from_files")]
+#[allow(clippy::type_complexity)]
+fn model_from_files(
+    model: (Bound<'_, PyBytes>, String),
+    assistant: Option<(Bound<'_, PyBytes>, String)>,
+) -> PyResult<PyModel> {
+    guard(|| {
+        let load = |(tensors, json): (Bound<'_, PyBytes>, String)| {
+            Model::from_bytes(tensors.as_bytes(), &json).py()
+        };
+        Ok(PyModel {
+            inner: load(model)?,
+            assistant: assistant.map(load).transpose()?,
+        })
+    })
 }
 
 /// A planned footstep sequence: `footsteps` (K × 3: x, y, θ), `feet`, `steps`,
@@ -801,6 +847,44 @@ impl PyPlan {
     fn __len__(&self) -> usize {
         self.plan.footsteps.len()
     }
+
+    /// Pickling (and `copy`, `multiprocessing`): every field as plain Python values.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        guard(|| {
+            let pose = |p: Pose2| (p.x, p.y, p.theta);
+            let footsteps: Vec<_> = self
+                .plan
+                .footsteps
+                .iter()
+                .map(|f| (f.foot.as_str(), pose(f.pose)))
+                .collect();
+            let circles: Vec<_> = self
+                .obstacles
+                .iter()
+                .map(|c| (c.center.x, c.center.y, c.radius))
+                .collect();
+            let polygons: Vec<Vec<_>> = self
+                .polygons
+                .iter()
+                .map(|p| p.vertices().iter().map(|v| (v.x, v.y)).collect())
+                .collect();
+            let robot = serde_json::to_string(&self.robot).map_err(|e| invalid(e.to_string()))?;
+            let state = (
+                footsteps,
+                (self.plan.reached, self.plan.steps, self.plan.valid),
+                self.plan.problems.clone(),
+                robot,
+                (self.target.0.as_str(), pose(self.target.1)),
+                circles,
+                polygons,
+                self.source.clone(),
+            );
+            let rebuild = py
+                .import("footstepnet._footstepnet")?
+                .getattr("_plan_from_state")?;
+            Ok((rebuild, (state,).into_pyobject(py)?.into_any()))
+        })
+    }
     fn __repr__(&self) -> String {
         format!(
             "Plan(steps={}, reached={}, valid={}, problems={:?})",
@@ -809,10 +893,78 @@ impl PyPlan {
     }
 }
 
+/// The step cap past which the forecasts answer ∞ (the anytime planner's default).
+const DEFAULT_MAX_STEPS: usize = 200;
+
+/// A [`PyPlan`] as its `__reduce__` writes it.
+type PlanState = (
+    Vec<(String, [f64; 3])>,
+    (bool, usize, bool),
+    Vec<String>,
+    String,
+    (String, [f64; 3]),
+    Vec<[f64; 3]>,
+    Vec<Vec<[f64; 2]>>,
+    Option<String>,
+);
+
+/// Unpickles a [`PyPlan`] (its `__reduce__`).
+#[pyfunction]
+#[pyo3(name = "_plan_from_state")]
+fn plan_from_state(state: PlanState) -> PyResult<PyPlan> {
+    guard(|| {
+        let (
+            footsteps,
+            (reached, steps, valid),
+            problems,
+            robot,
+            target,
+            circles,
+            polygons,
+            source,
+        ) = state;
+        let pose = |[x, y, theta]: [f64; 3]| Pose2::new(x, y, theta);
+        let footsteps = footsteps
+            .into_iter()
+            .map(|(foot, p)| {
+                Ok(footstepnet::planner::Footstep {
+                    foot: parse_foot("footstep", &foot)?,
+                    pose: pose(p),
+                })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let robot: RobotConfig =
+            serde_json::from_str(&robot).map_err(|e| invalid(format!("robot: {e}")))?;
+        let polygons = polygons
+            .into_iter()
+            .map(|v| ConvexPolygon::new(v.into_iter().map(|[x, y]| Vec2::new(x, y)).collect()).py())
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(PyPlan {
+            plan: footstepnet::planner::Plan {
+                footsteps,
+                reached,
+                steps,
+                valid,
+                problems,
+            },
+            robot,
+            target: (parse_foot("target", &target.0)?, pose(target.1)),
+            obstacles: circles
+                .into_iter()
+                .map(|[x, y, r]| Circle::new(x, y, r))
+                .collect(),
+            polygons,
+            source,
+        })
+    })
+}
+
 /// The actor and critic ready for on-line planning and forecasting.
 #[pyclass(module = "footstepnet._footstepnet", name = "Planner")]
 struct PyPlanner {
     inner: Planner,
+    /// The model it was made from (`None`: the embedded one), for pickling.
+    model: Option<Py<PyModel>>,
 }
 
 #[pymethods]
@@ -844,8 +996,18 @@ impl PyPlanner {
                     None => Planner::new(m),
                 },
             };
-            Ok(Self { inner })
+            Ok(Self {
+                inner,
+                model: model.map(|m| m.into()),
+            })
         })
+    }
+
+    /// Pickling (and `copy`, `multiprocessing`): a planner of the same model (which
+    /// pickles its files).
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let args = (self.model.as_ref().map(|m| m.clone_ref(py)),).into_pyobject(py)?;
+        Ok((py.get_type::<Self>().into_any(), args.into_any()))
     }
 
     /// The roll-out planner: from the support foot `start` (x, y, θ in m, m, rad; foot
@@ -980,7 +1142,10 @@ impl PyPlanner {
         })
     }
 
-    /// The critic's forecast of the steps from `start` to `target`: `(steps, q)`.
+    /// The critic's forecast of the steps from `start` to `target`: `(steps, q)`; the
+    /// scene is checked as a plan's (a start foot on a circle is a `ValueError`), and a
+    /// target no plan of at most 200 steps can reach is `(inf, nan)`. The critic sees
+    /// the nearest circle only: `forecast_scene` says which method it used.
     #[pyo3(signature = (start, target, obstacles = None, *, start_foot = "left", target_foot = "right"))]
     fn forecast(
         &mut self,
@@ -997,18 +1162,18 @@ impl PyPlanner {
                 pose("target", target)?,
             );
             let obs = circles(obstacles);
-            for (i, o) in obs.iter().enumerate() {
-                o.validate()
-                    .map_err(|e| invalid(format!("obstacle {i}: {e}")))?;
-            }
-            let f = self.inner.forecast(s, t, &obs);
-            Ok((f.steps, f.q))
+            let (f, _) = self
+                .inner
+                .forecast_candidates_checked(s, &[t], &obs, DEFAULT_MAX_STEPS)
+                .py()?;
+            Ok((f[0].steps, f[0].q))
         })
     }
 
     /// Forecasts a batch of candidate targets (`targets`: `(M, 3)` array of x, y, θ; one
     /// foot for all or one per candidate): `(steps, q, best)` with `best` the index of the
-    /// fewest steps (`None` for no candidate).
+    /// fewest finite steps (`None` when there is none); checked as `forecast`, a target
+    /// out of reach of 200 steps has `inf` steps and `nan` q.
     #[pyo3(signature = (start, targets, obstacles = None, *, start_foot = "left", target_feet = None))]
     #[allow(clippy::type_complexity)]
     fn forecast_batch<'py>(
@@ -1068,12 +1233,10 @@ impl PyPlanner {
                 ts.push((feet[i], pose(&format!("target {i}"), [r[0], r[1], r[2]])?));
             }
             let obs = circles(obstacles);
-            for (i, o) in obs.iter().enumerate() {
-                o.validate()
-                    .map_err(|e| invalid(format!("obstacle {i}: {e}")))?;
-            }
             let planner = &mut self.inner;
-            let (f, best) = py.detach(|| planner.forecast_candidates(s, &ts, &obs));
+            let (f, best) = py
+                .detach(|| planner.forecast_candidates_checked(s, &ts, &obs, DEFAULT_MAX_STEPS))
+                .py()?;
             let steps: Vec<f64> = f.iter().map(|x| x.steps).collect();
             let q: Vec<f64> = f.iter().map(|x| x.q).collect();
             Ok((steps.into_pyarray(py), q.into_pyarray(py), best))
@@ -1198,6 +1361,8 @@ fn _footstepnet(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(bench_plan_rust, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(model_from_files, m)?)?;
+    m.add_function(wrap_pyfunction!(plan_from_state, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

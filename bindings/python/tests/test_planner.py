@@ -247,3 +247,60 @@ def test_train_with_callback_stop_and_exact_resume(tmp_path):
         footstepnet.train({**TINY, "n_timesteps": 0}, tmp_path / "bad")
     with pytest.raises(ValueError, match="unknown field"):
         footstepnet.train({**TINY, "learning_rate": 0.1}, tmp_path / "bad2")
+
+
+def _double(planner, scene):
+    """A worker for multiprocessing: plans with a pickled planner, returns a pickled plan."""
+    return planner.plan_anytime(*scene, budget_rounds=2)
+
+
+def test_robot_model_planner_and_plan_pickle_and_cross_processes():
+    import copy
+    import multiprocessing
+    import pickle
+
+    nao = REPO / "models" / "nao-like"
+    robot = footstepnet.Robot.from_toml(str(REPO / "configs" / "robots" / "nao-like.toml"))
+    assert pickle.loads(pickle.dumps(robot)) == robot and copy.deepcopy(robot) == robot
+    model = footstepnet.Model(str(nao))
+    m2 = pickle.loads(pickle.dumps(model))
+    assert m2.meta == model.meta and m2.robot == robot
+    obs = [0.5, 0.2, 1.0, 0.0, 0.0, 0.3, 0.1, 0.1]
+    assert m2.act(obs) == model.act(obs)
+    scene = (DEMO_START, DEMO_TARGET, DEMO_OBSTACLES)
+    for planner in [footstepnet.Planner(), footstepnet.Planner(model)]:
+        p2 = pickle.loads(pickle.dumps(planner))
+        a, b = planner.plan_anytime(*scene, budget_rounds=2), p2.plan_anytime(*scene, budget_rounds=2)
+        assert np.array_equal(a.footsteps, b.footsteps) and a.source == b.source
+        a2 = pickle.loads(pickle.dumps(a))
+        assert np.array_equal(a2.footsteps, a.footsteps) and a2.feet == a.feet
+        assert (a2.steps, a2.reached, a2.valid, a2.problems, a2.source) == (a.steps, a.reached, a.valid, a.problems, a.source)
+        assert a2.svg() == a.svg() and a2.to_json() == a.to_json()
+    # With a polygon, across processes (spawn: every object crosses by pickle).
+    planner = footstepnet.Planner()
+    poly_scene = (DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, [[(0.3, -0.6), (0.4, -0.6), (0.4, 0.6)]])
+    here = planner.plan_anytime(*poly_scene, budget_rounds=2)
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        there = pool.apply(_double, (planner, poly_scene))
+    assert np.array_equal(there.footsteps, here.footsteps) and there.valid == here.valid
+    assert there.svg() == here.svg()
+    # A tampered pickle is a clear error, not a model.
+    with pytest.raises(ValueError):
+        footstepnet._footstepnet._model_from_files((b"not a model", "{}"), None)
+
+
+def test_forecasts_check_their_scene_and_bound_far_targets():
+    p = footstepnet.Planner()
+    steps, q = p.forecast((0, 0, 0), (40.0, 0, 0))
+    assert math.isinf(steps) and math.isnan(q)
+    s, q, best = p.forecast_batch((0, 0, 0), [(40.0, 0, 0), (1.0, 0.2, 0.0)])
+    assert math.isinf(s[0]) and math.isfinite(s[1]) and best == 1
+    _, _, best = p.forecast_batch((0, 0, 0), [(40.0, 0, 0)])
+    assert best is None
+    with pytest.raises(ValueError, match="start foot"):
+        p.forecast((0, 0, 0), (1, 0, 0), [(0.0, 0.0, 0.1)])
+    # A candidate no foot can stand on is out of reach, not an error.
+    s, q, best = p.forecast_batch((0, 0, 0), [(0.6, 0.6, 0.0), (1.0, 0, 0)], [(0.6, 0.6, 0.3)])
+    assert math.isinf(s[0]) and math.isnan(q[0]) and best == 1
+    with pytest.raises(ValueError, match="target 1 pose"):
+        p.forecast_batch((0, 0, 0), [(1.0, 0, 0), (float("nan"), 0, 0)])
