@@ -613,12 +613,30 @@ impl Planner {
         let physical = action_lattice(GUARD_LATTICE)
             .map(|u| std::array::from_fn(|k| u[k] * scale[k]))
             .chain(shortened);
+        let placed: Vec<([Real; 3], Footstep)> =
+            physical.map(|cand| (cand, self.place(cur, cand))).collect();
+        // In a crowded scene only the obstacles within reach of a candidate are tested
+        // (the same answer, without 128 tests of every obstacle per step).
+        let mut near = crate::scene::Near::default();
+        let crowded = obstacles.len() + polygons.len() > crate::scene::Near::WORTH_IT;
+        if crowded {
+            let at = cur.1.position();
+            let reach = placed
+                .iter()
+                .map(|(_, f)| (f.pose.position() - at).norm())
+                .fold(0.0, Real::max);
+            near.gather(&self.robot, obstacles, polygons, at, reach);
+        }
         // The clear candidates, then one batched critic pass over them.
-        let mut feet = Vec::with_capacity(GUARD_LATTICE.pow(3) + 3);
+        let mut feet = Vec::with_capacity(placed.len());
         let mut x = Vec::with_capacity(feet.capacity() * (obs.len() + 3));
-        for cand in physical {
-            let f = self.place(cur, cand);
-            if foot_collides_any(&self.robot, f.pose, obstacles, polygons) {
+        for (cand, f) in placed {
+            let hit = if crowded {
+                near.foot_collides(&self.robot, f.pose)
+            } else {
+                foot_collides_any(&self.robot, f.pose, obstacles, polygons)
+            };
+            if hit {
                 continue;
             }
             // The critic judges the executed (clipped) step in the policy's frame
@@ -707,11 +725,27 @@ fn polygon_view(p: crate::geom::Vec2, poly: &ConvexPolygon) -> (Real, Circle) {
 /// The obstacle nearest to a foot (by distance to its edge).
 #[must_use]
 pub fn nearest(pose: Pose2, obstacles: &[Circle]) -> Option<&Circle> {
-    obstacles.iter().min_by(|a, b| {
-        let da = (a.center - pose.position()).norm() - a.radius;
-        let db = (b.center - pose.position()).norm() - b.radius;
-        da.total_cmp(&db)
-    })
+    // Each distance once (a `min_by` computes two per comparison); the first of equal
+    // ones, as `min_by` returns. A circle whose centre is, squared, clearly farther than
+    // the best distance plus its radius cannot be nearer: skipped before its `hypot`
+    // (the margin, 1e-12 relative, dwarfs the rounding of either side, so the answer is
+    // the one the plain loop gives; among 4 096 pebbles the hypots were 45 % of a plan).
+    let p = pose.position();
+    let mut best: Option<(Real, &Circle)> = None;
+    for o in obstacles {
+        let v = o.center - p;
+        if let Some((b, _)) = best {
+            let r = b + o.radius;
+            if r > 0.0 && v.x * v.x + v.y * v.y > r * r * (1.0 + 1e-12) {
+                continue;
+            }
+        }
+        let d = v.norm() - o.radius;
+        if best.is_none_or(|(b, _)| d.total_cmp(&b).is_lt()) {
+            best = Some((d, o));
+        }
+    }
+    best.map(|(_, o)| o)
 }
 
 /// [`check_plan`] against circles and polygons.
@@ -832,6 +866,48 @@ pub(crate) fn check_plan_with(
 mod tests {
     use super::*;
     use crate::model::Model;
+
+    /// The pruned `nearest` picks the circle a plain `min_by` over every distance picks,
+    /// ties (copies of one circle, concentric ones) and overlapped feet included.
+    #[test]
+    fn nearest_is_the_plain_minimum() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let plain = |pose: Pose2, obs: &[Circle]| -> Option<usize> {
+            (0..obs.len()).min_by(|&a, &b| {
+                let da = (obs[a].center - pose.position()).norm() - obs[a].radius;
+                let db = (obs[b].center - pose.position()).norm() - obs[b].radius;
+                da.total_cmp(&db)
+            })
+        };
+        for n in [0usize, 1, 2, 5, 40, 400] {
+            for _ in 0..200 {
+                let mut obs: Vec<Circle> = (0..n)
+                    .map(|_| {
+                        Circle::new(
+                            rng.random_range(-1.0..1.0),
+                            rng.random_range(-1.0..1.0),
+                            rng.random_range(0.0..0.5),
+                        )
+                    })
+                    .collect();
+                if n > 2 {
+                    obs[n - 1] = obs[0];
+                    obs[n - 2] = Circle::new(obs[1].center.x, obs[1].center.y, 0.5 * obs[1].radius);
+                }
+                let pose = Pose2::new(
+                    rng.random_range(-1.2..1.2),
+                    rng.random_range(-1.2..1.2),
+                    0.0,
+                );
+                let got = nearest(pose, &obs).map(|c| {
+                    (c as *const Circle as usize - obs.as_ptr() as usize)
+                        / std::mem::size_of::<Circle>()
+                });
+                assert_eq!(got, plain(pose, &obs), "n {n} pose {pose:?}");
+            }
+        }
+    }
 
     #[test]
     fn a_model_folder_plans_with_its_assistant() {

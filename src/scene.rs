@@ -449,6 +449,63 @@ pub fn foot_collides_any(
         })
 }
 
+/// The obstacles within reach of a neighbourhood: a broad phase for the many foot tests
+/// around one footstep (the collision guard's 128 candidates, a lattice expansion's 125
+/// successors). [`Near::gather`] keeps every obstacle that a foot centred within `reach`
+/// of a point could touch; [`Near::foot_collides`] is then [`foot_collides_any`] for
+/// such a foot, over a handful of obstacles instead of the scene's thousands. The buffers
+/// are reused from one gather to the next.
+#[derive(Debug, Default)]
+pub(crate) struct Near<'a> {
+    circles: Vec<Circle>,
+    polygons: Vec<&'a ConvexPolygon>,
+}
+
+impl<'a> Near<'a> {
+    /// Scenes with at most this many obstacles are tested whole (gathering costs more).
+    pub(crate) const WORTH_IT: usize = 16;
+
+    /// Keeps the obstacles that a foot (`robot`'s) centred within `reach` of `at` could
+    /// touch: a foot lies within half its diagonal of its centre, so a circle (a
+    /// polygon's bounding circle) farther than `reach` + half the diagonal + its radius
+    /// from `at` touches none. The bound is widened by a relative 1e-9 against rounding.
+    pub(crate) fn gather(
+        &mut self,
+        robot: &RobotConfig,
+        circles: &[Circle],
+        polygons: &'a [ConvexPolygon],
+        at: Vec2,
+        reach: Real,
+    ) {
+        let half_diag = 0.5 * robot.foot_length.hypot(robot.foot_width);
+        let within = |c: &Circle| {
+            let r = (reach + half_diag + c.radius) * (1.0 + 1e-9) + 1e-12;
+            let d = c.center - at;
+            d.x * d.x + d.y * d.y < r * r
+        };
+        self.circles.clear();
+        self.circles
+            .extend(circles.iter().filter(|c| within(c)).copied());
+        self.polygons.clear();
+        self.polygons
+            .extend(polygons.iter().filter(|p| within(&p.bounding_circle())));
+    }
+
+    /// [`foot_collides_any`] over the gathered obstacles: the same answer for a foot
+    /// centred within the gathered reach.
+    pub(crate) fn foot_collides(&self, robot: &RobotConfig, pose: Pose2) -> bool {
+        let (s, c) = pose.theta.sin_cos();
+        let (l, w) = (robot.foot_length, robot.foot_width);
+        self.circles
+            .iter()
+            .any(|o| crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, o))
+            || self.polygons.iter().any(|p| {
+                crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, &p.bounding_circle())
+                    && p.foot_collides_trig(pose, s, c, l, w)
+            })
+    }
+}
+
 fn strip(e: &Error) -> String {
     e.to_string().replace("invalid input: ", "")
 }
@@ -456,6 +513,55 @@ fn strip(e: &Error) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The broad phase answers as the whole scene does, for every foot within its reach,
+    /// on a crowded random field (circles and polygons, touching feet included).
+    #[test]
+    fn near_obstacles_answer_as_the_whole_scene() {
+        use rand::{Rng, SeedableRng};
+        let robot = RobotConfig::default();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let circles: Vec<Circle> = (0..600)
+            .map(|_| {
+                Circle::new(
+                    rng.random_range(-2.0..2.0),
+                    rng.random_range(-2.0..2.0),
+                    rng.random_range(0.0..0.06),
+                )
+            })
+            .collect();
+        let polygons: Vec<ConvexPolygon> = (0..40)
+            .map(|_| {
+                let (x, y) = (rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+                ConvexPolygon::from_box(x, y, x + rng.random_range(0.01..0.3), y + 0.02).unwrap()
+            })
+            .collect();
+        let mut near = Near::default();
+        let (mut hits, mut kept) = (0, 0);
+        for _ in 0..300 {
+            let at = Vec2::new(rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5));
+            let reach = rng.random_range(0.0..0.3);
+            near.gather(&robot, &circles, &polygons, at, reach);
+            kept += near.circles.len() + near.polygons.len();
+            for _ in 0..50 {
+                let (r, a) = (
+                    reach * rng.random::<f64>().sqrt(),
+                    rng.random_range(-3.2f64..3.2),
+                );
+                let pose = Pose2::new(
+                    at.x + r * a.cos(),
+                    at.y + r * a.sin(),
+                    rng.random_range(-3.2..3.2),
+                );
+                let whole = foot_collides_any(&robot, pose, &circles, &polygons);
+                assert_eq!(near.foot_collides(&robot, pose), whole, "{pose:?}");
+                hits += usize::from(whole);
+            }
+        }
+        // Both answers occur, and the broad phase keeps a small share of the scene.
+        assert!(hits > 1000 && hits < 14000, "{hits}");
+        assert!(kept < 300 * 640 / 10, "{kept}");
+    }
 
     fn demo() -> Scene {
         let mut s = Scene::new(

@@ -411,10 +411,7 @@ impl Planner {
                 cands.push((f, r, "guided-rollout"));
             }
         }
-        // The plain roll-out runs to its end whatever the clock says (at most `cap0`
-        // actor steps, a fraction of a millisecond): a CPU-starved call still answers the
-        // paper's roll-out, never a prefix cut by the deadline.
-        let (f, r) = self.guided_rollout(&req, None, 0.0, cap0, None, None);
+        let (f, r) = self.guided_rollout(&req, None, 0.0, cap0, first_deadline, None);
         cands.push((f, r, "rollout"));
         if !blocked {
             // A clear way: roll-outs towards carrots on it too, each facing along the
@@ -788,8 +785,16 @@ impl Planner {
         let mut reached =
             self.is_reached(&self.observe_all(cur, req.target, &req.obstacles, &req.polygons));
         let mut final_leg = path.is_none();
+        // The clock is read every 16 steps (a step costs a few µs), every step in a
+        // crowded scene (each guarded step tests every obstacle: a 16-step chunk among
+        // 4 096 pebbles took tens of ms, and overran the first-plan cap several times).
+        let every = if req.obstacles.len() + req.polygons.len() > 16 {
+            1
+        } else {
+            16
+        };
         while !reached && footsteps.len() <= cap {
-            if footsteps.len() % 16 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+            if footsteps.len() % every == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
                 break;
             }
             let goal = if final_leg {

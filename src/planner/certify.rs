@@ -206,9 +206,17 @@ impl Subdivision {
     ) -> Proof {
         let mut stopped = false;
         let mut new = 0;
+        // The clock every 1 024 boxes; every box in a crowded scene, where a box tests
+        // every obstacle (1 024 of them among 4 096 pebbles took tens of ms).
+        let every = if scene.obstacle_count() > crate::scene::Near::WORTH_IT {
+            1
+        } else {
+            1024
+        };
         while new < max_witnesses && !self.queue.is_empty() {
             if self.boxes >= max_boxes
-                || (self.boxes % 1024 == 1023 && deadline.is_some_and(|d| Instant::now() >= d))
+                || (self.boxes % every == every - 1
+                    && deadline.is_some_and(|d| Instant::now() >= d))
             {
                 stopped = true;
                 break;

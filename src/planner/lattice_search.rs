@@ -194,6 +194,13 @@ impl Planner {
             out.reverse();
             out
         };
+        // An expansion tests 125 successors against every obstacle: in a crowded scene
+        // only against those within a step's reach (`Near`), and the clock is read at
+        // every expansion (256 of them among 4 096 pebbles took a quarter of a second).
+        let crowded = scene.obstacle_count() > crate::scene::Near::WORTH_IT;
+        let check_every = if crowded { 1 } else { 256 };
+        let mut near = crate::scene::Near::default();
+        let mut placed: Vec<Pose2> = Vec::with_capacity(steps.len());
         let mut expansions = 0;
         while let Some(Reverse((_, k))) = heap.pop() {
             let (foot, pose, g) = {
@@ -207,7 +214,7 @@ impl Planner {
             if expansions > MAX_EXPANSIONS {
                 return (None, LatticeEnd::Capped);
             }
-            if expansions % 256 == 0 && time.is_some_and(|t| t0.elapsed() >= t) {
+            if expansions % check_every == 0 && time.is_some_and(|t| t0.elapsed() >= t) {
                 return (None, LatticeEnd::OutOfTime);
             }
             if g as usize >= max_steps {
@@ -243,13 +250,30 @@ impl Planner {
                 }
             }
             let (s, c) = pose.theta.sin_cos();
-            for d in steps_of(foot) {
-                let p = sim::place_foot(robot, pose, s, c, foot, *d);
+            placed.clear();
+            placed.extend(
+                steps_of(foot)
+                    .iter()
+                    .map(|d| sim::place_foot(robot, pose, s, c, foot, *d)),
+            );
+            if crowded {
+                let at = pose.position();
+                let reach = placed
+                    .iter()
+                    .map(|p| (p.position() - at).norm())
+                    .fold(0.0, Real::max);
+                near.gather(robot, &scene.circles, &scene.polygons, at, reach);
+            }
+            for &p in &placed {
                 let f = foot.other();
                 if !in_box(p)
                     || g as usize + 1 + bound.steps((f, p), target) > max_steps
                     || closed.contains(&key(f, p))
-                    || foot_collides_any(robot, p, &scene.circles, &scene.polygons)
+                    || if crowded {
+                        near.foot_collides(robot, p)
+                    } else {
+                        foot_collides_any(robot, p, &scene.circles, &scene.polygons)
+                    }
                 {
                     continue;
                 }
