@@ -535,6 +535,29 @@ mod checksum_tests {
         assert!(Model::from_bytes(&tensors, &meta.to_string()).is_ok());
     }
 
+    /// Every shipped model (the embedded ones too) carries its weights' checksum, and it
+    /// matches: a model folder replaced by hand without one would load unchecked.
+    #[test]
+    fn shipped_models_carry_a_matching_checksum() {
+        for d in [
+            "models/default",
+            "models/clutter",
+            "models/nao-like",
+            "models/nao-like/assistant",
+        ] {
+            let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(d);
+            let json = std::fs::read_to_string(dir.join("model.json")).unwrap();
+            let meta: serde_json::Value = serde_json::from_str(&json).unwrap();
+            let want = meta["tensors_checksum"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{d}"));
+            let tensors = std::fs::read(dir.join("model.safetensors")).unwrap();
+            assert_eq!(tensors_checksum(&tensors), want, "{d}");
+            Model::load(&dir).unwrap();
+        }
+        assert!(Model::embedded().is_ok());
+    }
+
     /// Loading takes every calibration `calibrate` can write (its fit is clamped into the
     /// same range) and refuses a corrupt one.
     #[test]
