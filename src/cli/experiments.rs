@@ -613,6 +613,13 @@ fn table1_markdown(
     s.push_str(&row("FootstepNet mean time [ms]", &|c| {
         fmt(c.footstepnet_mean_time_ms, 2)
     }));
+    s.push_str(
+        "\nMeans, SDs and \"fewer steps\" are over the episodes both planners solved \
+         (\"–\": no such episode); \"equal or better\" counts every episode, a failure of \
+         ARA* alone counting for FootstepNet and one of FootstepNet alone against it. \
+         \"Better ARA*\" takes, episode by episode, the fewer steps of sets A and B. Times \
+         are per plan.\n",
+    );
     s
 }
 
