@@ -3,6 +3,13 @@
 #ifndef FOOTSTEPNET_H
 #define FOOTSTEPNET_H
 
+// The version of this header (and of the library it was generated with; fsn_version()
+// returns the library's at run time).
+#define FSN_VERSION "0.1.0"
+#define FSN_VERSION_MAJOR 0
+#define FSN_VERSION_MINOR 1
+#define FSN_VERSION_PATCH 0
+
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stddef.h>
@@ -15,24 +22,26 @@
 // Most vertices of one polygon.
 #define FSN_MAX_POLYGON_VERTICES 256
 
-// Most candidate targets of one [`fsn_forecast`] call.
+// Most candidate targets of one fsn_forecast() call.
 #define FSN_MAX_TARGETS 16777216
 
-// Poses and obstacle coordinates must be within ±this many metres (headings within
-// ±1000 rad).
+// Poses and obstacle coordinates must be within +/-this many metres (headings within
+// +/-1000 rad).
 #define FSN_MAX_COORDINATE 10000.0
 
-// [`FsnFootstep::foot`] of the left foot.
+// FsnFootstep.foot of the left foot.
 #define FSN_FOOT_LEFT 0
 
-// [`FsnFootstep::foot`] of the right foot.
+// FsnFootstep.foot of the right foot.
 #define FSN_FOOT_RIGHT 1
 
-// [`FsnAnytimeOptions::budget_kind`]: stop after `budget_ms` of wall-clock time.
+// FsnAnytimeOptions.budget_kind: stop after `budget_ms` of wall-clock time.
 #define FSN_BUDGET_TIME 0
 
-// [`FsnAnytimeOptions::budget_kind`]: stop after `budget_rounds` improvement rounds,
-// whatever the time (the same plan on every machine).
+// FsnAnytimeOptions.budget_kind: stop after `budget_rounds` improvement rounds,
+// whatever the time (the same plan on every machine). For tests and offline work, not
+// a control loop: no clock bounds the call, so where no roll-out finds a plan the
+// lattice search runs to its 400 000-expansion cap (seconds, hundreds of MB).
 #define FSN_BUDGET_ROUNDS 1
 
 // What a call returned.
@@ -55,7 +64,7 @@ typedef enum {
   FSN_STATUS_PANIC = 6,
 } FsnStatus;
 
-// How [`fsn_forecast_scene`] made its forecast.
+// How fsn_forecast_scene() made its forecast.
 typedef enum {
   // The critic's value (the paper's forecast): the scene has at most one circle, no
   // polygon, and the target is within the training scenes' distance.
@@ -74,8 +83,9 @@ typedef enum {
 // A trained model (opaque).
 typedef struct FsnModel FsnModel;
 
-// A planner: the model's actor and critic ready for inference (opaque; not for
-// concurrent use — make one per thread).
+// A planner: the model's actor and critic ready for inference (opaque). It may move
+// from one thread to another but must never be used by two at once: make one per
+// thread (models and scenes likewise; a model may be freed once its planners exist).
 typedef struct FsnPlanner FsnPlanner;
 
 // A planning scene (opaque): the support foot, the target, circles and convex polygons.
@@ -83,7 +93,7 @@ typedef struct FsnPlanner FsnPlanner;
 // an obstacle, target out of reach) when it is planned in.
 typedef struct FsnScene FsnScene;
 
-// Options of [`fsn_plan`]; [`fsn_plan_options_default`] gives the CLI's
+// Options of fsn_plan(); fsn_plan_options_default() gives the CLI's
 // (`footstepnet plan`) defaults.
 typedef struct {
   // Plan only this many footsteps (the on-line horizon); 0: until the target.
@@ -108,7 +118,7 @@ typedef struct {
   double y;
   // Heading, rad.
   double theta;
-  // [`FSN_FOOT_LEFT`] (0) or [`FSN_FOOT_RIGHT`] (1).
+  // FSN_FOOT_LEFT (0) or FSN_FOOT_RIGHT (1).
   int32_t foot;
 } FsnFootstep;
 
@@ -122,18 +132,18 @@ typedef struct {
   double radius;
 } FsnCircle;
 
-// The outcome of [`fsn_plan`].
+// The outcome of fsn_plan().
 typedef struct {
   // Footsteps in the plan, the start support foot first (written to the buffer when
-  // it fits; otherwise the size needed, with [`FsnStatus::BufferTooSmall`]).
+  // it fits; otherwise the size needed, with FSN_STATUS_BUFFER_TOO_SMALL).
   size_t n_footsteps;
-  // Steps (`n_footsteps − 1`).
+  // Steps (`n_footsteps - 1`).
   size_t steps;
   // The target foot is on the target.
   bool reached;
   // Every step feasible and collision-free (and reached, for a full roll-out).
   bool valid;
-  // Problems found by the check ([`fsn_planner_problem`] reads them).
+  // Problems found by the check (fsn_planner_problem() reads them).
   size_t n_problems;
 } FsnPlanResult;
 
@@ -145,16 +155,16 @@ typedef struct {
   double y;
 } FsnPoint;
 
-// Options of [`fsn_plan_anytime`]; [`fsn_anytime_options_default`] gives the CLI's
+// Options of fsn_plan_anytime(); fsn_anytime_options_default() gives the CLI's
 // (`footstepnet plan`) defaults.
 typedef struct {
-  // [`FSN_BUDGET_TIME`] (default) or [`FSN_BUDGET_ROUNDS`].
+  // FSN_BUDGET_TIME (default) or FSN_BUDGET_ROUNDS.
   int32_t budget_kind;
   // Time budget, ms, in (0, 600000] (default 6); read when `budget_kind` is
-  // [`FSN_BUDGET_TIME`]. Until it has a first valid plan the planner may run up to 30
+  // FSN_BUDGET_TIME. Until it has a first valid plan the planner may run up to 30
   // budgets.
   double budget_ms;
-  // Improvement rounds (default 20); read when `budget_kind` is [`FSN_BUDGET_ROUNDS`].
+  // Improvement rounds (default 20); read when `budget_kind` is FSN_BUDGET_ROUNDS.
   uint32_t budget_rounds;
   // Rounds without a shorter plan after which the planner stops early (default 6).
   uint32_t patience;
@@ -166,26 +176,29 @@ typedef struct {
   bool allow_start_in_obstacle;
 } FsnAnytimeOptions;
 
-// The outcome of [`fsn_plan_anytime`].
+// The outcome of fsn_plan_anytime().
 typedef struct {
   // Footsteps in the plan, the start support foot first (written to the buffer when
-  // it fits; otherwise the size needed, with [`FsnStatus::BufferTooSmall`]).
+  // it fits; otherwise the size needed, with FSN_STATUS_BUFFER_TOO_SMALL).
   size_t n_footsteps;
-  // Steps (`n_footsteps − 1`).
+  // Steps (`n_footsteps - 1`).
   size_t steps;
   // The target foot is on the target.
   bool reached;
   // Reached, every step feasible and every footstep clear of every obstacle. When no
   // plan is valid, the footsteps are the best invalid attempt.
   bool valid;
-  // Problems found by the check ([`fsn_planner_problem`] reads them).
+  // Problems found by the check (fsn_planner_problem() reads them).
   size_t n_problems;
-  // Which method produced the plan (`rollout`, `guided-rollout`, `perturbed-rollout`,
-  // `assistant-rollout`, `lattice-search`, with `+shortened` when the optimizer
-  // shortened it): a NUL-terminated string owned by the planner, valid until its next
-  // plan or its free.
+  // Which method produced the plan: `rollout`, `guided-rollout`, `perturbed-rollout`,
+  // `assistant-rollout`, `body-guided-rollout` or `lattice-search`, followed by
+  // `+completed` (finished by the solver), `+funnel` (joined to the target's funnel),
+  // `+tails` (its rest re-planned from its own footsteps) and `+shortened` (shortened
+  // by the optimizer) as they apply;
+  // `none` when no plan is valid. A NUL-terminated string owned by the planner, valid
+  // until its next plan or its free.
   const char *source;
-  // When the first valid plan was found, ms after the call began; −1 for none.
+  // When the first valid plan was found, ms after the call began; -1 for none.
   double first_valid_ms;
   // Time spent, ms.
   double elapsed_ms;
@@ -196,7 +209,7 @@ typedef struct {
   bool exhausted;
 } FsnAnytimeResult;
 
-// The outcome of [`fsn_forecast_scene`].
+// The outcome of fsn_forecast_scene().
 typedef struct {
   // Estimated steps (`INFINITY` when the planner found no way within its budget).
   double steps;
@@ -210,14 +223,17 @@ typedef struct {
 extern "C" {
 #endif // __cplusplus
 
-// The message of the last failed call on this thread ("" after a success). The pointer
-// stays valid until the next footstepnet call on this thread.
+// The message of the last failed call on this thread. Every call that returns an
+// `FsnStatus` sets it ("" after a success); the `_free` functions and the calls that
+// return a value (`fsn_version`, the `_default` options) leave it alone, so a message can
+// be read after freeing what the failed call used. The pointer stays valid until the
+// next footstepnet call on this thread.
 const char *fsn_last_error(void);
 
 // The library's version, a static string.
 const char *fsn_version(void);
 
-// Loads the embedded default model into `*out` (free it with [`fsn_model_free`]).
+// Loads the embedded default model into `*out` (free it with fsn_model_free()).
 //
 // # Safety
 // `out` must be a valid pointer to write to.
@@ -251,7 +267,7 @@ FsnStatus fsn_planner_new(const FsnModel *model, FsnPlanner **out);
 FsnStatus fsn_planner_new_default(FsnPlanner **out);
 
 // Gives the planner a second model (e.g. one loaded from `models/clutter`, which sees
-// the three nearest obstacles) whose roll-outs [`fsn_plan_anytime`] adds as candidates
+// the three nearest obstacles) whose roll-outs fsn_plan_anytime() adds as candidates
 // where the way is blocked; it replaces any assistant the planner had. The model may be
 // freed afterwards.
 //
@@ -272,9 +288,9 @@ FsnPlanOptions fsn_plan_options_default(void);
 // Plans from the support foot `start` to place `target.foot` on `target`, around
 // `n_obstacles` circles, writing up to `capacity` footsteps into `footsteps` (the start
 // first) and the outcome into `*result`. `options` NULL means
-// [`fsn_plan_options_default`]. Not reaching the target is not an error: see
-// `result->valid` and [`fsn_planner_problem`]. When the plan does not fit,
-// returns [`FsnStatus::BufferTooSmall`] with `result->n_footsteps` the size needed.
+// fsn_plan_options_default(). Not reaching the target is not an error: see
+// `result->valid` and fsn_planner_problem(). When the plan does not fit,
+// returns FSN_STATUS_BUFFER_TOO_SMALL with `result->n_footsteps` the size needed.
 //
 // # Safety
 // `planner` must be live; `obstacles` must hold `n_obstacles` circles (or be NULL with
@@ -290,7 +306,7 @@ FsnStatus fsn_plan(FsnPlanner *planner,
                    size_t capacity,
                    FsnPlanResult *result);
 
-// [`fsn_plan`] in a scene (circles and polygons): the roll-out planner from the scene's
+// fsn_plan() in a scene (circles and polygons): the roll-out planner from the scene's
 // start to its target, with the same options, buffer and result.
 //
 // # Safety
@@ -315,12 +331,12 @@ const char *fsn_planner_problem(const FsnPlanner *planner, size_t index);
 // `steps[i]` (and `q[i]`, the critic's raw value, when `q` is not NULL) and, when `best`
 // is not NULL, the index of the fewest finite steps (`SIZE_MAX` when there is none).
 // The input is checked as a scene's: poses and circles finite and within
-// ±[`FSN_MAX_COORDINATE`] m, at most [`FSN_MAX_OBSTACLES`] circles, the start foot
-// clear of them ([`FsnStatus::InvalidInput`] naming what is wrong). A target no foot
+// +/-FSN_MAX_COORDINATE m, at most FSN_MAX_OBSTACLES circles, the start foot
+// clear of them (FSN_STATUS_INVALID_INPUT naming what is wrong). A target no foot
 // can stand on (so deep in a circle that no pose within the tolerance is clear) or that
 // no plan of at most 200 steps can reach (a proven bound) gets `steps[i] = INFINITY`
 // and `q[i] = NAN`, never the critic's extrapolation. The critic sees the nearest circle only: for scenes with
-// several obstacles or polygons use [`fsn_forecast_scene`], which says which method
+// several obstacles or polygons use fsn_forecast_scene(), which says which method
 // it used.
 //
 // # Safety
@@ -336,14 +352,14 @@ FsnStatus fsn_forecast(FsnPlanner *planner,
                        double *q,
                        size_t *best);
 
-// A scene without obstacles into `*out` (free it with [`fsn_scene_free`]): the support
+// A scene without obstacles into `*out` (free it with fsn_scene_free()): the support
 // foot `start` and the foot `target.foot` to place on `target`.
 //
 // # Safety
 // `out` must be a valid pointer to write to.
 FsnStatus fsn_scene_new(FsnFootstep start, FsnFootstep target, FsnScene **out);
 
-// A scene from the scene file's JSON text (format: `footstepnet::scene`, README
+// A scene from the scene file's JSON text (format: the README's section
 // "Scenes") into `*out`.
 //
 // # Safety
@@ -351,7 +367,7 @@ FsnStatus fsn_scene_new(FsnFootstep start, FsnFootstep target, FsnScene **out);
 FsnStatus fsn_scene_from_json(const char *json, FsnScene **out);
 
 // Writes the scene file's JSON text, NUL-terminated, into `buf` (`capacity` bytes) and
-// its length without the NUL into `*len`; [`FsnStatus::BufferTooSmall`] (with `*len`
+// its length without the NUL into `*len`; FSN_STATUS_BUFFER_TOO_SMALL (with `*len`
 // written) when `capacity < *len + 1` (NULL with 0 to query the size).
 //
 // # Safety
@@ -378,7 +394,7 @@ FsnStatus fsn_scene_set_start(FsnScene *scene, FsnFootstep start);
 // `scene` must be live and not used by another thread meanwhile.
 FsnStatus fsn_scene_set_target(FsnScene *scene, FsnFootstep target);
 
-// Adds a circular obstacle (finite, radius >= 0, within ±10 km); the scene is unchanged
+// Adds a circular obstacle (finite, radius >= 0, within +/-10 km); the scene is unchanged
 // on error, whose message names the circle by its index.
 //
 // # Safety
@@ -394,7 +410,7 @@ FsnStatus fsn_scene_add_circles(FsnScene *scene, const FsnCircle *circles, size_
 
 // Adds a convex polygon from its `n` vertices (3 to the library's maximum, in either
 // orientation). A non-convex, self-crossing or degenerate outline (repeated or collinear
-// vertices, area below 1 mm²) or a non-finite vertex is [`FsnStatus::InvalidInput`], the
+// vertices, area below 1 mm^2) or a non-finite vertex is FSN_STATUS_INVALID_INPUT, the
 // message naming the polygon by its index and what is wrong; the scene is then unchanged.
 //
 // # Safety
@@ -415,17 +431,17 @@ FsnStatus fsn_scene_clear_obstacles(FsnScene *scene);
 FsnStatus fsn_scene_obstacle_counts(const FsnScene *scene, size_t *n_circles, size_t *n_polygons);
 
 // The CLI's anytime options: a 6 ms time budget (or, with `budget_kind` set to
-// [`FSN_BUDGET_ROUNDS`], 20 rounds), patience 6, seed 0, 200-step cap.
+// FSN_BUDGET_ROUNDS, 20 rounds), patience 6, seed 0, 200-step cap.
 FsnAnytimeOptions fsn_anytime_options_default(void);
 
 // The anytime planner in `scene`: writes up to `capacity` footsteps into `footsteps`
 // (the start first) and the outcome into `*result`. `options` NULL means
-// [`fsn_anytime_options_default`]. No valid plan is not an error: see `result->valid`,
-// `result->exhausted` and [`fsn_planner_problem`]. When the plan does not fit, returns
-// [`FsnStatus::BufferTooSmall`] with `result` written (`n_footsteps` the size needed);
-// planning again with a larger buffer and [`FSN_BUDGET_ROUNDS`] gives the same plan
+// fsn_anytime_options_default(). No valid plan is not an error: see `result->valid`,
+// `result->exhausted` and fsn_planner_problem(). When the plan does not fit, returns
+// FSN_STATUS_BUFFER_TOO_SMALL with `result` written (`n_footsteps` the size needed);
+// planning again with a larger buffer and FSN_BUDGET_ROUNDS gives the same plan
 // (with a time budget it may differ). A bad scene (start or target inside an obstacle,
-// target beyond `max_steps`) or option is [`FsnStatus::InvalidInput`].
+// target beyond `max_steps`) or option is FSN_STATUS_INVALID_INPUT.
 //
 // # Safety
 // `planner` and `scene` must be live (the planner used by this thread only);

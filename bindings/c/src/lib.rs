@@ -21,6 +21,10 @@
 //! planner hands out ([`fsn_planner_problem`], [`FsnAnytimeResult::source`]) live in the
 //! planner until its next plan.
 //!
+//! On failure a handle's out-pointer (`*out`) is left as it was, and results and
+//! buffers are written only on success, except that [`FsnStatus::BufferTooSmall`] writes
+//! the sizes needed.
+//!
 //! Units: metres and radians. Feet: [`FSN_FOOT_LEFT`] = 0, [`FSN_FOOT_RIGHT`] = 1.
 
 #![allow(unsafe_code)]
@@ -155,7 +159,9 @@ pub struct FsnPlanResult {
 /// [`FsnAnytimeOptions::budget_kind`]: stop after `budget_ms` of wall-clock time.
 pub const FSN_BUDGET_TIME: i32 = 0;
 /// [`FsnAnytimeOptions::budget_kind`]: stop after `budget_rounds` improvement rounds,
-/// whatever the time (the same plan on every machine).
+/// whatever the time (the same plan on every machine). For tests and offline work, not
+/// a control loop: no clock bounds the call, so where no roll-out finds a plan the
+/// lattice search runs to its 400 000-expansion cap (seconds, hundreds of MB).
 pub const FSN_BUDGET_ROUNDS: i32 = 1;
 
 /// Options of [`fsn_plan_anytime`]; [`fsn_anytime_options_default`] gives the CLI's
@@ -197,10 +203,13 @@ pub struct FsnAnytimeResult {
     pub valid: bool,
     /// Problems found by the check ([`fsn_planner_problem`] reads them).
     pub n_problems: usize,
-    /// Which method produced the plan (`rollout`, `guided-rollout`, `perturbed-rollout`,
-    /// `assistant-rollout`, `lattice-search`, with `+shortened` when the optimizer
-    /// shortened it): a NUL-terminated string owned by the planner, valid until its next
-    /// plan or its free.
+    /// Which method produced the plan: `rollout`, `guided-rollout`, `perturbed-rollout`,
+    /// `assistant-rollout`, `body-guided-rollout` or `lattice-search`, followed by
+    /// `+completed` (finished by the solver), `+funnel` (joined to the target's funnel),
+    /// `+tails` (its rest re-planned from its own footsteps) and `+shortened` (shortened
+    /// by the optimizer) as they apply;
+    /// `none` when no plan is valid. A NUL-terminated string owned by the planner, valid
+    /// until its next plan or its free.
     pub source: *const c_char,
     /// When the first valid plan was found, ms after the call began; −1 for none.
     pub first_valid_ms: f64,
@@ -257,8 +266,9 @@ pub struct FsnModel {
     assistant: Option<Model>,
 }
 
-/// A planner: the model's actor and critic ready for inference (opaque; not for
-/// concurrent use — make one per thread).
+/// A planner: the model's actor and critic ready for inference (opaque). It may move
+/// from one thread to another but must never be used by two at once: make one per
+/// thread (models and scenes likewise; a model may be freed once its planners exist).
 pub struct FsnPlanner {
     inner: Planner,
     problems: Vec<CString>,
@@ -463,8 +473,11 @@ fn circles(c: &[FsnCircle]) -> Vec<Circle> {
     c.iter().map(|o| Circle::new(o.x, o.y, o.radius)).collect()
 }
 
-/// The message of the last failed call on this thread ("" after a success). The pointer
-/// stays valid until the next footstepnet call on this thread.
+/// The message of the last failed call on this thread. Every call that returns an
+/// `FsnStatus` sets it ("" after a success); the `_free` functions and the calls that
+/// return a value (`fsn_version`, the `_default` options) leave it alone, so a message can
+/// be read after freeing what the failed call used. The pointer stays valid until the
+/// next footstepnet call on this thread.
 #[no_mangle]
 pub extern "C" fn fsn_last_error() -> *const c_char {
     ffi_boundary!(or c"footstepnet: the error message is unavailable".as_ptr(); {
@@ -534,12 +547,12 @@ pub unsafe extern "C" fn fsn_model_load(dir: *const c_char, out: *mut *mut FsnMo
 /// # Safety
 /// `p` must be NULL or come from `Box::into_raw` here, and not be used after.
 unsafe fn free_handle<T>(p: *mut T) {
-    let _ = ffi_boundary!({
+    // The `or` form: a free leaves the last error message alone.
+    ffi_boundary!(or (); {
         if !p.is_null() {
             // SAFETY: created by Box::into_raw in this crate (the caller's contract).
             drop(unsafe { Box::from_raw(p) });
         }
-        Ok(())
     });
 }
 
@@ -902,7 +915,7 @@ pub unsafe extern "C" fn fsn_scene_new(
     })
 }
 
-/// A scene from the scene file's JSON text (format: `footstepnet::scene`, README
+/// A scene from the scene file's JSON text (format: the README's section
 /// "Scenes") into `*out`.
 ///
 /// # Safety

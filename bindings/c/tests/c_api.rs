@@ -31,7 +31,11 @@ fn header_is_up_to_date() {
         .generate()
         .expect("cbindgen parses the crate")
         .write(&mut out);
-    let fresh = String::from_utf8(out).unwrap();
+    let fresh = c_header(&String::from_utf8(out).unwrap());
+    assert!(
+        fresh.is_ascii(),
+        "a character past ASCII is left in the header"
+    );
     let path = dir.join("footstepnet.h");
     if std::env::var_os("FOOTSTEPNET_BLESS").is_some() {
         std::fs::write(&path, &fresh).unwrap();
@@ -40,6 +44,115 @@ fn header_is_up_to_date() {
     assert!(
         checked_in == fresh,
         "bindings/c/footstepnet.h is stale: regenerate it with `FOOTSTEPNET_BLESS=1 cargo test -p footstepnet-c header`"
+    );
+}
+
+/// cbindgen's output made a C header: the version macros after the include guard, the
+/// doc comments' Rust links in C terms (`[`fsn_plan`]` → `fsn_plan()`,
+/// `[`FsnStatus::InvalidInput`]` → `FSN_STATUS_INVALID_INPUT`, `[`FsnFootstep::foot`]`
+/// → `FsnFootstep.foot`), and their few non-ASCII characters in ASCII.
+fn c_header(generated: &str) -> String {
+    let version = env!("CARGO_PKG_VERSION");
+    let mut parts = version.split('.');
+    let mut next = || parts.next().unwrap_or("0");
+    let (major, minor, patch) = (next(), next(), next());
+    let macros = format!(
+        "#define FOOTSTEPNET_H\n\n\
+         // The version of this header (and of the library it was generated with; fsn_version()\n\
+         // returns the library's at run time).\n\
+         #define FSN_VERSION \"{version}\"\n\
+         #define FSN_VERSION_MAJOR {major}\n\
+         #define FSN_VERSION_MINOR {minor}\n\
+         #define FSN_VERSION_PATCH {patch}\n"
+    );
+    let mut s = generated.replacen("#define FOOTSTEPNET_H\n", &macros, 1);
+    // Doc links.
+    let mut out = String::with_capacity(s.len());
+    let mut rest = s.as_str();
+    while let Some(i) = rest.find("[`") {
+        let Some(j) = rest[i + 2..].find("`]") else {
+            break;
+        };
+        out.push_str(&rest[..i]);
+        let name = &rest[i + 2..i + 2 + j];
+        out.push_str(&c_name(name));
+        rest = &rest[i + 2 + j + 2..];
+    }
+    out.push_str(rest);
+    s = out;
+    for (from, to) in [
+        ("±", "+/-"),
+        ("−", "-"),
+        ("—", "--"),
+        ("–", "-"),
+        ("²", "^2"),
+        ("≥", ">="),
+        ("≤", "<="),
+        ("×", "x"),
+        ("°", " deg"),
+        ("…", "..."),
+        ("′", "'"),
+        ("θ", "theta"),
+        ("π", "pi"),
+        ("→", "->"),
+        ("µ", "u"),
+        ("∞", "infinity"),
+    ] {
+        s = s.replace(from, to);
+    }
+    s
+}
+
+/// A Rust doc link's target in C terms.
+fn c_name(name: &str) -> String {
+    fn snake(camel: &str) -> String {
+        let mut o = String::new();
+        for (k, c) in camel.chars().enumerate() {
+            if c.is_ascii_uppercase() && k > 0 {
+                o.push('_');
+            }
+            o.push(c.to_ascii_uppercase());
+        }
+        o
+    }
+    match name.split_once("::") {
+        // An enum's variant: its C constant.
+        Some((ty, v)) if v.starts_with(|c: char| c.is_ascii_uppercase()) => {
+            format!("FSN_{}_{}", snake(ty.trim_start_matches("Fsn")), snake(v))
+        }
+        // A struct's field.
+        Some((ty, f)) => format!("{ty}.{f}"),
+        None if name.starts_with("fsn_") => format!("{name}()"),
+        None => name.to_string(),
+    }
+}
+
+#[test]
+fn doc_links_become_c_names() {
+    assert_eq!(
+        c_name("FsnStatus::BufferTooSmall"),
+        "FSN_STATUS_BUFFER_TOO_SMALL"
+    );
+    assert_eq!(
+        c_name("FsnForecastMethod::Bound"),
+        "FSN_FORECAST_METHOD_BOUND"
+    );
+    assert_eq!(c_name("FsnFootstep::foot"), "FsnFootstep.foot");
+    assert_eq!(c_name("fsn_plan"), "fsn_plan()");
+    assert_eq!(c_name("FSN_MAX_OBSTACLES"), "FSN_MAX_OBSTACLES");
+    let h = c_header(
+        "#define FOOTSTEPNET_H\n// See [`fsn_plan`], ±1 m — [`FsnStatus::InvalidInput`].\n",
+    );
+    assert!(
+        h.contains("// See fsn_plan(), +/-1 m -- FSN_STATUS_INVALID_INPUT.\n"),
+        "{h}"
+    );
+    assert!(
+        h.contains(&format!(
+            "#define FSN_VERSION \"{}\"",
+            env!("CARGO_PKG_VERSION")
+        )),
+        "{h}"
     );
 }
 
@@ -231,6 +344,16 @@ fn statuses_and_messages() {
         assert!(last_error().contains("out is NULL"));
         let dir = c"/nonexistent/model";
         assert_eq!(fsn_model_load(dir.as_ptr(), &raw mut model), FsnStatus::Io);
+        assert!(
+            last_error().contains("/nonexistent/model"),
+            "{}",
+            last_error()
+        );
+        // A free leaves the message of the failed call alone.
+        let mut spare = std::ptr::null_mut();
+        assert_eq!(fsn_model_new_default(&raw mut spare), FsnStatus::Ok);
+        assert_eq!(fsn_model_load(dir.as_ptr(), &raw mut model), FsnStatus::Io);
+        fsn_model_free(spare);
         assert!(
             last_error().contains("/nonexistent/model"),
             "{}",
