@@ -41,7 +41,8 @@
 // FsnAnytimeOptions.budget_kind: stop after `budget_rounds` improvement rounds,
 // whatever the time (the same plan on every machine). For tests and offline work, not
 // a control loop: no clock bounds the call, so where no roll-out finds a plan the
-// lattice search runs to its 400 000-expansion cap (seconds, hundreds of MB).
+// lattice search runs to its 400 000-expansion cap, which can take seconds and much
+// memory.
 #define FSN_BUDGET_ROUNDS 1
 
 // What a call returned.

@@ -161,7 +161,8 @@ pub const FSN_BUDGET_TIME: i32 = 0;
 /// [`FsnAnytimeOptions::budget_kind`]: stop after `budget_rounds` improvement rounds,
 /// whatever the time (the same plan on every machine). For tests and offline work, not
 /// a control loop: no clock bounds the call, so where no roll-out finds a plan the
-/// lattice search runs to its 400 000-expansion cap (seconds, hundreds of MB).
+/// lattice search runs to its 400 000-expansion cap, which can take seconds and much
+/// memory.
 pub const FSN_BUDGET_ROUNDS: i32 = 1;
 
 /// Options of [`fsn_plan_anytime`]; [`fsn_anytime_options_default`] gives the CLI's
