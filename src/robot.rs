@@ -104,6 +104,24 @@ impl RobotConfig {
         }
         crate::error::check_non_negative("robot.feet_clearance", self.feet_clearance)?;
         let geometry = StepGeometry::try_new(self)?;
+        // Lateral steps are measured from the neutral stance, `feet_spacing` apart: an
+        // inward limit past it puts the swing foot's centre beyond the support foot's,
+        // legs crossed, which no biped's walk does.
+        let inward = -geometry.bounds().0[1];
+        if inward > self.feet_spacing {
+            let field = match &self.step_set {
+                StepSet::Ellipsoid {} => "robot.max_lateral",
+                StepSet::AsymmetricEllipsoid { .. } => "robot.step_set.max_inward",
+                StepSet::Polytope { .. } => "robot.step_set.halfspaces",
+            };
+            return Err(Error::config(
+                field,
+                format!(
+                    "allows an inward step of {inward} m, more than feet_spacing {} m: the swing foot would cross over the support foot (crossed legs)",
+                    self.feet_spacing
+                ),
+            ));
+        }
         if geometry.self_collides([0.0; 3]) {
             return Err(Error::config(
                 "robot.feet_spacing",
@@ -375,6 +393,34 @@ mod tests {
         let r = RobotConfig::default();
         let c = r.clip_step([-0.08, 0.0, 0.0]);
         assert!((c[0] + 0.03).abs() < 1e-12, "{c:?}");
+    }
+
+    /// An inward limit past the feet's spacing crosses the legs: refused, naming the
+    /// field of each kind of step set.
+    #[test]
+    fn crossed_legs_are_refused() {
+        let mut r = RobotConfig {
+            max_lateral: 0.2,
+            ..RobotConfig::default()
+        };
+        let e = r.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("robot.max_lateral") && e.contains("crossed legs"),
+            "{e}"
+        );
+        r.max_lateral = 0.04;
+        r.validate().unwrap();
+        r.step_set = StepSet::AsymmetricEllipsoid {
+            max_inward: 0.16,
+            max_toe_in_deg: 10.0,
+        };
+        let e = r.validate().unwrap_err().to_string();
+        assert!(e.contains("max_inward") && e.contains("0.16"), "{e}");
+        r.step_set = StepSet::AsymmetricEllipsoid {
+            max_inward: 0.14,
+            max_toe_in_deg: 10.0,
+        };
+        r.validate().unwrap();
     }
 
     #[test]
