@@ -53,6 +53,11 @@ pub struct TrainConfig {
     ///
     /// [`ObstaclePlacement::AroundStart`]: crate::env::ObstaclePlacement::AroundStart
     pub obstacle: Option<ObstacleConfig>,
+    /// The episodes' time limit in steps, replacing the preset's (`None`: the preset's,
+    /// grown for a robot with shorter forward steps, [`EnvConfig::set_robot`]). Rotation
+    /// limits do not enter that scaling: raise this for a robot that turns much slower
+    /// than Sigmaban's 20° per step.
+    pub max_episode_steps: Option<u32>,
     /// Parallel environments collecting experience.
     pub n_envs: usize,
     /// Total environment steps (the schedules' horizon).
@@ -89,6 +94,7 @@ impl Default for TrainConfig {
             robot: RobotConfig::default(),
             reward: None,
             obstacle: None,
+            max_episode_steps: None,
             n_envs: 1,
             n_timesteps: 10_000_000,
             seed: 0,
@@ -133,6 +139,9 @@ impl TrainConfig {
         }
         if let Some(o) = &self.obstacle {
             e.obstacle = Some(o.clone());
+        }
+        if let Some(m) = self.max_episode_steps {
+            e.max_episode_steps = Some(m);
         }
         Ok(e)
     }
@@ -1025,6 +1034,25 @@ placement = { kind = "between", t = [0.2, 0.8], lateral = 0.3 }
             .to_string()
             .contains("view_obstacles"));
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// `max_episode_steps` replaces the preset's time limit (after the robot's scaling);
+    /// 0 is refused naming it.
+    #[test]
+    fn the_time_limit_can_be_set() {
+        let c: TrainConfig = toml::from_str("max_episode_steps = 500").unwrap();
+        assert_eq!(c.env_config().unwrap().max_episode_steps, Some(500));
+        let preset = TrainConfig::default()
+            .env_config()
+            .unwrap()
+            .max_episode_steps;
+        assert!(preset.is_some_and(|m| m < 500), "{preset:?}");
+        let e = toml::from_str::<TrainConfig>("max_episode_steps = 0")
+            .unwrap()
+            .validate()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("max_episode_steps"), "{e}");
     }
 
     /// Starting from the paper's model widened to three obstacles gives exactly its
