@@ -391,6 +391,10 @@ impl Shortener<'_> {
         let (fr, mut frows) = self.feas_residuals(&ch, s, soft);
         r.extend(fr);
         let mut cost: Real = r.iter().map(|v| v * v).sum();
+        // The Jacobian, J Jᵀ and the damped system, reused by every iteration (they were
+        // allocated anew each time: most of a plan's 24 MB of allocations).
+        let (mut jac, mut jjt, mut a): (Vec<Real>, Vec<Real>, Vec<Real>) =
+            (Vec::new(), Vec::new(), Vec::new());
         for _ in 0..self.iterations {
             // Not soft: `ch` is projected already (above, and each accepted trial).
             let accepted = if soft {
@@ -406,7 +410,8 @@ impl Shortener<'_> {
             }
             let m = r.len();
             // Jacobian rows over the 3n scaled variables.
-            let mut jac = vec![0.0; m * 3 * n];
+            jac.clear();
+            jac.resize(m * 3 * n, 0.0);
             let (sd, sa) = self.goal_scale();
             let last = poses[n].1;
             for j in 1..=n {
@@ -450,7 +455,8 @@ impl Shortener<'_> {
                     3 * j..3 * j + 3
                 }
             };
-            let mut jjt = vec![0.0; m * m];
+            jjt.clear();
+            jjt.resize(m * m, 0.0);
             for p in 0..m {
                 for q in p..m {
                     if p >= dense && q > p {
@@ -467,7 +473,8 @@ impl Shortener<'_> {
             }
             let mut improved = false;
             for _ in 0..6 {
-                let mut a = jjt.clone();
+                a.clear();
+                a.extend_from_slice(&jjt);
                 for p in 0..m {
                     a[p * m + p] += lambda;
                 }
