@@ -730,6 +730,10 @@ pub fn nearest(pose: Pose2, obstacles: &[Circle]) -> Option<&Circle> {
     // the best distance plus its radius cannot be nearer: skipped before its `hypot`
     // (the margin, 1e-12 relative, dwarfs the rounding of either side, so the answer is
     // the one the plain loop gives; among 4 096 pebbles the hypots were 45 % of a plan).
+    if obstacles.len() <= 1 {
+        // The paper's scenes: no distance needed (the environment's hot path).
+        return obstacles.first();
+    }
     let p = pose.position();
     let mut best: Option<(Real, &Circle)> = None;
     for o in obstacles {
