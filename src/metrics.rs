@@ -56,8 +56,9 @@ impl EvalReport {
     /// rate is below [`FIT_SUCCESS_RATE`]; `None` for a fit model.
     #[must_use]
     pub fn unfit_warning(&self) -> Option<String> {
-        // `!(x >= t)`: a NaN rate (no episode) warns too.
-        (!(self.success_rate >= FIT_SUCCESS_RATE)).then(|| {
+        // A NaN rate (no episode) warns too.
+        let fit = self.success_rate.is_finite() && self.success_rate >= FIT_SUCCESS_RATE;
+        (!fit).then(|| {
             format!(
                 "warning: the model reaches only {:.1} % of its evaluation targets (under {:.0} %): \
                  it is not fit to plan with; train longer (--resume with a larger --steps) or check \

@@ -904,10 +904,8 @@ mod tests {
                     rng.random_range(-1.2..1.2),
                     0.0,
                 );
-                let got = nearest(pose, &obs).map(|c| {
-                    (c as *const Circle as usize - obs.as_ptr() as usize)
-                        / std::mem::size_of::<Circle>()
-                });
+                let got = nearest(pose, &obs)
+                    .map(|c| obs.iter().position(|o| std::ptr::eq(o, c)).unwrap());
                 assert_eq!(got, plain(pose, &obs), "n {n} pose {pose:?}");
             }
         }

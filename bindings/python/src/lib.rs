@@ -998,7 +998,7 @@ impl PyPlanner {
             };
             Ok(Self {
                 inner,
-                model: model.map(|m| m.into()),
+                model: model.map(Into::into),
             })
         })
     }
