@@ -39,6 +39,10 @@ pub const MAX_COORDINATE: Real = crate::geom::MAX_COORDINATE;
 /// Most obstacles (circles and polygons together) in one scene.
 pub const MAX_OBSTACLES: usize = 4096;
 
+/// Largest clearance [`Scene::inflated`] takes, m: a margin, not a way to grow
+/// obstacles without bound (radii stay within the circles' own limit).
+pub const MAX_CLEARANCE: Real = 1.0;
+
 /// A planning problem.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
@@ -125,6 +129,39 @@ impl Scene {
             )));
         }
         Ok(())
+    }
+
+    /// The scene with every obstacle grown by `clearance` metres (circles' radii, and
+    /// polygons' edges moved out: [`ConvexPolygon::inflated`]): a plan valid in it keeps
+    /// every footstep at least `clearance` from every obstacle of this one (a safety
+    /// margin for a robot whose steps land a little off). The start and the target are
+    /// unchanged; they may then overlap a grown obstacle, which planning reports.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a clearance outside `[0, MAX_CLEARANCE]` or not finite.
+    pub fn inflated(&self, clearance: Real) -> Result<Self> {
+        if !(clearance.is_finite() && (0.0..=MAX_CLEARANCE).contains(&clearance)) {
+            return Err(Error::InvalidInput(format!(
+                "the clearance must be within 0..={MAX_CLEARANCE} m, got {clearance}"
+            )));
+        }
+        Ok(Self {
+            start: self.start,
+            target: self.target,
+            circles: self
+                .circles
+                .iter()
+                .map(|c| Circle {
+                    center: c.center,
+                    radius: c.radius + clearance,
+                })
+                .collect(),
+            polygons: self
+                .polygons
+                .iter()
+                .map(|p| p.inflated(clearance))
+                .collect::<Result<_>>()?,
+        })
     }
 
     /// Number of obstacles of both kinds.
@@ -561,6 +598,50 @@ mod tests {
         // Both answers occur, and the broad phase keeps a small share of the scene.
         assert!(hits > 1000 && hits < 14000, "{hits}");
         assert!(kept < 300 * 640 / 10, "{kept}");
+    }
+
+    /// An inflated scene's valid footsteps keep the clearance to the original obstacles;
+    /// bad clearances are errors.
+    #[test]
+    fn inflation_keeps_the_clearance() {
+        use rand::{Rng, SeedableRng};
+        let s = demo();
+        let robot = RobotConfig::default();
+        let c = 0.05;
+        let big = s.inflated(c).unwrap();
+        assert_eq!(big.circles[0].radius, s.circles[0].radius + c);
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+        let mut clear = 0;
+        for _ in 0..20000 {
+            let pose = Pose2::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-3.2..3.2),
+            );
+            if foot_collides_any(&robot, pose, &big.circles, &big.polygons) {
+                continue;
+            }
+            clear += 1;
+            // Clear of the grown obstacles is `c` from the original ones: the foot moved
+            // by less than `c` in any direction still misses them.
+            for k in 0..8 {
+                let a = k as Real * std::f64::consts::FRAC_PI_4;
+                let p = Pose2::new(
+                    pose.x + 0.999 * c * a.cos(),
+                    pose.y + 0.999 * c * a.sin(),
+                    pose.theta,
+                );
+                assert!(
+                    !foot_collides_any(&robot, p, &s.circles, &s.polygons),
+                    "{p:?}"
+                );
+            }
+        }
+        assert!(clear > 1000, "{clear}");
+        for bad in [-0.01, f64::NAN, 1.5] {
+            let e = s.inflated(bad).unwrap_err().to_string();
+            assert!(e.contains("clearance"), "{e}");
+        }
     }
 
     fn demo() -> Scene {

@@ -493,3 +493,78 @@ fn a_trapped_start_is_proved_by_plan_and_forecast() {
     assert!(v["candidates"][0]["forecast_steps"].is_null());
     assert!(v["best"].is_null());
 }
+
+/// `--clearance M` keeps every footstep of `plan` and `ara` M from every obstacle (the
+/// plan is valid against the obstacles grown by M, checked here with the library's own
+/// check); out-of-range values are exit 2 naming the option.
+#[test]
+fn clearance_keeps_footsteps_away_from_obstacles() {
+    use footstepnet::planner::{check_footsteps, Footstep};
+    use footstepnet::{Circle, ConvexPolygon, Foot, Pose2, RobotConfig};
+    let c = 0.08;
+    let scene = [
+        "--start",
+        "0,0,0",
+        "--target",
+        "1.5,0.1,0",
+        "--obstacle",
+        "0.75,0,0.1",
+        "--polygon",
+        "0.7,0.35,0.8,0.35,0.8,0.9,0.7,0.9",
+        "--clearance",
+        "0.08",
+        "--json",
+    ];
+    let grown_c = [Circle::new(0.75, 0.0, 0.1 + c)];
+    let grown_p = [ConvexPolygon::from_box(0.7 - c, 0.35 - c, 0.8 + c, 0.9 + c).unwrap()];
+    for cmd in [vec!["plan"], vec!["ara", "--time-limit", "1"]] {
+        let mut args = cmd.clone();
+        args.extend(scene);
+        let out = bin().args(&args).output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["valid"], true, "{v}");
+        let footsteps: Vec<Footstep> = v["footsteps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| {
+                let p = f["pose"].as_array().unwrap();
+                let n = |i: usize| p[i].as_f64().unwrap();
+                Footstep {
+                    foot: if f["foot"] == "left" {
+                        Foot::Left
+                    } else {
+                        Foot::Right
+                    },
+                    pose: Pose2::new(n(0), n(1), n(2)),
+                }
+            })
+            .collect();
+        let problems = check_footsteps(&RobotConfig::default(), &footsteps, &grown_c, &grown_p);
+        assert!(problems.is_empty(), "{cmd:?}: {problems:?}");
+    }
+    for bad in ["-0.1", "2", "nan"] {
+        let out = bin()
+            .args([
+                "plan",
+                "--start",
+                "0,0,0",
+                "--target",
+                "1,0,0",
+                "--obstacle",
+                "0.5,0,0.1",
+            ])
+            .args(["--clearance", bad])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("clearance"), "{bad}: {err}");
+    }
+}

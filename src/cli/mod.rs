@@ -85,6 +85,11 @@ pub struct SceneArgs {
     /// model, plans for any robot unless --model is given too).
     #[arg(long)]
     pub robot: Option<PathBuf>,
+    /// Keep every footstep at least M metres from every obstacle: the obstacles are
+    /// grown by M (circles' radii; polygons' edges, their corners to points) before
+    /// planning, and the SVG draws them grown. 0 to 1 m.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub clearance: f64,
 }
 
 pub fn parse_numbers(what: &str, s: &str, n: usize) -> Result<(Vec<f64>, Option<String>)> {
@@ -241,6 +246,18 @@ pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedS
         if !(any_robot && a.model.is_none()) {
             model.check_robot(&robot)?;
         }
+    }
+    if a.clearance != 0.0 {
+        let grown = footstepnet::scene::Scene {
+            start,
+            target: targets[0],
+            circles: obstacles,
+            polygons,
+        }
+        .inflated(a.clearance)
+        .context("--clearance")?;
+        obstacles = grown.circles;
+        polygons = grown.polygons;
     }
     Ok(ParsedScene {
         robot,

@@ -196,6 +196,33 @@ impl ConvexPolygon {
             / 2.0
     }
 
+    /// The polygon with every edge moved outward by `margin` (≥ 0): the convex polygon
+    /// bounded by the edges' offset lines. It holds every point within `margin` of this
+    /// one (the Minkowski sum with a disc, whose rounded corners it completes to points:
+    /// at a corner of interior angle `α` it reaches `margin / sin(α/2)` out, a 90° box
+    /// corner 1.41 × `margin`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a negative or non-finite margin.
+    pub fn inflated(&self, margin: Real) -> Result<Self> {
+        if !(margin.is_finite() && margin >= 0.0) {
+            return Err(Error::InvalidInput(format!(
+                "a polygon's margin must be finite and >= 0, got {margin}"
+            )));
+        }
+        let n = self.vertices.len();
+        let vertices = (0..n)
+            .map(|i| {
+                // Vertex i joins edge i − 1 (normal a) and edge i (normal b); the offset
+                // lines meet at v + m (a + b) / (1 + a·b) (convex: a·b > −1).
+                let (a, b) = (self.normals[(i + n - 1) % n], self.normals[i]);
+                let k = margin / (1.0 + dot(a, b));
+                self.vertices[i] + (a + b).scale(k)
+            })
+            .collect();
+        Self::new(vertices)
+    }
+
     /// Is `p` strictly inside?
     #[must_use]
     pub fn contains(&self, p: Vec2) -> bool {
@@ -352,6 +379,55 @@ pub(crate) fn segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An inflated polygon holds every point within the margin of the original, and no
+    /// point of it is farther out than its corners' `margin / sin(α/2)`; its edges lie
+    /// exactly `margin` out.
+    #[test]
+    fn inflation_holds_the_margin_band() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let shapes = [
+            ConvexPolygon::from_box(-0.5, -0.02, 0.5, 0.02).unwrap(),
+            ConvexPolygon::new(vec![
+                Vec2::new(0.0, 0.0),
+                Vec2::new(0.4, 0.05),
+                Vec2::new(0.1, 0.3),
+            ])
+            .unwrap(),
+            ConvexPolygon::new(
+                (0..7)
+                    .map(|k| {
+                        let a = k as Real * std::f64::consts::TAU / 7.0;
+                        Vec2::new(0.2 * a.cos(), 0.1 * a.sin())
+                    })
+                    .collect(),
+            )
+            .unwrap(),
+        ];
+        for poly in &shapes {
+            for m in [0.0, 0.01, 0.05, 0.2] {
+                let big = poly.inflated(m).unwrap();
+                assert_eq!(big.vertices().len(), poly.vertices().len());
+                for (&v, &w) in poly.vertices().iter().zip(big.vertices()) {
+                    assert!((v - w).norm() >= m - 1e-12);
+                }
+                for _ in 0..2000 {
+                    let p = Vec2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+                    let d = poly.signed_distance(p);
+                    if d < m - 1e-9 {
+                        assert!(big.contains(p), "{p:?} at {d} within {m} is outside");
+                    }
+                    if big.contains(p) {
+                        // Every corner here is wider than 0.2 rad.
+                        assert!(d <= m / 0.1f64.sin() + 1e-9, "{p:?} at {d}");
+                    }
+                }
+            }
+        }
+        assert!(shapes[0].inflated(-0.1).is_err());
+        assert!(shapes[0].inflated(Real::NAN).is_err());
+    }
     use proptest::prelude::*;
 
     fn square() -> ConvexPolygon {
