@@ -175,6 +175,11 @@ typedef struct {
   size_t max_steps;
   // Accept a start foot overlapping an obstacle (default false).
   bool allow_start_in_obstacle;
+  // Keep every footstep at least this many metres from every obstacle, 0 to 1
+  // (default 0): the scene's obstacles are grown by it for this plan (circles' radii;
+  // polygons' edges, their corners to points), as the CLI's `--clearance`. A non-zero
+  // clearance copies the scene's obstacles once per call.
+  double clearance;
 } FsnAnytimeOptions;
 
 // The outcome of fsn_plan_anytime().
@@ -432,7 +437,7 @@ FsnStatus fsn_scene_clear_obstacles(FsnScene *scene);
 FsnStatus fsn_scene_obstacle_counts(const FsnScene *scene, size_t *n_circles, size_t *n_polygons);
 
 // The CLI's anytime options: a 6 ms time budget (or, with `budget_kind` set to
-// FSN_BUDGET_ROUNDS, 20 rounds), patience 6, seed 0, 200-step cap.
+// FSN_BUDGET_ROUNDS, 20 rounds), patience 6, seed 0, 200-step cap, no clearance.
 FsnAnytimeOptions fsn_anytime_options_default(void);
 
 // The anytime planner in `scene`: writes up to `capacity` footsteps into `footsteps`

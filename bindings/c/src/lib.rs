@@ -186,6 +186,11 @@ pub struct FsnAnytimeOptions {
     pub max_steps: usize,
     /// Accept a start foot overlapping an obstacle (default false).
     pub allow_start_in_obstacle: bool,
+    /// Keep every footstep at least this many metres from every obstacle, 0 to 1
+    /// (default 0): the scene's obstacles are grown by it for this plan (circles' radii;
+    /// polygons' edges, their corners to points), as the CLI's `--clearance`. A non-zero
+    /// clearance copies the scene's obstacles once per call.
+    pub clearance: f64,
 }
 
 /// The outcome of [`fsn_plan_anytime`].
@@ -1153,10 +1158,11 @@ const DEFAULT_ANYTIME_OPTIONS: FsnAnytimeOptions = FsnAnytimeOptions {
     seed: 0,
     max_steps: 200,
     allow_start_in_obstacle: false,
+    clearance: 0.0,
 };
 
 /// The CLI's anytime options: a 6 ms time budget (or, with `budget_kind` set to
-/// [`FSN_BUDGET_ROUNDS`], 20 rounds), patience 6, seed 0, 200-step cap.
+/// [`FSN_BUDGET_ROUNDS`], 20 rounds), patience 6, seed 0, 200-step cap, no clearance.
 #[no_mangle]
 pub extern "C" fn fsn_anytime_options_default() -> FsnAnytimeOptions {
     ffi_boundary!(or DEFAULT_ANYTIME_OPTIONS; { DEFAULT_ANYTIME_OPTIONS })
@@ -1228,7 +1234,19 @@ pub unsafe extern "C" fn fsn_plan_anytime(
             .copied()
             .unwrap_or(DEFAULT_ANYTIME_OPTIONS);
         let opts = anytime_options(&o)?;
-        let a = p.inner.plan_anytime(&sc.inner, &opts)?;
+        let grown;
+        let scene = if o.clearance == 0.0 {
+            &sc.inner
+        } else {
+            grown = sc.inner.inflated(o.clearance).map_err(|e| {
+                invalid(format!(
+                    "options.clearance: {}",
+                    e.to_string().replace("invalid input: ", "")
+                ))
+            })?;
+            &grown
+        };
+        let a = p.inner.plan_anytime(scene, &opts)?;
         p.keep(&a.plan, &a.source);
         let r = FsnAnytimeResult {
             n_footsteps: a.plan.footsteps.len(),

@@ -839,6 +839,52 @@ fn scene_and_anytime_statuses() {
             assert_eq!((c.x, c.y, c.theta), (f.pose.x, f.pose.y, f.pose.theta));
             assert_eq!(c.foot, i32::from(f.foot == footstepnet::Foot::Right));
         }
+        // A clearance plans in the scene grown by it (the library's plan there), and the
+        // scene itself is unchanged; out of range is bad input naming it.
+        let wide = FsnAnytimeOptions {
+            clearance: 0.05,
+            ..o
+        };
+        let mut buf = vec![start; 256];
+        assert_eq!(
+            fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const wide,
+                buf.as_mut_ptr(),
+                256,
+                &raw mut r
+            ),
+            FsnStatus::Ok
+        );
+        let g = lib
+            .plan_anytime(&lib_scene.inflated(0.05).unwrap(), &rounds(4))
+            .unwrap();
+        assert!(r.valid && r.n_footsteps == g.plan.footsteps.len());
+        assert!(buf
+            .iter()
+            .zip(&g.plan.footsteps)
+            .all(|(c, f)| c.x == f.pose.x && c.y == f.pose.y));
+        for bad in [-0.01, 1.5, f64::NAN] {
+            let b = FsnAnytimeOptions {
+                clearance: bad,
+                ..o
+            };
+            let st = fsn_plan_anytime(
+                planner,
+                scene,
+                &raw const b,
+                buf.as_mut_ptr(),
+                256,
+                &raw mut r,
+            );
+            assert_eq!(st, FsnStatus::InvalidInput);
+            assert!(
+                last_error().contains("options.clearance"),
+                "{}",
+                last_error()
+            );
+        }
         // Bad options and handles.
         for (kind, ms, what) in [
             (7, 6.0, "budget_kind must be"),
