@@ -1015,7 +1015,7 @@ impl PyPlanner {
     /// (rows x, y, r) and convex `polygons` (vertex lists). Defaults are those of
     /// `footstepnet plan --rollouts 16`: 16 roll-outs, collision guard on, 200-step cap,
     /// seed 0.
-    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", horizon = None, max_steps = 200, rollouts = 16, seed = 0, guard = true, allow_start_in_obstacle = false))]
+    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", horizon = None, max_steps = 200, rollouts = 16, seed = 0, guard = true, allow_start_in_obstacle = false, clearance = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &mut self,
@@ -1032,9 +1032,12 @@ impl PyPlanner {
         seed: u64,
         guard: bool,
         allow_start_in_obstacle: bool,
+        clearance: f64,
     ) -> PyResult<PyPlan> {
         self::guard(|| {
-            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?;
+            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?
+                .inflated(clearance)
+                .py()?;
             let req = PlanRequest {
                 horizon,
                 max_steps,
@@ -1061,7 +1064,7 @@ impl PyPlanner {
     /// plan whenever its search space holds one, then shorter ones until the budget —
     /// `budget_ms` of wall time (default: the CLI's `--budget-ms`), or `budget_rounds`
     /// improvement rounds (the same plan on every machine).
-    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false))]
+    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false, clearance = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn plan_anytime(
         &mut self,
@@ -1077,6 +1080,7 @@ impl PyPlanner {
         max_steps: usize,
         seed: u64,
         allow_start_in_obstacle: bool,
+        clearance: f64,
     ) -> PyResult<PyPlan> {
         guard(|| {
             let budget = match (budget_ms, budget_rounds) {
@@ -1094,7 +1098,9 @@ impl PyPlanner {
                     footstepnet::planner::Budget::Time(std::time::Duration::from_secs_f64(ms / 1e3))
                 }
             };
-            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?;
+            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?
+                .inflated(clearance)
+                .py()?;
             let opts = footstepnet::planner::AnytimeOptions {
                 budget,
                 seed,
@@ -1122,7 +1128,7 @@ impl PyPlanner {
     /// none is found), `"proof"` (the start is proved trapped: no plan exists, steps
     /// infinite) or `"bound"` (no plan of at most 200 steps can reach the target: steps
     /// infinite).
-    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right"))]
+    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", clearance = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn forecast_scene(
         &mut self,
@@ -1133,9 +1139,12 @@ impl PyPlanner {
         polygons: Option<Vec<Vec<[f64; 2]>>>,
         start_foot: &str,
         target_foot: &str,
+        clearance: f64,
     ) -> PyResult<(f64, &'static str, bool)> {
         guard(|| {
-            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?;
+            let scene = scene_of(start, target, obstacles, polygons, start_foot, target_foot)?
+                .inflated(clearance)
+                .py()?;
             let planner = &mut self.inner;
             let f = py.detach(|| planner.forecast_scene(&scene)).py()?;
             Ok((f.steps, f.method, f.in_training_range))

@@ -304,3 +304,25 @@ def test_forecasts_check_their_scene_and_bound_far_targets():
     assert math.isinf(s[0]) and math.isnan(q[0]) and best == 1
     with pytest.raises(ValueError, match="target 1 pose"):
         p.forecast_batch((0, 0, 0), [(1.0, 0, 0), (float("nan"), 0, 0)])
+
+
+def test_clearance_keeps_every_footstep_away_from_the_obstacles():
+    """`clearance` grows the obstacles first: every footstep of the valid plan keeps its
+    centre at least radius + clearance + half a foot's width from the ball (a foot
+    rectangle holds the disc of half its width), which the plain plan need not."""
+    planner = footstepnet.Planner()
+    start, target, ball = (0.0, 0.0, 0.0), (1.5, 0.05, 0.0), (0.75, 0.0, 0.1)
+    half_width = planner.robot.foot_width / 2
+    for c in (0.0, 0.05, 0.1):
+        for plan in (
+            planner.plan_anytime(start, target, [ball], budget_rounds=5, clearance=c),
+            planner.plan(start, target, [ball], clearance=c),
+        ):
+            assert plan.valid, (c, plan.problems)
+            d = np.hypot(plan.footsteps[1:, 0] - ball[0], plan.footsteps[1:, 1] - ball[1])
+            assert d.min() >= ball[2] + c + half_width - 1e-9, (c, d.min())
+    steps, method, _ = planner.forecast_scene(start, target, [ball], clearance=0.05)
+    assert math.isfinite(steps) and method in ("critic", "planner")
+    for bad in (-0.1, 2.0, float("nan")):
+        with pytest.raises(ValueError, match="clearance"):
+            planner.plan_anytime(start, target, [ball], clearance=bad)

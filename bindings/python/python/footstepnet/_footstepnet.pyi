@@ -118,6 +118,7 @@ class Planner:
         seed: int = 0,
         guard: bool = True,
         allow_start_in_obstacle: bool = False,
+        clearance: float = 0.0,
     ) -> Plan:
         """The roll-out planner, as `footstepnet plan --rollouts 16` (same defaults); ValueError for bad input."""
     def plan_anytime(
@@ -134,8 +135,9 @@ class Planner:
         max_steps: int = 200,
         seed: int = 0,
         allow_start_in_obstacle: bool = False,
+        clearance: float = 0.0,
     ) -> Plan:
-        """The anytime planner, as `footstepnet plan` (the CLI's default budget; budget_rounds for a reproducible plan)."""
+        """The anytime planner, as `footstepnet plan` (the CLI's default budget; budget_rounds for a reproducible plan); clearance (m, 0-1) grows every obstacle first, as `--clearance`."""
     def forecast_scene(
         self,
         start: _Pose,
@@ -145,6 +147,7 @@ class Planner:
         *,
         start_foot: str = "left",
         target_foot: str = "right",
+        clearance: float = 0.0,
     ) -> tuple[float, str, bool]:
         """(steps, method, in_training_range): method "critic", "planner" (an anytime plan, inf if none) "proof" (start proved trapped: no plan, inf) or "bound" (no plan of at most 200 steps reaches it, inf)."""
     def forecast(self, start: _Pose, target: _Pose, obstacles: _Obstacles = None, *, start_foot: str = "left", target_foot: str = "right") -> tuple[float, float]:
