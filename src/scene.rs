@@ -625,7 +625,7 @@ mod tests {
             // Clear of the grown obstacles is `c` from the original ones: the foot moved
             // by less than `c` in any direction still misses them.
             for k in 0..8 {
-                let a = k as Real * std::f64::consts::FRAC_PI_4;
+                let a = Real::from(k) * std::f64::consts::FRAC_PI_4;
                 let p = Pose2::new(
                     pose.x + 0.999 * c * a.cos(),
                     pose.y + 0.999 * c * a.sin(),

@@ -398,7 +398,7 @@ mod tests {
             ConvexPolygon::new(
                 (0..7)
                     .map(|k| {
-                        let a = k as Real * std::f64::consts::TAU / 7.0;
+                        let a = Real::from(k) * std::f64::consts::TAU / 7.0;
                         Vec2::new(0.2 * a.cos(), 0.1 * a.sin())
                     })
                     .collect(),
