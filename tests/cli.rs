@@ -549,6 +549,26 @@ fn clearance_keeps_footsteps_away_from_obstacles() {
         let problems = check_footsteps(&RobotConfig::default(), &footsteps, &grown_c, &grown_p);
         assert!(problems.is_empty(), "{cmd:?}: {problems:?}");
     }
+    // A start within the clearance of an obstacle says so.
+    let out = bin()
+        .args([
+            "plan",
+            "--start",
+            "0,0,0",
+            "--target",
+            "1,0,0",
+            "--obstacle",
+            "0.2,0,0.1",
+        ])
+        .args(["--clearance", "0.1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--clearance 0.1") && err.contains("start foot"),
+        "{err}"
+    );
     for bad in ["-0.1", "2", "nan"] {
         let out = bin()
             .args([

@@ -258,6 +258,17 @@ pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedS
         .context("--clearance")?;
         obstacles = grown.circles;
         polygons = grown.polygons;
+        // A start or target within the clearance of an obstacle: say so, not only that it
+        // overlaps an obstacle of a radius the user never gave.
+        for t in &targets {
+            footstepnet::scene::validate_parts(&robot, (start, *t), &obstacles, &polygons, false)
+                .with_context(|| {
+                format!(
+                    "with --clearance {} every obstacle is grown by {} m",
+                    a.clearance, a.clearance
+                )
+            })?;
+        }
     }
     Ok(ParsedScene {
         robot,
