@@ -549,42 +549,24 @@ fn clearance_keeps_footsteps_away_from_obstacles() {
         let problems = check_footsteps(&RobotConfig::default(), &footsteps, &grown_c, &grown_p);
         assert!(problems.is_empty(), "{cmd:?}: {problems:?}");
     }
+    // Exit 2, and the message.
+    let refused = |obstacle: &str, clearance: &str| {
+        let out = bin()
+            .args(["plan", "--start", "0,0,0", "--target", "1,0,0"])
+            .args(["--obstacle", obstacle, "--clearance", clearance])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{obstacle} {clearance}");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
     // A start within the clearance of an obstacle says so.
-    let out = bin()
-        .args([
-            "plan",
-            "--start",
-            "0,0,0",
-            "--target",
-            "1,0,0",
-            "--obstacle",
-            "0.2,0,0.1",
-        ])
-        .args(["--clearance", "0.1"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = refused("0.2,0,0.1", "0.1");
     assert!(
         err.contains("--clearance 0.1") && err.contains("start foot"),
         "{err}"
     );
     for bad in ["-0.1", "2", "nan"] {
-        let out = bin()
-            .args([
-                "plan",
-                "--start",
-                "0,0,0",
-                "--target",
-                "1,0,0",
-                "--obstacle",
-                "0.5,0,0.1",
-            ])
-            .args(["--clearance", bad])
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(2), "{bad}");
-        let err = String::from_utf8_lossy(&out.stderr);
+        let err = refused("0.5,0,0.1", bad);
         assert!(err.contains("clearance"), "{bad}: {err}");
     }
 }
