@@ -302,6 +302,32 @@ fn c_example_plans_the_demo_scene_like_the_cli() {
     );
 }
 
+/// `fsn_plan` among `circles` into the whole of `buf` (`o` NULL when `None`).
+unsafe fn plan_into(
+    planner: *mut FsnPlanner,
+    (start, target): (FsnFootstep, FsnFootstep),
+    circles: &[FsnCircle],
+    o: Option<&FsnPlanOptions>,
+    buf: &mut [FsnFootstep],
+    r: &mut FsnPlanResult,
+) -> FsnStatus {
+    let o = o.map_or(std::ptr::null(), std::ptr::from_ref);
+    // SAFETY: live handles and buffers of the lengths passed.
+    unsafe {
+        fsn_plan(
+            planner,
+            start,
+            target,
+            circles.as_ptr(),
+            circles.len(),
+            o,
+            buf.as_mut_ptr(),
+            buf.len(),
+            r,
+        )
+    }
+}
+
 fn demo() -> (FsnFootstep, FsnFootstep, [FsnCircle; 1]) {
     (
         FsnFootstep {
@@ -386,17 +412,7 @@ fn statuses_and_messages() {
         assert_eq!(st, FsnStatus::InvalidInput);
         assert!(last_error().contains("start.foot must be 0 (left) or 1 (right)"));
         let mut buf = vec![start; 4];
-        let st = fsn_plan(
-            planner,
-            start,
-            target,
-            obstacles.as_ptr(),
-            1,
-            std::ptr::null(),
-            buf.as_mut_ptr(),
-            4,
-            &raw mut r,
-        );
+        let st = plan_into(planner, (start, target), &obstacles, None, &mut buf, &mut r);
         assert_eq!(st, FsnStatus::BufferTooSmall);
         assert!(r.n_footsteps > 4 && r.valid);
         // A capped plan reports its problem.
@@ -404,16 +420,13 @@ fn statuses_and_messages() {
         o.max_steps = 18;
         o.rollouts = 1;
         let mut buf = vec![start; 32];
-        let st = fsn_plan(
+        let st = plan_into(
             planner,
-            start,
-            target,
-            obstacles.as_ptr(),
-            1,
-            &raw const o,
-            buf.as_mut_ptr(),
-            32,
-            &raw mut r,
+            (start, target),
+            &obstacles,
+            Some(&o),
+            &mut buf,
+            &mut r,
         );
         assert_eq!(st, FsnStatus::Ok);
         assert!(!r.valid && r.n_problems == 1);
@@ -1152,16 +1165,13 @@ fn limits_far_targets_and_misfits_are_statuses() {
             let mut o = fsn_plan_options_default();
             o.horizon = usize::MAX;
             o.rollouts = rollouts;
-            let st = fsn_plan(
+            let st = plan_into(
                 planner,
-                start,
-                target,
-                obstacles.as_ptr(),
-                1,
-                &raw const o,
-                buf.as_mut_ptr(),
-                buf.len(),
-                &raw mut r,
+                (start, target),
+                &obstacles,
+                Some(&o),
+                &mut buf,
+                &mut r,
             );
             assert_eq!(st, FsnStatus::InvalidInput, "rollouts {rollouts}");
             assert!(last_error().contains("horizon must be in 1..=max_steps (200)"));
@@ -1200,17 +1210,7 @@ fn limits_far_targets_and_misfits_are_statuses() {
             y: 0.0,
             radius: 0.1,
         }];
-        let st = fsn_plan(
-            planner,
-            start,
-            target,
-            nan.as_ptr(),
-            1,
-            std::ptr::null(),
-            buf.as_mut_ptr(),
-            buf.len(),
-            &raw mut r,
-        );
+        let st = plan_into(planner, (start, target), &nan, None, &mut buf, &mut r);
         assert_eq!(st, FsnStatus::InvalidInput);
         assert_eq!(
             last_error().matches("invalid input").count(),
