@@ -617,26 +617,19 @@ impl Planner {
             physical.map(|cand| (cand, self.place(cur, cand))).collect();
         // In a crowded scene only the obstacles within reach of a candidate are tested
         // (the same answer, without 128 tests of every obstacle per step).
-        let mut near = crate::scene::Near::default();
-        let crowded = obstacles.len() + polygons.len() > crate::scene::Near::WORTH_IT;
-        if crowded {
-            let at = cur.1.position();
-            let reach = placed
+        let mut near = crate::scene::Near::new(obstacles, polygons);
+        let at = cur.1.position();
+        near.gather(&self.robot, at, || {
+            placed
                 .iter()
                 .map(|(_, f)| (f.pose.position() - at).norm())
-                .fold(0.0, Real::max);
-            near.gather(&self.robot, obstacles, polygons, at, reach);
-        }
+                .fold(0.0, Real::max)
+        });
         // The clear candidates, then one batched critic pass over them.
         let mut feet = Vec::with_capacity(placed.len());
         let mut x = Vec::with_capacity(feet.capacity() * (obs.len() + 3));
-        for (cand, f) in placed {
-            let hit = if crowded {
-                near.foot_collides(&self.robot, f.pose)
-            } else {
-                foot_collides_any(&self.robot, f.pose, obstacles, polygons)
-            };
-            if hit {
+        for &(cand, f) in &placed {
+            if near.foot_collides(&self.robot, f.pose) {
                 continue;
             }
             // The critic judges the executed (clipped) step in the policy's frame

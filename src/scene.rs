@@ -475,51 +475,85 @@ pub fn foot_collides_any(
     circles: &[Circle],
     polygons: &[ConvexPolygon],
 ) -> bool {
+    foot_collides_in(robot, pose, circles, polygons)
+}
+
+/// [`foot_collides_any`] over polygons held by value or by reference ([`Near`]'s).
+#[inline]
+fn foot_collides_in<P: std::borrow::Borrow<ConvexPolygon>>(
+    robot: &RobotConfig,
+    pose: Pose2,
+    circles: &[Circle],
+    polygons: &[P],
+) -> bool {
     let (s, c) = pose.theta.sin_cos();
     let (l, w) = (robot.foot_length, robot.foot_width);
     circles
         .iter()
         .any(|o| crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, o))
-        || polygons.iter().any(|p| {
-            crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, &p.bounding_circle())
-                && p.foot_collides_trig(pose, s, c, l, w)
-        })
+        || polygons
+            .iter()
+            .map(std::borrow::Borrow::borrow)
+            .any(|p: &ConvexPolygon| {
+                crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, &p.bounding_circle())
+                    && p.foot_collides_trig(pose, s, c, l, w)
+            })
 }
 
 /// The obstacles within reach of a neighbourhood: a broad phase for the many foot tests
 /// around one footstep (the collision guard's 128 candidates, a lattice expansion's 125
-/// successors). [`Near::gather`] keeps every obstacle that a foot centred within `reach`
-/// of a point could touch; [`Near::foot_collides`] is then [`foot_collides_any`] for
-/// such a foot, over a handful of obstacles instead of the scene's thousands. The buffers
-/// are reused from one gather to the next.
-#[derive(Debug, Default)]
+/// successors). In a crowded scene ([`Near::crowded`]) [`Near::gather`] keeps every
+/// obstacle that a foot centred within `reach` of a point could touch, and
+/// [`Near::foot_collides`] tests only those, a handful instead of the scene's thousands;
+/// otherwise both work on the whole scene. The same answer either way, for a foot
+/// centred within the gathered reach. The buffers are reused from one gather to the
+/// next.
+#[derive(Debug)]
 pub(crate) struct Near<'a> {
+    all: (&'a [Circle], &'a [ConvexPolygon]),
+    crowded: bool,
     circles: Vec<Circle>,
     polygons: Vec<&'a ConvexPolygon>,
 }
 
 impl<'a> Near<'a> {
     /// Scenes with at most this many obstacles are tested whole (gathering costs more).
-    pub(crate) const WORTH_IT: usize = 16;
+    const WORTH_IT: usize = 16;
 
-    /// Keeps the obstacles that a foot (`robot`'s) centred within `reach` of `at` could
-    /// touch: a foot lies within half its diagonal of its centre, so a circle (a
-    /// polygon's bounding circle) farther than `reach` + half the diagonal + its radius
-    /// from `at` touches none. The bound is widened by a relative 1e-9 against rounding.
-    pub(crate) fn gather(
-        &mut self,
-        robot: &RobotConfig,
-        circles: &[Circle],
-        polygons: &'a [ConvexPolygon],
-        at: Vec2,
-        reach: Real,
-    ) {
+    /// Is a scene of `obstacles` (circles and polygons) crowded: past [`Near::WORTH_IT`],
+    /// where each foot test over the whole scene is costly (the broad phase pays, and
+    /// the planners read the clock more often)?
+    pub(crate) fn crowded(obstacles: usize) -> bool {
+        obstacles > Self::WORTH_IT
+    }
+
+    /// The broad phase over these obstacles (nothing gathered yet).
+    pub(crate) fn new(circles: &'a [Circle], polygons: &'a [ConvexPolygon]) -> Self {
+        Self {
+            all: (circles, polygons),
+            crowded: Self::crowded(circles.len() + polygons.len()),
+            circles: Vec::new(),
+            polygons: Vec::new(),
+        }
+    }
+
+    /// In a crowded scene, keeps the obstacles that a foot (`robot`'s) centred within
+    /// `reach()` of `at` could touch: a foot lies within half its diagonal of its centre,
+    /// so a circle (a polygon's bounding circle) farther than `reach` plus half the
+    /// diagonal plus its radius from `at` touches none. The bound is widened by a relative
+    /// 1e-9 against rounding. `reach` is not called otherwise (the common case pays nothing).
+    pub(crate) fn gather(&mut self, robot: &RobotConfig, at: Vec2, reach: impl FnOnce() -> Real) {
+        if !self.crowded {
+            return;
+        }
+        let reach = reach();
         let half_diag = 0.5 * robot.foot_length.hypot(robot.foot_width);
         let within = |c: &Circle| {
             let r = (reach + half_diag + c.radius) * (1.0 + 1e-9) + 1e-12;
             let d = c.center - at;
             d.x * d.x + d.y * d.y < r * r
         };
+        let (circles, polygons) = self.all;
         self.circles.clear();
         self.circles
             .extend(circles.iter().filter(|c| within(c)).copied());
@@ -528,18 +562,14 @@ impl<'a> Near<'a> {
             .extend(polygons.iter().filter(|p| within(&p.bounding_circle())));
     }
 
-    /// [`foot_collides_any`] over the gathered obstacles: the same answer for a foot
-    /// centred within the gathered reach.
+    /// [`foot_collides_any`] for a foot centred within the gathered reach: over the
+    /// gathered obstacles in a crowded scene, over the whole scene otherwise.
     pub(crate) fn foot_collides(&self, robot: &RobotConfig, pose: Pose2) -> bool {
-        let (s, c) = pose.theta.sin_cos();
-        let (l, w) = (robot.foot_length, robot.foot_width);
-        self.circles
-            .iter()
-            .any(|o| crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, o))
-            || self.polygons.iter().any(|p| {
-                crate::geom::rect_circle_intersect_trig(pose, s, c, l, w, &p.bounding_circle())
-                    && p.foot_collides_trig(pose, s, c, l, w)
-            })
+        if self.crowded {
+            foot_collides_in(robot, pose, &self.circles, &self.polygons)
+        } else {
+            foot_collides_in(robot, pose, self.all.0, self.all.1)
+        }
     }
 }
 
@@ -573,12 +603,12 @@ mod tests {
                 ConvexPolygon::from_box(x, y, x + rng.random_range(0.01..0.3), y + 0.02).unwrap()
             })
             .collect();
-        let mut near = Near::default();
+        let mut near = Near::new(&circles, &polygons);
         let (mut hits, mut kept) = (0, 0);
         for _ in 0..300 {
             let at = Vec2::new(rng.random_range(-1.5..1.5), rng.random_range(-1.5..1.5));
             let reach = rng.random_range(0.0..0.3);
-            near.gather(&robot, &circles, &polygons, at, reach);
+            near.gather(&robot, at, || reach);
             kept += near.circles.len() + near.polygons.len();
             for _ in 0..50 {
                 let (r, a) = (

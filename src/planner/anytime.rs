@@ -788,7 +788,7 @@ impl Planner {
         // The clock is read every 16 steps (a step costs a few µs), every step in a
         // crowded scene (each guarded step tests every obstacle: a 16-step chunk among
         // 4 096 pebbles took tens of ms, and overran the first-plan cap several times).
-        let every = if req.obstacles.len() + req.polygons.len() > 16 {
+        let every = if crate::scene::Near::crowded(req.obstacles.len() + req.polygons.len()) {
             1
         } else {
             16

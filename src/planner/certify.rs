@@ -208,7 +208,7 @@ impl Subdivision {
         let mut new = 0;
         // The clock every 1 024 boxes; every box in a crowded scene, where a box tests
         // every obstacle (1 024 of them among 4 096 pebbles took tens of ms).
-        let every = if scene.obstacle_count() > crate::scene::Near::WORTH_IT {
+        let every = if crate::scene::Near::crowded(scene.obstacle_count()) {
             1
         } else {
             1024

@@ -197,9 +197,12 @@ impl Planner {
         // An expansion tests 125 successors against every obstacle: in a crowded scene
         // only against those within a step's reach (`Near`), and the clock is read at
         // every expansion (256 of them among 4 096 pebbles took a quarter of a second).
-        let crowded = scene.obstacle_count() > crate::scene::Near::WORTH_IT;
-        let check_every = if crowded { 1 } else { 256 };
-        let mut near = crate::scene::Near::default();
+        let check_every = if crate::scene::Near::crowded(scene.obstacle_count()) {
+            1
+        } else {
+            256
+        };
+        let mut near = crate::scene::Near::new(&scene.circles, &scene.polygons);
         let mut placed: Vec<Pose2> = Vec::with_capacity(steps.len());
         let mut expansions = 0;
         while let Some(Reverse((_, k))) = heap.pop() {
@@ -256,24 +259,19 @@ impl Planner {
                     .iter()
                     .map(|d| sim::place_foot(robot, pose, s, c, foot, *d)),
             );
-            if crowded {
-                let at = pose.position();
-                let reach = placed
+            let at = pose.position();
+            near.gather(robot, at, || {
+                placed
                     .iter()
                     .map(|p| (p.position() - at).norm())
-                    .fold(0.0, Real::max);
-                near.gather(robot, &scene.circles, &scene.polygons, at, reach);
-            }
+                    .fold(0.0, Real::max)
+            });
             for &p in &placed {
                 let f = foot.other();
                 if !in_box(p)
                     || g as usize + 1 + bound.steps((f, p), target) > max_steps
                     || closed.contains(&key(f, p))
-                    || if crowded {
-                        near.foot_collides(robot, p)
-                    } else {
-                        foot_collides_any(robot, p, &scene.circles, &scene.polygons)
-                    }
+                    || near.foot_collides(robot, p)
                 {
                     continue;
                 }
