@@ -302,6 +302,18 @@ fn c_example_plans_the_demo_scene_like_the_cli() {
     );
 }
 
+/// `fsn_plan_anytime` in `scene` into the whole of `buf`.
+unsafe fn anytime_into(
+    planner: *mut FsnPlanner,
+    scene: *const FsnScene,
+    o: &FsnAnytimeOptions,
+    buf: &mut [FsnFootstep],
+    r: &mut FsnAnytimeResult,
+) -> FsnStatus {
+    // SAFETY: live handles and a buffer of the length passed.
+    unsafe { fsn_plan_anytime(planner, scene, o, buf.as_mut_ptr(), buf.len(), r) }
+}
+
 /// `fsn_plan` among `circles` into the whole of `buf` (`o` NULL when `None`).
 unsafe fn plan_into(
     planner: *mut FsnPlanner,
@@ -819,14 +831,7 @@ fn scene_and_anytime_statuses() {
         let mut r = zero_result();
         let mut buf = vec![start; 3];
         assert_eq!(
-            fsn_plan_anytime(
-                planner,
-                scene,
-                &raw const o,
-                buf.as_mut_ptr(),
-                3,
-                &raw mut r
-            ),
+            anytime_into(planner, scene, &o, &mut buf, &mut r),
             FsnStatus::BufferTooSmall
         );
         assert!(r.valid && r.reached && r.n_footsteps > 3);
@@ -838,14 +843,7 @@ fn scene_and_anytime_statuses() {
         assert_eq!(r.rounds, a.rounds);
         let mut buf = vec![start; r.n_footsteps];
         assert_eq!(
-            fsn_plan_anytime(
-                planner,
-                scene,
-                &raw const o,
-                buf.as_mut_ptr(),
-                buf.len(),
-                &raw mut r
-            ),
+            anytime_into(planner, scene, &o, &mut buf, &mut r),
             FsnStatus::Ok
         );
         for (c, f) in buf.iter().zip(&a.plan.footsteps) {
@@ -860,14 +858,7 @@ fn scene_and_anytime_statuses() {
         };
         let mut buf = vec![start; 256];
         assert_eq!(
-            fsn_plan_anytime(
-                planner,
-                scene,
-                &raw const wide,
-                buf.as_mut_ptr(),
-                256,
-                &raw mut r
-            ),
+            anytime_into(planner, scene, &wide, &mut buf, &mut r),
             FsnStatus::Ok
         );
         let g = lib
@@ -883,14 +874,7 @@ fn scene_and_anytime_statuses() {
                 clearance: bad,
                 ..o
             };
-            let st = fsn_plan_anytime(
-                planner,
-                scene,
-                &raw const b,
-                buf.as_mut_ptr(),
-                256,
-                &raw mut r,
-            );
+            let st = anytime_into(planner, scene, &b, &mut buf, &mut r);
             assert_eq!(st, FsnStatus::InvalidInput);
             assert!(
                 last_error().contains("options.clearance"),
@@ -987,14 +971,7 @@ fn scene_and_anytime_statuses() {
         };
         let mut buf = vec![start; 256];
         assert_eq!(
-            fsn_plan_anytime(
-                planner,
-                scene,
-                &raw const allowed,
-                buf.as_mut_ptr(),
-                256,
-                &raw mut r
-            ),
+            anytime_into(planner, scene, &allowed, &mut buf, &mut r),
             FsnStatus::Ok,
             "{}",
             last_error()
@@ -1034,14 +1011,7 @@ fn scene_and_anytime_statuses() {
         };
         let mut buf = vec![start; 512];
         assert_eq!(
-            fsn_plan_anytime(
-                planner,
-                scene,
-                &raw const timed,
-                buf.as_mut_ptr(),
-                512,
-                &raw mut r
-            ),
+            anytime_into(planner, scene, &timed, &mut buf, &mut r),
             FsnStatus::Ok
         );
         // No valid plan (the attempt returned may reach the target through the ring).
