@@ -117,6 +117,8 @@ pub struct SceneForecast {
     pub method: &'static str,
     /// Is the target within the distance the model was trained on?
     pub in_training_range: bool,
+    /// The critic's value `Q` behind a `"critic"` forecast; NaN for the other methods.
+    pub q: Real,
 }
 
 /// Most candidates [`Planner::forecast_candidates`] runs through the networks at once.
@@ -200,6 +202,7 @@ impl Planner {
                 steps: Real::INFINITY,
                 method: "bound",
                 in_training_range: in_range,
+                q: Real::NAN,
             });
         }
         if self.start_proved_trapped(scene) {
@@ -209,6 +212,7 @@ impl Planner {
                 steps: Real::INFINITY,
                 method: "proof",
                 in_training_range: in_range,
+                q: Real::NAN,
             });
         }
         if self.critic_sees(scene) {
@@ -217,6 +221,7 @@ impl Planner {
                 steps: f.steps,
                 method: "critic",
                 in_training_range: true,
+                q: f.q,
             });
         }
         let opts = crate::planner::AnytimeOptions {
@@ -235,6 +240,7 @@ impl Planner {
             },
             method: "planner",
             in_training_range: in_range,
+            q: Real::NAN,
         })
     }
 
@@ -745,6 +751,12 @@ mod batch_tests {
             .unwrap();
         assert_eq!(f.method, "planner");
         assert!((20.0..40.0).contains(&f.steps), "{}", f.steps);
+        assert!(f.q.is_nan());
+        // A critic forecast carries the critic's value, the single forecast's.
+        let s = scene(Some(Circle::new(1.0, 0.5, 0.2)));
+        let f = p.forecast_scene(&s).unwrap();
+        assert_eq!(f.method, "critic");
+        assert_eq!(f.q, p.forecast(s.start, s.target, &s.circles).q);
         let nan = p.forecast(
             (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
             (Foot::Right, Pose2::new(f64::NAN, 0.0, 0.0)),

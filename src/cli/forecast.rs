@@ -42,12 +42,10 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
                 .forecast_scene(s)
                 .map_err(|e| anyhow::anyhow!("--target {i}: {e}"))?;
             // A critic forecast keeps its critic value; the other methods have none.
-            let q = if f.method == "critic" {
-                planner.forecast(sc.start, sc.targets[i], &sc.obstacles).q
-            } else {
-                f64::NAN
-            };
-            fcs.push(footstepnet::forecast::Forecast { steps: f.steps, q });
+            fcs.push(footstepnet::forecast::Forecast {
+                steps: f.steps,
+                q: f.q,
+            });
             methods.push((f.method, f.in_training_range));
         }
         best = fcs
