@@ -48,6 +48,17 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// The message without the "invalid input: " of an [`Error::InvalidInput`], for
+    /// wrapping it in a message of its own (`"polygon 2: not convex"`); any other error's
+    /// whole message.
+    #[must_use]
+    pub fn detail(&self) -> String {
+        match self {
+            Error::InvalidInput(m) => m.clone(),
+            e => e.to_string(),
+        }
+    }
+
     /// Shorthand for [`Error::InvalidConfig`].
     pub fn config(field: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::InvalidConfig {

@@ -39,10 +39,13 @@ pub struct EvalReport {
     #[serde(default)]
     pub trapped_start_rate: Real,
     /// Fraction of episodes in which a footstep would have landed on the support foot
-    /// (issue 11). The environment refuses such a step (the actor alone: the episode
-    /// goes on, the step is paid); a plan that contains one is a failure (the planner
-    /// never emits one; this is checked on the world poses independently of
-    /// [`crate::planner::check_plan`]). 0 for a robot whose step set cannot self-collide.
+    /// (issue 11). The environment moves such a step off it, outward, without penalty
+    /// (`info.self_collision`; the actor alone: the episode goes on, and an actor that
+    /// leans on this move — the NAO-like one, in nearly every episode — scores high
+    /// here while never standing on its other foot); a plan that contains one is a
+    /// failure (the planner never emits one; this is checked on the world poses
+    /// independently of [`crate::planner::check_plan`]). 0 for a robot whose step set
+    /// cannot self-collide.
     #[serde(default)]
     pub self_collision_rate: Real,
 }
@@ -53,7 +56,7 @@ pub const FIT_SUCCESS_RATE: Real = 0.9;
 
 impl EvalReport {
     /// The warning `footstepnet train` prints after its final evaluation when the success
-    /// rate is below [`FIT_SUCCESS_RATE`]; `None` for a fit model.
+    /// rate is below `FIT_SUCCESS_RATE` (0.9); `None` for a fit model.
     #[must_use]
     pub fn unfit_warning(&self) -> Option<String> {
         // A NaN rate (no episode) warns too.

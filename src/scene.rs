@@ -116,7 +116,7 @@ impl Scene {
         self.check_room()?;
         let i = self.polygons.len();
         let p = ConvexPolygon::new(vertices)
-            .map_err(|e| Error::InvalidInput(format!("polygon {i}: {}", strip(&e))))?;
+            .map_err(|e| Error::InvalidInput(format!("polygon {i}: {}", e.detail())))?;
         check_polygon(i, &p)?;
         self.polygons.push(p);
         Ok(())
@@ -229,7 +229,7 @@ impl Scene {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         Self::from_json(&text).map_err(|e| Error::Format {
             path: path.to_owned(),
-            reason: e.to_string().replace("invalid input: ", ""),
+            reason: e.detail(),
         })
     }
 
@@ -393,7 +393,7 @@ fn check_numbers(
 /// Circle `i` of a scene: valid and within range.
 fn check_circle(i: usize, c: &Circle) -> Result<()> {
     c.validate()
-        .map_err(|e| Error::InvalidInput(format!("circle {i}: {}", strip(&e))))?;
+        .map_err(|e| Error::InvalidInput(format!("circle {i}: {}", e.detail())))?;
     if c.center.x.abs() > MAX_COORDINATE
         || c.center.y.abs() > MAX_COORDINATE
         || c.radius > MAX_COORDINATE
@@ -571,10 +571,6 @@ impl<'a> Near<'a> {
             foot_collides_in(robot, pose, self.all.0, self.all.1)
         }
     }
-}
-
-fn strip(e: &Error) -> String {
-    e.to_string().replace("invalid input: ", "")
 }
 
 #[cfg(test)]

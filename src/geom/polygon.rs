@@ -346,7 +346,7 @@ impl<'de> Deserialize<'de> for ConvexPolygon {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
         let pts: Vec<[Real; 2]> = Vec::deserialize(d)?;
         ConvexPolygon::new(pts.into_iter().map(|[x, y]| Vec2::new(x, y)).collect())
-            .map_err(|e| serde::de::Error::custom(e.to_string().replace("invalid input: ", "")))
+            .map_err(|e| serde::de::Error::custom(e.detail()))
     }
 }
 

@@ -1238,12 +1238,10 @@ pub unsafe extern "C" fn fsn_plan_anytime(
         let scene = if o.clearance == 0.0 {
             &sc.inner
         } else {
-            grown = sc.inner.inflated(o.clearance).map_err(|e| {
-                invalid(format!(
-                    "options.clearance: {}",
-                    e.to_string().replace("invalid input: ", "")
-                ))
-            })?;
+            grown = sc
+                .inner
+                .inflated(o.clearance)
+                .map_err(|e| invalid(format!("options.clearance: {}", e.detail())))?;
             &grown
         };
         let a = p.inner.plan_anytime(scene, &opts)?;
