@@ -1,7 +1,7 @@
 //! `footstepnet eval`: evaluate a model: success, collision and truncation rates, steps.
 
 use super::{load_model, scene};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -11,6 +11,10 @@ pub struct EvalArgs {
     /// Model folder (default: the embedded model).
     #[arg(long)]
     pub model: Option<PathBuf>,
+    /// Robot TOML file: the model must have been trained for it (checked); the episodes
+    /// are always the model's robot's. Without --robot, whatever robot the model is for.
+    #[arg(long)]
+    pub robot: Option<PathBuf>,
     /// Scene preset.
     #[arg(long, default_value = "any")]
     pub preset: String,
@@ -43,6 +47,7 @@ pub struct EvalArgs {
 pub fn run(args: EvalArgs) -> Result<ExitCode> {
     let EvalArgs {
         model,
+        robot,
         preset,
         obstacle_radius,
         collision,
@@ -53,6 +58,11 @@ pub fn run(args: EvalArgs) -> Result<ExitCode> {
         json,
     } = args;
     let m = load_model(model.as_ref())?;
+    if let Some(r) = &robot {
+        let robot =
+            footstepnet::RobotConfig::from_toml_file(r).context("reading the robot file")?;
+        m.check_robot(&robot)?;
+    }
     let mut cfg = scene(&preset, &collision, None)?;
     cfg.set_robot(m.meta.robot.clone());
     footstepnet::eval::check_episodes("--episodes", episodes)?;
