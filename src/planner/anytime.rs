@@ -88,7 +88,7 @@ use std::time::{Duration, Instant};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Budget {
     /// Wall-clock time (it may stop earlier: see [`AnytimeOptions::patience`]; a scene
-    /// without obstacles stops at [`CLEAR_SCENE_SHARE`] of it).
+    /// without obstacles stops at `CLEAR_SCENE_SHARE` (0.3) of it).
     Time(Duration),
     /// A number of improvement rounds, whatever the time (deterministic: for tests and
     /// references). No clock bounds the first plan either: where no roll-out gives a
@@ -289,6 +289,7 @@ impl Planner {
             target: scene.target,
             iterations: 30,
             deadline,
+            goal_tolerance: 1.0,
         };
         let mut best: Option<(Vec<Footstep>, String)> = None;
         let mut first_valid = None;
@@ -362,10 +363,12 @@ impl Planner {
         let mut guide_path: Option<Vec<crate::geom::Vec2>> = None;
         let mut blocked = false;
         let mut way = straight;
-        // A 2-D field round the obstacles grown by `inflate`, over the planning box.
+        // The way round the obstacles grown by `inflate`: a 2-D field over the planning
+        // box, searched from the target until it has what the path from the start reads.
         let plan_box = scene.planning_bounds(1.0);
         let guide_round = |inflate: Real| {
-            Guide::new(
+            Guide::path_between(
+                s_pos,
                 t_pos,
                 &scene.circles,
                 &scene.polygons,
@@ -376,8 +379,7 @@ impl Planner {
             )
         };
         if scene.obstacle_count() > 0 {
-            let g = guide_round(0.5 * robot.foot_width);
-            if let Some(p) = g.path(s_pos, t_pos) {
+            if let Some(p) = guide_round(0.5 * robot.foot_width) {
                 way = path_length(&p);
                 blocked = way > 1.01 * straight;
                 guide_path = Some(p);
@@ -475,8 +477,7 @@ impl Planner {
         // roll-outs along it, now and in the rounds below (cheap: before the funnel).
         let mut body_path: Option<(Vec<crate::geom::Vec2>, usize)> = None;
         if best.is_none() && scene.obstacle_count() > 0 {
-            let g = guide_round(super::guide::body_half_width(&robot, clip.geometry()));
-            if let Some(p) = g.path(s_pos, t_pos) {
+            if let Some(p) = guide_round(super::guide::body_half_width(&robot, clip.geometry())) {
                 let c = way_cap(path_length(&p));
                 let mut cands = Vec::with_capacity(2);
                 for &l in &carrots[..2] {

@@ -46,7 +46,8 @@ pub fn body_half_width(
 
 impl Guide {
     /// Builds the field for a target over the box `lo..hi` (grown by `margin`) with
-    /// cells of `h` metres.
+    /// cells of `h` metres. (The planner takes its path with [`Guide::path_between`].)
+    #[cfg(test)]
     pub fn new(
         target: Vec2,
         circles: &[Circle],
@@ -65,10 +66,58 @@ impl Guide {
         targets: &[Vec2],
         circles: &[Circle],
         polygons: &[ConvexPolygon],
+        bounds: (Vec2, Vec2),
+        margin: Real,
+        h: Real,
+        inflate: Real,
+    ) -> Self {
+        Self::build(targets, circles, polygons, bounds, margin, h, inflate, None)
+    }
+
+    /// [`Guide::path`] from `from` to `target` over the field of [`Guide::new`], with the
+    /// field's search stopped once it has settled every cell the path can read: the
+    /// start's cell (or, if that cell is blocked, the nearest of the cells around it)
+    /// and every cell nearer the target. The path descends from the start through
+    /// cells of ever smaller distance, and takes a neighbour only when it is strictly
+    /// nearer, so it reads no cell the stopped search has left unsettled: the path is
+    /// the full field's, found in the part of the box nearer the target than the start.
+    #[allow(clippy::too_many_arguments)] // the field's parameters, as Guide::new
+    pub fn path_between(
+        from: Vec2,
+        target: Vec2,
+        circles: &[Circle],
+        polygons: &[ConvexPolygon],
+        bounds: (Vec2, Vec2),
+        margin: Real,
+        h: Real,
+        inflate: Real,
+    ) -> Option<Vec<Vec2>> {
+        let g = Self::build(
+            &[target],
+            circles,
+            polygons,
+            bounds,
+            margin,
+            h,
+            inflate,
+            Some(from),
+        );
+        g.path(from, target)
+    }
+
+    /// The field of [`Guide::new_multi`]; with `stop_at`, its search stops as
+    /// [`Guide::path_between`] says (the field is then exact only below the start's
+    /// distance: for that path alone).
+    #[allow(clippy::too_many_arguments)]
+    fn build(
+        targets: &[Vec2],
+        circles: &[Circle],
+        polygons: &[ConvexPolygon],
         (lo, hi): (Vec2, Vec2),
         margin: Real,
         h: Real,
         inflate: Real,
+        stop_at: Option<Vec2>,
     ) -> Self {
         let origin = Vec2::new(lo.x - margin, lo.y - margin);
         let nx = (((hi.x - lo.x + 2.0 * margin) / h).ceil() as usize + 1).clamp(2, 2000);
@@ -85,7 +134,6 @@ impl Guide {
         };
         let mut free = vec![true; nx * ny];
         // Mark cells covered by each obstacle (only those near it are tested).
-        let r_cell = h * std::f64::consts::FRAC_1_SQRT_2;
         let mut mark = |cx: Real, cy: Real, r: Real, test: &dyn Fn(Vec2) -> bool| {
             let (i0, j0) = g.cell_of(Vec2::new(cx - r, cy - r));
             let (i1, j1) = g.cell_of(Vec2::new(cx + r, cy + r));
@@ -109,7 +157,6 @@ impl Guide {
                 p.signed_distance(q) < inflate
             });
         }
-        let _ = r_cell;
         // Dijkstra from the target cells.
         let mut heap = BinaryHeap::new();
         for &target in targets {
@@ -123,11 +170,28 @@ impl Guide {
             }
         }
         let diag = h * std::f64::consts::SQRT_2;
+        // The start's cell, whether it is free, and the distance past which nothing the
+        // path reads is left (known once the start's cell, or if it is blocked the first
+        // of the cells within two of it, is settled; ties at that distance settled too).
+        let start = stop_at.map(|p| {
+            let (si, sj) = g.cell_of(p);
+            (si, sj, free[sj * nx + si])
+        });
+        let mut stop_d: Option<Real> = None;
         while let Some(Reverse((Ord64(d), k))) = heap.pop() {
             if d > g.dist[k] {
                 continue;
             }
+            if stop_d.is_some_and(|s| d > s) {
+                break;
+            }
             let (i, j) = ((k % nx) as isize, (k / nx) as isize);
+            if let (Some((si, sj, start_free)), None) = (start, stop_d) {
+                let near = i.abs_diff(si as isize) <= 2 && j.abs_diff(sj as isize) <= 2;
+                if near && (!start_free || (i as usize, j as usize) == (si, sj)) {
+                    stop_d = Some(d);
+                }
+            }
             for (di, dj, w) in [
                 (1, 0, h),
                 (-1, 0, h),
@@ -405,5 +469,50 @@ mod tests {
         );
         assert!(g.path(s, t).is_none());
         assert!(!g.distance(s).is_finite());
+    }
+
+    /// The stopped search gives the full field's path, point for point, on generated
+    /// scenes of every kind (their starts often stand within the grown obstacles, so the
+    /// blocked-start case is covered), at their own distances and at 2–6 m, with the
+    /// two inflations the planner uses.
+    #[test]
+    fn path_between_is_the_full_fields_path() {
+        use crate::experiments::scenes::{generate_spread, SceneKind, Spread, ALL_KINDS};
+        let robot = crate::robot::RobotConfig::default();
+        let far = Spread::parse_distance("2,6").unwrap();
+        let (mut n, mut blocked_start) = (0, 0);
+        for kind in ALL_KINDS.into_iter().filter(|k| *k != SceneKind::No) {
+            for spread in [Spread::DEFAULT, far] {
+                if kind.paper().is_some() && spread.distance.is_some() {
+                    continue;
+                }
+                for i in 0..12 {
+                    let sc = generate_spread(kind, &robot, 21, i, &spread).unwrap();
+                    let (s, t) = (sc.start.1.position(), sc.target.1.position());
+                    let b = sc.planning_bounds(1.0);
+                    for inflate in [0.5 * robot.foot_width, 0.5 * robot.foot_length, 0.4] {
+                        let full = Guide::new(t, &sc.circles, &sc.polygons, b, 1.0, 0.05, inflate);
+                        let (si, sj) = full.cell_of(s);
+                        blocked_start += usize::from(!full.dist[sj * full.nx + si].is_finite());
+                        let stopped = Guide::path_between(
+                            s,
+                            t,
+                            &sc.circles,
+                            &sc.polygons,
+                            b,
+                            1.0,
+                            0.05,
+                            inflate,
+                        );
+                        assert_eq!(stopped, full.path(s, t), "{} {i}", kind.name());
+                        n += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            n > 200 && blocked_start > 0,
+            "{n} paths, {blocked_start} blocked starts"
+        );
     }
 }

@@ -17,7 +17,11 @@
 //! the descent direction pushes outwards is held to that boundary's tangent plane for
 //! the next step (an active set,
 //! `Shortener::restrict_to_boundary`), so that it slides along the boundary instead of
-//! being pushed out and clipped back. A candidate is accepted only when the exact plan check passes
+//! being pushed out and clipped back. A plan of more than [`WINDOW_ABOVE`] steps tries
+//! each cut first over a window of [`WINDOW_HALF`] steps on either side of it (the rest of
+//! the plan unchanged, carried from the window's end): the optimizer's cost grows with
+//! the cube of the steps it moves, and across 4–8 m (plans of 50–90 steps) a window is 3–8 times
+//! cheaper per cut. A candidate is accepted only when the exact plan check passes
 //! and the target is reached within 90 % of the tolerances, so the optimizer can never
 //! return a worse or an invalid plan; it only ever *shortens* a valid one.
 
@@ -76,7 +80,25 @@ pub(crate) struct Shortener<'a> {
     pub iterations: usize,
     /// Give up when this instant passes.
     pub deadline: Option<std::time::Instant>,
+    /// Fraction of the robot's distance and angle tolerances the plan's end must meet: 1
+    /// for a plan's target; [`WINDOW_END_TOLERANCE`] for a window's end, whose
+    /// footstep the rest of the plan is carried from.
+    pub goal_tolerance: Real,
 }
+
+/// Plans longer than this many steps are shortened a window at a time
+/// ([`Shortener::shorten`]): the optimizer's cost grows with the cube of the steps it
+/// moves (every active constraint is a row of a dense `J Jᵀ`), and a cut needs only the
+/// steps near it to close the gap.
+pub const WINDOW_ABOVE: usize = 40;
+
+/// Steps on each side of a cut that a window moves.
+pub const WINDOW_HALF: usize = 12;
+
+/// How closely a window must end on the footstep the rest of the plan starts from (a
+/// fraction of the tolerances): the rest, carried rigidly from the window's end, then
+/// moves by well under a millimetre (the whole plan is checked again anyway).
+pub const WINDOW_END_TOLERANCE: Real = 1e-3;
 
 /// A plan as displacements.
 #[derive(Debug, Clone)]
@@ -161,8 +183,8 @@ impl Shortener<'_> {
 
     fn goal_scale(&self) -> (Real, Real) {
         (
-            0.7 * self.robot.distance_tolerance,
-            0.7 * self.robot.angle_tolerance(),
+            0.7 * self.goal_tolerance * self.robot.distance_tolerance,
+            0.7 * self.goal_tolerance * self.robot.angle_tolerance(),
         )
     }
 
@@ -245,8 +267,10 @@ impl Shortener<'_> {
         let (foot, last) = poses[poses.len() - 1];
         let t = self.target.1;
         foot == self.target.0
-            && (last.position() - t.position()).norm() < GOAL_MARGIN * self.robot.distance_tolerance
-            && wrap_angle(last.theta - t.theta).abs() < GOAL_MARGIN * self.robot.angle_tolerance()
+            && (last.position() - t.position()).norm()
+                < GOAL_MARGIN * self.goal_tolerance * self.robot.distance_tolerance
+            && wrap_angle(last.theta - t.theta).abs()
+                < GOAL_MARGIN * self.goal_tolerance * self.robot.angle_tolerance()
     }
 
     /// Is the chain a valid plan reaching the target?
@@ -692,35 +716,110 @@ impl Shortener<'_> {
         if n < 3 {
             return None;
         }
-        let cuts = self.cuts(&ch);
         let mut seen = Vec::new();
-        for &k in &cuts {
-            if seen.contains(&k) {
-                continue;
-            }
-            seen.push(k);
-            if !hard {
-                continue;
-            }
-            let mut c = ch.clone();
-            c.d.drain(k..k + 2);
-            if let Some(f) = self.solve(c, false) {
-                return Some(f);
+        for k in self.cuts(&ch) {
+            if !seen.contains(&k) {
+                seen.push(k);
             }
         }
-        // A second, slower pass for the two likeliest cuts: feasibility as a penalty lets
-        // the steps slide along the set's boundary, which projecting after every
-        // iteration does not.
-        if soft {
-            for &k in seen.iter().take(2) {
-                let mut c = ch.clone();
-                c.d.drain(k..k + 2);
-                if let Some(f) = self.solve(c, true) {
-                    return Some(f);
+        // A long plan: each cut over its window first (cheap), then as a short one.
+        let long = n > WINDOW_ABOVE;
+        let passes: &[(bool, bool, usize)] = &[
+            // (windowed, soft, cuts)
+            (true, false, usize::MAX),
+            (false, false, usize::MAX),
+            // A second, slower pass for the two likeliest cuts: feasibility as a penalty
+            // lets the steps slide along the set's boundary, which projecting after
+            // every iteration does not.
+            (true, true, 2),
+            (false, true, 2),
+        ];
+        for &(windowed, soft_pass, count) in passes {
+            if windowed && !long || soft_pass && !soft || !soft_pass && !hard {
+                continue;
+            }
+            for &k in seen.iter().take(count) {
+                let f = if windowed {
+                    self.solve_window(footsteps, &ch, k, soft_pass)
+                } else {
+                    let mut c = ch.clone();
+                    c.d.drain(k..k + 2);
+                    self.solve(c, soft_pass)
+                };
+                if f.is_some() {
+                    return f;
                 }
             }
         }
         None
+    }
+}
+
+impl Shortener<'_> {
+    /// The cut `k..k + 2` of a long plan solved over the window of its steps
+    /// `a..b` = `k − WINDOW_HALF .. k + 2 + WINDOW_HALF` (within the plan): the window's
+    /// other steps close the gap, ending within [`WINDOW_END_TOLERANCE`] of the footstep
+    /// `b` (or on the target, for a window that reaches it); the steps before `a` stay,
+    /// the rest is carried from the window's end by its own displacements. The whole
+    /// plan is checked (reach and [`check_footsteps`]) before it is returned.
+    fn solve_window(
+        &self,
+        footsteps: &[Footstep],
+        ch: &Chain,
+        k: usize,
+        soft: bool,
+    ) -> Option<Vec<Footstep>> {
+        let n = ch.d.len();
+        let a = k.saturating_sub(WINDOW_HALF);
+        let b = (k + 2 + WINDOW_HALF).min(n);
+        if a == 0 && b == n {
+            let mut c = ch.clone();
+            c.d.drain(k..k + 2);
+            return self.solve(c, soft);
+        }
+        let mut d = ch.d[a..b].to_vec();
+        d.drain(k - a..k - a + 2);
+        let sub = Chain {
+            start: (footsteps[a].foot, footsteps[a].pose),
+            d,
+        };
+        let end = footsteps[b];
+        let window = Shortener {
+            robot: self.robot,
+            clip: self.clip.clone(),
+            circles: self.circles,
+            polygons: self.polygons,
+            target: if b == n {
+                self.target
+            } else {
+                (end.foot, end.pose)
+            },
+            iterations: self.iterations,
+            deadline: self.deadline,
+            goal_tolerance: if b == n {
+                self.goal_tolerance
+            } else {
+                WINDOW_END_TOLERANCE
+            },
+        };
+        let w = window.solve(sub, soft)?;
+        let mut f = footsteps[..a].to_vec();
+        f.extend_from_slice(&w);
+        // The rest, by its own displacements from the window's end.
+        let rest = Chain {
+            start: (end.foot, w[w.len() - 1].pose),
+            d: ch.d[b..].to_vec(),
+        };
+        f.extend(
+            self.poses(&rest)
+                .into_iter()
+                .skip(1)
+                .map(|(foot, pose)| Footstep { foot, pose }),
+        );
+        let last = f[f.len() - 1];
+        (self.reaches(&[(last.foot, last.pose)])
+            && check_footsteps(self.robot, &f, self.circles, self.polygons).is_empty())
+        .then_some(f)
     }
 }
 
@@ -813,6 +912,7 @@ mod tests {
             target,
             iterations: 30,
             deadline: None,
+            goal_tolerance: 1.0,
         }
     }
 
@@ -827,6 +927,7 @@ mod tests {
             target: (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
             iterations: 30,
             deadline: None,
+            goal_tolerance: 1.0,
         }
     }
 
@@ -1093,5 +1194,71 @@ mod tests {
         // Centre inside the foot, 0.02 from the side edge.
         let c = Circle::new(0.0, 0.02, 0.01);
         assert!((circle_pen(p, 0.14, 0.08, &c, 0.0) - 0.03).abs() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod window_tests {
+    use super::*;
+    use crate::experiments::scenes::{generate_spread, SceneKind, Spread};
+    use crate::planner::{PlanRequest, Planner};
+
+    /// A long plan's cuts solved over their windows: every plan returned is valid, two
+    /// steps shorter, reaches the target, and keeps the footsteps before its window;
+    /// some cut succeeds (raw roll-outs across 4–8 m of clutter have slack).
+    #[test]
+    fn windowed_cuts_return_only_valid_shorter_plans() {
+        let mut p = Planner::embedded().unwrap();
+        let spread = Spread::parse_distance("4,8").unwrap();
+        let mut shortened = 0;
+        for i in 0..6 {
+            let s = generate_spread(SceneKind::Clutter, p.robot(), 800, i, &spread).unwrap();
+            let mut req = PlanRequest::from_scene(&s);
+            req.guard = true;
+            let plan = p.plan(&req).unwrap();
+            if !plan.valid {
+                continue;
+            }
+            let f = plan.footsteps;
+            let sh = Shortener {
+                robot: &p.robot,
+                clip: p.clip.clone(),
+                circles: &s.circles,
+                polygons: &s.polygons,
+                target: s.target,
+                iterations: 30,
+                deadline: None,
+                goal_tolerance: 1.0,
+            };
+            let ch = Chain::of(sh.robot, &f);
+            let n = ch.d.len();
+            assert!(n > WINDOW_ABOVE, "scene {i}: {n} steps");
+            for k in sh.cuts(&ch) {
+                let Some(g) = sh.solve_window(&f, &ch, k, false) else {
+                    continue;
+                };
+                shortened += 1;
+                assert_eq!(g.len(), f.len() - 2, "scene {i} cut {k}");
+                assert!(check_footsteps(&p.robot, &g, &s.circles, &s.polygons).is_empty());
+                let poses: Vec<(Foot, Pose2)> = g.iter().map(|x| (x.foot, x.pose)).collect();
+                assert!(sh.reaches(&poses), "scene {i} cut {k}");
+                let a = k.saturating_sub(WINDOW_HALF);
+                assert_eq!(g[..=a], f[..=a], "scene {i} cut {k}: before the window");
+                // From the window's end on (a window short of the target), the old
+                // footsteps two places later, carried by well under a millimetre.
+                let b = k + 2 + WINDOW_HALF;
+                for j in (b..=n).filter(|_| b < n) {
+                    let (x, y) = (g[j - 2], f[j]);
+                    assert_eq!(x.foot, y.foot);
+                    let moved = (x.pose.position() - y.pose.position()).norm();
+                    let turned = wrap_angle(x.pose.theta - y.pose.theta).abs();
+                    assert!(
+                        moved < 5e-4 && turned < 1e-4,
+                        "scene {i} cut {k} footstep {j}: {moved} m, {turned} rad"
+                    );
+                }
+            }
+        }
+        assert!(shortened > 0);
     }
 }
