@@ -23,6 +23,9 @@
 //! or `ROUNDS=N` for a rounds budget (deterministic: the same plans whatever the CPU, to
 //! tell a change of speed from a change of what the planner does).
 //!
+//! `DISTANCE=MIN,MAX` draws the generated kinds with that start-to-target range in metres
+//! (`experiments::scenes::Spread`), for fields larger than the kinds' own.
+//!
 //! `MODEL=DIR` plans with that model and its `assistant/` if any, as `--model DIR`
 //! (e.g. `MODEL=models/nao-like`).
 //!
@@ -31,7 +34,7 @@
 //! they include the load (name the CPU and the load with them).
 
 use anyhow::{bail, Context, Result};
-use footstepnet::experiments::scenes::{generate, SceneKind};
+use footstepnet::experiments::scenes::{generate_spread, SceneKind, Spread};
 use footstepnet::planner::{AnytimeOptions, Budget, Planner};
 use std::time::{Duration, Instant};
 
@@ -59,7 +62,7 @@ fn main() -> Result<()> {
             num(5, "seed")?,
         ),
         Some("scene") => {
-            let s = generate(kind, planner.robot(), num(2, "seed")?, num(3, "scene")?);
+            let s = scene(kind, planner.robot(), num(2, "seed")?, num(3, "scene")?)?;
             println!("{}", s.to_json());
             Ok(())
         }
@@ -83,8 +86,14 @@ fn percentile(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
-/// `validity` names every scene whose first plan took longer than this.
-const SLOW_MS: f64 = 30.0;
+/// `validity` names every scene whose first plan took longer than this (ms; `SLOW_MS=N`
+/// for another).
+fn slow_ms() -> f64 {
+    std::env::var("SLOW_MS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(30.0)
+}
 
 fn with_budget(ms: u64) -> AnytimeOptions {
     AnytimeOptions {
@@ -100,12 +109,12 @@ fn validity(planner: &mut Planner, kind: SceneKind, seeds: u64, n: u64) -> Resul
     let first: u64 = std::env::var("FIRST_SEED").map_or(Ok(0), |v| v.parse())?;
     for seed in first..first + seeds {
         for i in 0..n {
-            let s = generate(kind, planner.robot(), seed, i);
+            let s = scene(kind, planner.robot(), seed, i)?;
             let t = Instant::now();
             let d = planner.plan_anytime(&s, &AnytimeOptions::default())?;
             let ms = t.elapsed().as_secs_f64() * 1e3;
             lat.push(ms);
-            if ms > SLOW_MS {
+            if ms > slow_ms() {
                 println!(
                     "seed {seed} scene {i}: {ms:.1} ms (valid {}, {} steps, {})",
                     d.plan.valid, d.plan.steps, d.source
@@ -152,7 +161,7 @@ fn budget(
     let (mut sd, mut sl, mut both, mut invalid) = (0usize, 0usize, 0u32, 0u32);
     let mut lat = Vec::new();
     for i in range.clone() {
-        let s = generate(kind, planner.robot(), seed, i);
+        let s = scene(kind, planner.robot(), seed, i)?;
         let t = Instant::now();
         let d = planner.plan_anytime(&s, &AnytimeOptions::default())?;
         lat.push(t.elapsed().as_secs_f64() * 1e3);
@@ -180,7 +189,7 @@ fn budget(
 
 fn detail(planner: &mut Planner, kind: SceneKind, seed: u64, i: u64) -> Result<()> {
     use footstepnet::experiments::reference::{best_known, BestKnownConfig};
-    let s = generate(kind, planner.robot(), seed, i);
+    let s = scene(kind, planner.robot(), seed, i)?;
     let robot = planner.robot().clone();
     let d = planner.plan_anytime(&s, &AnytimeOptions::default())?;
     let ours: Vec<_> = d.plan.footsteps.iter().map(|f| (f.foot, f.pose)).collect();
@@ -241,7 +250,7 @@ fn steps(
     let mut lat = Vec::new();
     let mut per = Vec::new();
     for i in range.clone() {
-        let s = generate(kind, planner.robot(), seed, i);
+        let s = scene(kind, planner.robot(), seed, i)?;
         let t = Instant::now();
         let d = planner.plan_anytime(&s, &opts)?;
         lat.push(t.elapsed().as_secs_f64() * 1e3);
@@ -271,7 +280,7 @@ fn gaps(planner: &mut Planner, kind: SceneKind, seed: u64, cache: &str) -> Resul
     let mut lat = Vec::new();
     let opts = env_options()?;
     for (i, r) in scenes.iter().enumerate() {
-        let s = generate(kind, planner.robot(), seed, i as u64);
+        let s = scene(kind, planner.robot(), seed, i as u64)?;
         let t = Instant::now();
         let d = planner.plan_anytime(&s, &opts)?;
         lat.push(t.elapsed().as_secs_f64() * 1e3);
@@ -309,4 +318,18 @@ fn gaps(planner: &mut Planner, kind: SceneKind, seed: u64, cache: &str) -> Resul
         percentile(&mut lat, 0.95)
     );
     Ok(())
+}
+
+/// Scene `i` of seed `seed`, with `DISTANCE=MIN,MAX` if set.
+fn scene(
+    kind: SceneKind,
+    robot: &footstepnet::robot::RobotConfig,
+    seed: u64,
+    i: u64,
+) -> Result<footstepnet::scene::Scene> {
+    let spread = match std::env::var("DISTANCE") {
+        Ok(d) => Spread::parse_distance(&d)?,
+        Err(_) => Spread::DEFAULT,
+    };
+    Ok(generate_spread(kind, robot, seed, i, &spread)?)
 }

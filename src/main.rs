@@ -17,6 +17,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => cli::plan::run(args),
         Command::Forecast(args) => cli::forecast::run(args),
         Command::Ara(args) => cli::ara::run(args),
+        Command::Generate(args) => cli::generate::run(args),
         Command::Experiment(args) => cli::experiments::run(args),
         Command::Calibrate(args) => cli::calibrate::run(args),
         Command::Export(args) => cli::export::run(args),

@@ -7,6 +7,19 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_footstepnet"))
 }
 
+/// Runs the command, checks it exits 0 (its stderr in the message otherwise) and parses
+/// its stdout as JSON.
+fn json_of(cmd: &mut Command) -> serde_json::Value {
+    let out = cmd.output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 #[test]
 fn env_serves_lines_and_exits_zero_at_eof() {
     let mut child = bin()
@@ -126,6 +139,13 @@ fn bad_input_is_exit_code_2_with_a_message() {
             "--target",
             "0,0,0",
         ],
+        vec![
+            "eval",
+            "--robot",
+            "configs/robots/nao-like.toml",
+            "--episodes",
+            "1",
+        ],
     ] {
         let out = bin().args(&args).output().unwrap();
         assert_eq!(out.status.code(), Some(2), "{args:?}");
@@ -160,6 +180,46 @@ fn out_of_range_counts_and_paths_are_exit_code_2() {
         (
             vec!["plan", "--start", "0,0,0", "--target", "40,0,0"],
             "needs at least",
+        ),
+        (
+            vec!["generate", "--kind", "WALL", "--count", "2"],
+            "more than one scene needs --out DIR",
+        ),
+        (
+            vec!["generate", "--kind", "FO", "--distance", "2,3"],
+            "--distance: FO is the paper's situation",
+        ),
+        (
+            vec!["generate", "--kind", "HEDGE"],
+            "--kind: unknown situation \"HEDGE\"",
+        ),
+        (
+            vec![
+                "experiment",
+                "compare",
+                "--situations",
+                "WALL",
+                "--distance",
+                "3,2",
+                "--out",
+                "/nonexistent/compare",
+            ],
+            "--distance: distance range 3,2: expected 1 <= MIN < MAX <= 10 m",
+        ),
+        (
+            vec![
+                "experiment",
+                "table1",
+                "--situations",
+                "WALL,FO",
+                "--distance",
+                "2,3",
+                "--episodes",
+                "1",
+                "--out",
+                "/nonexistent/table1",
+            ],
+            "--distance: FO is the paper's situation and draws its own distances: a distance range applies to WALL, CLUTTER, POLY and BORDER: list only those in --situations",
         ),
         (
             vec![
@@ -384,6 +444,18 @@ fn a_model_for_another_robot_is_refused() {
         .unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("robot.foot_length"));
     std::fs::remove_dir_all(&dir).unwrap();
+    // The robot a model was trained for is accepted (`eval --robot` as everywhere).
+    let v = json_of(bin().args([
+        "eval",
+        "--model",
+        "models/nao-like",
+        "--robot",
+        "configs/robots/nao-like.toml",
+        "--episodes",
+        "2",
+        "--json",
+    ]));
+    assert_eq!(v["episodes"], 2, "{v}");
 }
 
 #[test]
@@ -569,4 +641,64 @@ fn clearance_keeps_footsteps_away_from_obstacles() {
         let err = refused("0.5,0,0.1", bad);
         assert!(err.contains("clearance"), "{bad}: {err}");
     }
+}
+
+/// `generate` writes the experiments' scenes as scene files that `plan --scene` plans.
+#[test]
+fn generated_scene_files_are_the_experiments_scenes_and_plan() {
+    use footstepnet::experiments::scenes::{generate_spread, SceneKind, Spread};
+    let dir = std::env::temp_dir().join(format!("fsn-generate-{}", std::process::id()));
+    let out = bin()
+        .args([
+            "generate", "--kind", "clutter", "--seed", "5", "--index", "3",
+        ])
+        .args(["--count", "2", "--distance", "2,3", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let far = Spread::parse_distance("2,3").unwrap();
+    let robot = footstepnet::RobotConfig::default();
+    for i in [3, 4] {
+        let path = dir.join(format!("CLUTTER_s5_d2-3_{i}.json"));
+        let s = footstepnet::scene::Scene::load(&path).unwrap();
+        assert_eq!(
+            s,
+            generate_spread(SceneKind::Clutter, &robot, 5, i, &far).unwrap()
+        );
+        let v = json_of(
+            bin()
+                .args(["plan", "--json", "--budget-rounds", "2", "--scene"])
+                .arg(&path),
+        );
+        assert_eq!(v["valid"], true, "{v}");
+    }
+    assert!(!dir.join("CLUTTER_s5_d2-3_5.json").exists());
+    // One scene without --out is printed, for the NAO-like robot's feet too.
+    let out = bin()
+        .args([
+            "generate",
+            "--kind",
+            "BORDER",
+            "--robot",
+            "configs/robots/nao-like.toml",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let s = footstepnet::scene::Scene::from_json(&String::from_utf8_lossy(&out.stdout)).unwrap();
+    let nao = footstepnet::RobotConfig::from_toml_file(std::path::Path::new(
+        "configs/robots/nao-like.toml",
+    ))
+    .unwrap();
+    assert_eq!(
+        s,
+        generate_spread(SceneKind::Border, &nao, 0, 0, &Spread::DEFAULT).unwrap()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -1,9 +1,9 @@
 //! `footstepnet experiment table1|table2`: runs, progress bars, files.
 
-use super::load_model;
+use super::{load_model, parse_spread};
 use anyhow::{Context, Result};
 use footstepnet::experiments::compare;
-use footstepnet::experiments::scenes::SceneKind;
+use footstepnet::experiments::scenes::{SceneKind, Spread};
 use footstepnet::experiments::{table1, table2, Situation};
 use footstepnet::planner::Planner;
 use footstepnet::render::svg::{PlanLayer, RenderOptions, Scene};
@@ -42,6 +42,11 @@ pub enum ExperimentCmd {
         /// fair comparison on a shared or loaded machine).
         #[arg(long, default_value = "wall")]
         ara_clock: String,
+        /// Start-to-target distance range of the generated situations, `MIN,MAX` in
+        /// metres, 1–10 (default: each kind's own, 1–2 m); NO, AO and FO follow the paper
+        /// and refuse it, so --situations must then name only WALL, CLUTTER, POLY, BORDER.
+        #[arg(long, value_name = "MIN,MAX")]
+        distance: Option<String>,
         /// Output folder (per-episode CSV, tables, figures) and its ARA* cache
         /// (`ara_cache.jsonl`): ARA*'s result for each episode is appended there as it
         /// arrives, and a later run with the same seed, time limit, clock and robot
@@ -73,6 +78,11 @@ pub enum ExperimentCmd {
         /// Seed of the scenes.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Start-to-target distance range of the generated situations, `MIN,MAX` in
+        /// metres, 1–10 (default: each kind's own, 1–2 m); NO, AO and FO follow the paper
+        /// and refuse it, so --situations must then name only WALL, CLUTTER, POLY, BORDER.
+        #[arg(long, value_name = "MIN,MAX")]
+        distance: Option<String>,
         /// Beam width of the reference search.
         #[arg(long, default_value_t = 2000)]
         beam: usize,
@@ -142,11 +152,13 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             seed,
             ara_time_limit,
             ara_clock,
+            distance,
             out,
             model,
             robot,
             json,
         } => {
+            let spread = parse_spread(distance.as_deref())?;
             footstepnet::eval::check_episodes("--episodes", episodes)?;
             let clock = match ara_clock.as_str() {
                 "wall" => footstepnet::search::ara::Clock::Wall,
@@ -157,6 +169,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                 anyhow::bail!("--ara-time-limit must be in (0, 3600] s");
             }
             let kinds = parse_situations(&situations)?;
+            check_spread(&spread, &kinds)?;
             let m = load_model(model.as_ref())?;
             if let Some(r) = &robot {
                 let robot = footstepnet::RobotConfig::from_toml_file(r)
@@ -174,6 +187,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                     time: Duration::from_secs_f64(ara_time_limit),
                     clock,
                 },
+                spread,
             };
             // ARA* first, for every situation, from where an earlier run stopped.
             let cache_path = out.join(table1::ARA_CACHE_FILE);
@@ -280,7 +294,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             let md = table1_markdown(
                 &columns,
                 episodes,
-                seed,
+                &seed_label(seed, &spread),
                 &format!("{ara_time_limit} s ({ara_clock} clock)"),
                 wall,
             );
@@ -288,7 +302,11 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                 &out,
                 "table1",
                 &md,
-                &serde_json::json!({ "columns": columns }),
+                &serde_json::json!({
+                    "seed": seed,
+                    "distance": spread.distance,
+                    "columns": columns,
+                }),
                 json,
             )
         }
@@ -299,10 +317,12 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
             beam,
             planner,
             budget_ms,
+            distance,
             out,
             model,
             json,
         } => {
+            let spread = parse_spread(distance.as_deref())?;
             let who = match (planner.as_str(), budget_ms) {
                 (_, Some(b)) if !(b.is_finite() && b > 0.0 && b <= 60_000.0) => {
                     anyhow::bail!("--budget-ms must be in (0, 60000], got {b}")
@@ -320,6 +340,7 @@ pub fn run(args: ExperimentArgs) -> Result<ExitCode> {
                 &situations,
                 scenes,
                 seed,
+                &spread,
                 beam,
                 who,
                 &out,
@@ -375,6 +396,7 @@ fn run_compare(
     situations: &str,
     n: usize,
     seed: u64,
+    spread: &Spread,
     beam: usize,
     who: compare::Contender,
     out: &Path,
@@ -389,6 +411,7 @@ fn run_compare(
         anyhow::bail!("--beam must be in 1..=1000000");
     }
     let kinds = parse_situations(situations)?;
+    check_spread(spread, &kinds)?;
     let m = load_model(model)?;
     let mut planner = super::planner_for(model, &m)?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -403,8 +426,13 @@ fn run_compare(
     let mut rows = Vec::new();
     for kind in kinds {
         let robot = planner.robot().clone();
-        let sc = compare::scenes(kind, &robot, seed, n);
-        let cache = out.join(format!("reference_{}_s{seed}_b{beam}.json", kind.name()));
+        let sc = compare::scenes(kind, &robot, seed, n, spread)?;
+        // A spread draws other scenes: its references are kept apart.
+        let cache = out.join(format!(
+            "reference_{}_s{seed}{}_b{beam}.json",
+            kind.name(),
+            spread.file_tag()
+        ));
         let b = bar(n as u64, &format!("reference {}", kind.name()));
         let inc = || b.inc(1);
         let refs = compare::references(kind, &planner, seed, &sc, &cfg, Some(&cache), &inc)?;
@@ -419,10 +447,11 @@ fn run_compare(
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Ours ({}) against the best known plans (reference: beam {beam}, {} anytime runs of {} rounds, tails re-planned) — {n} scenes per situation, seed {seed}, wall time {wall:.0} s\n",
+        "Ours ({}) against the best known plans (reference: beam {beam}, {} anytime runs of {} rounds, tails re-planned) — {n} scenes per situation, seed {}, wall time {wall:.0} s\n",
         who.describe(),
         cfg.anytime_seeds,
         cfg.anytime_rounds,
+        seed_label(seed, spread),
     );
     let _ = writeln!(md, "| situation | reached % | valid % | reached but invalid | no plan (trapped start or flanked target, sampled) | mean steps | reference | best known | + % over best known (ratio of means) | + % over best known (mean per scene) | ours < reference | lower bound | p50 ms | p95 ms | max ms | reference s/scene |");
     let _ = writeln!(
@@ -455,7 +484,12 @@ fn run_compare(
         out,
         "compare",
         &md,
-        &serde_json::json!({ "planner": who.describe(), "situations": rows }),
+        &serde_json::json!({
+            "planner": who.describe(),
+            "seed": seed,
+            "distance": spread.distance,
+            "situations": rows,
+        }),
         json,
     )
 }
@@ -544,7 +578,7 @@ fn figure2(
 fn table1_markdown(
     cols: &[table1::Table1Column],
     episodes: usize,
-    seed: u64,
+    seed: &str,
     limit: &str,
     wall: f64,
 ) -> String {
@@ -671,12 +705,34 @@ fn table2_markdown(cols: &[table2::Table2Column], episodes: usize, seed: u64, wa
     s
 }
 
+/// "seed S", and the distance range when one was given.
+fn seed_label(seed: u64, spread: &Spread) -> String {
+    match spread.label() {
+        Some(d) => format!(
+            "{seed}, generated situations drawn {} m apart",
+            d.replace(',', "–")
+        ),
+        None => seed.to_string(),
+    }
+}
+
+/// That `--distance` applies to every situation listed.
+fn check_spread(spread: &Spread, kinds: &[SceneKind]) -> Result<()> {
+    spread.check_for(kinds).map_err(|e| {
+        anyhow::anyhow!(
+            "--distance: {}: list only those in --situations",
+            e.detail()
+        )
+    })
+}
+
 /// `--situations A,B,...`: each known kind once, in the order given (a repeat is an
 /// error, not a second run of the same episodes).
 fn parse_situations(list: &str) -> Result<Vec<SceneKind>> {
     let mut kinds: Vec<SceneKind> = Vec::new();
     for name in list.split(',') {
-        let k = SceneKind::parse(name).map_err(|e| anyhow::anyhow!("--situations: {e}"))?;
+        let k =
+            SceneKind::parse(name).map_err(|e| anyhow::anyhow!("--situations: {}", e.detail()))?;
         if kinds.contains(&k) {
             anyhow::bail!("--situations: {} is listed twice", name.trim());
         }

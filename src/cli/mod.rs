@@ -22,6 +22,7 @@ pub mod eval;
 pub mod experiments;
 pub mod export;
 pub mod forecast;
+pub mod generate;
 pub mod plan;
 pub mod train;
 
@@ -50,6 +51,8 @@ pub enum Command {
     Forecast(forecast::ForecastArgs),
     /// Plan with the ARA* footstep planner baseline (sets A' or B').
     Ara(ara::AraArgs),
+    /// Write scene files of the generated kinds (WALL, CLUTTER, POLY, BORDER; NO, AO, FO).
+    Generate(generate::GenerateArgs),
     /// Reproduce the paper's experiments (Table I, Table II).
     Experiment(experiments::ExperimentArgs),
     /// Fit the forecast calibration of a model on roll-outs and store it in its model.json.
@@ -331,6 +334,14 @@ pub fn planner_for(
             .with_embedded_assistant()
             .context("loading the embedded assistant"),
     }
+}
+
+/// `--distance MIN,MAX` (`experiment`, `generate`), or each kind's own.
+pub fn parse_spread(distance: Option<&str>) -> Result<footstepnet::experiments::scenes::Spread> {
+    use footstepnet::experiments::scenes::Spread;
+    distance.map_or(Ok(Spread::DEFAULT), |d| {
+        Spread::parse_distance(d).map_err(|e| anyhow::anyhow!("--distance: {}", e.detail()))
+    })
 }
 
 pub fn load_model(path: Option<&PathBuf>) -> Result<footstepnet::model::Model> {

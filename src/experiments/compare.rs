@@ -5,7 +5,7 @@
 //! "Ours" is [`ours`]: the one place that says which planner the experiments call.
 
 use super::reference::{best_known, check_scene_plan, BestKnownConfig, Candidate};
-use super::scenes::{generate, SceneKind};
+use super::scenes::{generate_spread, SceneKind, Spread};
 use super::ProgressFn;
 use crate::error::{Error, Result};
 use crate::geom::{Foot, Pose2, Real};
@@ -405,11 +405,20 @@ pub fn run_ours(
         .collect()
 }
 
-/// The scenes of a comparison.
-#[must_use]
-pub fn scenes(kind: SceneKind, robot: &RobotConfig, seed: u64, n: usize) -> Vec<Scene> {
+/// The scenes of a comparison: `0..n` of `kind` and `seed`, drawn with `spread`.
+///
+/// # Errors
+/// [`crate::Error::InvalidInput`] for a spread the kind does not take
+/// ([`super::scenes::generate_spread`]).
+pub fn scenes(
+    kind: SceneKind,
+    robot: &RobotConfig,
+    seed: u64,
+    n: usize,
+    spread: &Spread,
+) -> Result<Vec<Scene>> {
     (0..n as u64)
-        .map(|i| generate(kind, robot, seed, i))
+        .map(|i| generate_spread(kind, robot, seed, i, spread))
         .collect()
 }
 
@@ -422,7 +431,7 @@ mod tests {
     fn compare_counts_what_it_says() {
         let robot = RobotConfig::default();
         let mut planner = Planner::new(&Model::embedded().unwrap());
-        let sc = scenes(SceneKind::No, &robot, 4, 3);
+        let sc = scenes(SceneKind::No, &robot, 4, 3, &Spread::DEFAULT).unwrap();
         let cfg = BestKnownConfig {
             beam: crate::experiments::reference::ReferenceConfig {
                 beam_width: 100,

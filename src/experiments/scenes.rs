@@ -30,6 +30,10 @@
 //!   the target on the same side, at least 0.3 m from the box. The box's bounding circle
 //!   holds the target (by at least 5 cm): only an exact polygon test plans this.
 //!
+//! [`generate_spread`] draws the same kinds with another start-to-target range
+//! ([`Spread`], 1–10 m: `footstepnet generate` and `experiment table1|compare
+//! --distance`), for fields larger than the kinds were made for.
+//!
 //! Scene `i` of a run seeded `s` draws from [`super::episode_rng`]`(s ⊕ kind, i)`, so a
 //! scene does not depend on which others are drawn; an attempt that fails
 //! [`Scene::validate`] (or the checks above) is redrawn from the same stream.
@@ -151,26 +155,177 @@ impl SceneKind {
 /// radii: AO 0.15 m, FO 0.25 m). The result always passes `Scene::validate(robot, false)`.
 #[must_use]
 pub fn generate(kind: SceneKind, robot: &RobotConfig, seed: u64, index: u64) -> Scene {
+    draw(kind, robot, seed, index, &Spread::DEFAULT, None)
+        .unwrap_or_else(|| unreachable!("an unbounded draw returns a scene"))
+}
+
+/// How far apart a generated kind draws its start and target: the kind's own range (the
+/// module docs) or one given, for fields larger than the kinds were made for.
+///
+/// The range replaces `d` of WALL, CLUTTER and POLY (start to target; the obstacles stay
+/// where the kind puts them along the way, so a longer way holds them as thinly), and
+/// BORDER's start-to-target distance. NO, AO and FO follow the paper and take none.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Spread {
+    /// `[min, max)` start-to-target distance, m; `None`: the kind's own.
+    pub distance: Option<[Real; 2]>,
+}
+
+/// The shortest start-to-target distance [`Spread`] takes, m: the kinds' own lower
+/// bound (a wall or clutter drawn along a shorter way would cover the start itself).
+pub const MIN_SPREAD_DISTANCE: Real = 1.0;
+
+/// The longest start-to-target distance [`Spread`] takes, m: about 130 steps of Sigmaban
+/// and 170 of the NAO-like robot, within the planners' default cap of 200 (past about
+/// 12 m, the NAO-like robot's plans would not fit it).
+pub const MAX_SPREAD_DISTANCE: Real = 10.0;
+
+/// Draws [`generate_spread`] makes of one scene before it gives up (the kinds' own
+/// ranges need a few; a range or a robot for which no draw is ever acceptable would
+/// otherwise loop for ever).
+pub const MAX_DRAWS: u64 = 10_000;
+
+impl Spread {
+    /// The kind's own ranges.
+    pub const DEFAULT: Spread = Spread { distance: None };
+
+    /// Parses `MIN,MAX` (metres).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming what is wrong: not two numbers, not finite, not
+    /// `1 <= MIN < MAX <= 10` ([`MIN_SPREAD_DISTANCE`], [`MAX_SPREAD_DISTANCE`]).
+    pub fn parse_distance(s: &str) -> Result<Self> {
+        let v: Vec<&str> = s.split(',').map(str::trim).collect();
+        let bad = || {
+            Error::InvalidInput(format!(
+                "distance range {s:?}: expected MIN,MAX in metres (e.g. 2,3.5)"
+            ))
+        };
+        if v.len() != 2 {
+            return Err(bad());
+        }
+        let lo: Real = v[0].parse().map_err(|_| bad())?;
+        let hi: Real = v[1].parse().map_err(|_| bad())?;
+        let spread = Spread {
+            distance: Some([lo, hi]),
+        };
+        spread.check()?;
+        Ok(spread)
+    }
+
+    /// Checks the range: finite, `MIN_SPREAD_DISTANCE <= min < max <= MAX_SPREAD_DISTANCE`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the range.
+    pub fn check(&self) -> Result<()> {
+        if let Some([lo, hi]) = self.distance {
+            if !(lo.is_finite()
+                && hi.is_finite()
+                && lo >= MIN_SPREAD_DISTANCE
+                && lo < hi
+                && hi <= MAX_SPREAD_DISTANCE)
+            {
+                return Err(Error::InvalidInput(format!(
+                    "distance range {lo},{hi}: expected {MIN_SPREAD_DISTANCE} <= MIN < MAX <= {MAX_SPREAD_DISTANCE} m"
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Spread::check`], and that every kind takes the range.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the range, or the first of NO, AO and FO (the
+    /// paper's draws) given a range.
+    pub fn check_for(&self, kinds: &[SceneKind]) -> Result<()> {
+        self.check()?;
+        match kinds.iter().find(|k| k.paper().is_some()) {
+            Some(k) if self.distance.is_some() => Err(Error::InvalidInput(format!(
+                "{} is the paper's situation and draws its own distances: a distance range applies to WALL, CLUTTER, POLY and BORDER",
+                k.name()
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// `MIN,MAX` as parsed, or `None` for the kinds' own.
+    #[must_use]
+    pub fn label(&self) -> Option<String> {
+        self.distance.map(|[lo, hi]| format!("{lo},{hi}"))
+    }
+
+    /// What a file of scenes drawn with this spread adds to its name: `_dMIN-MAX`, or
+    /// nothing for the kinds' own (so that files of the two never collide).
+    #[must_use]
+    pub fn file_tag(&self) -> String {
+        self.distance
+            .map_or(String::new(), |[lo, hi]| format!("_d{lo}-{hi}"))
+    }
+
+    fn d(&self, rng: &mut impl Rng, own: std::ops::Range<Real>) -> Real {
+        match self.distance {
+            Some([lo, hi]) => rng.random_range(lo..hi),
+            None => rng.random_range(own),
+        }
+    }
+}
+
+/// [`generate`] with another [`Spread`].
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a range [`Spread::check`] refuses, or any range given to
+/// NO, AO or FO (the paper's draws).
+pub fn generate_spread(
+    kind: SceneKind,
+    robot: &RobotConfig,
+    seed: u64,
+    index: u64,
+    spread: &Spread,
+) -> Result<Scene> {
+    spread.check_for(&[kind])?;
+    draw(kind, robot, seed, index, spread, Some(MAX_DRAWS)).ok_or_else(|| {
+        Error::InvalidInput(format!(
+            "no acceptable {} scene in {MAX_DRAWS} draws (seed {seed}, scene {index}{}): the robot's feet do not fit the kind's obstacles",
+            kind.name(),
+            spread.label().map_or(String::new(), |l| format!(", distance {l} m"))
+        ))
+    })
+}
+
+/// Scene `index`, redrawn until acceptable, at most `max_draws` times (`None`: without
+/// end, as [`generate`] always has).
+fn draw(
+    kind: SceneKind,
+    robot: &RobotConfig,
+    seed: u64,
+    index: u64,
+    spread: &Spread,
+    max_draws: Option<u64>,
+) -> Option<Scene> {
     if let Some((sit, r)) = kind.paper() {
         let e = sample_episode(sit, r, robot, &mut episode_rng(seed, index));
         let mut s = Scene::new(e.start, e.target);
         s.circles = e.obstacles;
-        return s;
+        return Some(s);
     }
     let mut rng = episode_rng(seed ^ kind.salt().rotate_left(32), index);
-    loop {
+    let mut draws = 0u64;
+    while max_draws.is_none_or(|m| draws < m) {
+        draws += 1;
         let s = match kind {
-            SceneKind::Wall => draw_wall(&mut rng),
-            SceneKind::Clutter => draw_clutter(&mut rng),
-            SceneKind::Poly => draw_poly(&mut rng),
-            _ => draw_border(&mut rng),
+            SceneKind::Wall => draw_wall(&mut rng, spread),
+            SceneKind::Clutter => draw_clutter(&mut rng, spread),
+            SceneKind::Poly => draw_poly(&mut rng, spread),
+            _ => draw_border(&mut rng, spread),
         };
         if let Some(s) = s {
             if acceptable(&s, robot) {
-                return s;
+                return Some(s);
             }
         }
     }
+    None
 }
 
 /// `n` scenes `0..n` of a kind.
@@ -264,8 +419,8 @@ fn gap(a: &Circle, b: &Circle) -> Real {
     (a.center - b.center).norm() - a.radius - b.radius
 }
 
-fn draw_wall(rng: &mut impl Rng) -> Option<Scene> {
-    let d = rng.random_range(1.2..2.0);
+fn draw_wall(rng: &mut impl Rng, spread: &Spread) -> Option<Scene> {
+    let d = spread.d(rng, 1.2..2.0);
     let (start, target) = ends(rng, d);
     let n = rng.random_range(3..=5usize);
     let radii: Vec<Real> = (0..n).map(|_| rng.random_range(0.12..0.18)).collect();
@@ -351,8 +506,8 @@ fn place_all(rng: &mut impl Rng, d: Real, radii: &[Real], taken: &mut Vec<Circle
     true
 }
 
-fn draw_clutter(rng: &mut impl Rng) -> Option<Scene> {
-    let d = rng.random_range(1.0..2.0);
+fn draw_clutter(rng: &mut impl Rng, spread: &Spread) -> Option<Scene> {
+    let d = spread.d(rng, 1.0..2.0);
     let (start, target) = ends(rng, d);
     let n = rng.random_range(2..=6usize);
     let radii: Vec<Real> = (0..n).map(|_| rng.random_range(0.08..0.25)).collect();
@@ -390,8 +545,8 @@ fn shape(rng: &mut impl Rng) -> Option<(Vec<Vec2>, Real)> {
     }
 }
 
-fn draw_poly(rng: &mut impl Rng) -> Option<Scene> {
-    let d = rng.random_range(1.0..2.0);
+fn draw_poly(rng: &mut impl Rng, spread: &Spread) -> Option<Scene> {
+    let d = spread.d(rng, 1.0..2.0);
     let (start, target) = ends(rng, d);
     let np = rng.random_range(1..=3usize);
     let nc = rng.random_range(1..=3usize);
@@ -421,7 +576,7 @@ fn draw_poly(rng: &mut impl Rng) -> Option<Scene> {
     turned(rng, s)
 }
 
-fn draw_border(rng: &mut impl Rng) -> Option<Scene> {
+fn draw_border(rng: &mut impl Rng, spread: &Spread) -> Option<Scene> {
     // The box along the x axis, its lower long side at y = 0; the target below it.
     let len = rng.random_range(1.5..3.0);
     let thick = rng.random_range(0.03..0.1);
@@ -429,7 +584,7 @@ fn draw_border(rng: &mut impl Rng) -> Option<Scene> {
     let tx = rng.random_range(-0.4..0.4) * len;
     let ty = -rng.random_range(0.25..0.6);
     let target = (foot(rng), Pose2::new(tx, ty, rng.random_range(-PI..PI)));
-    let dist = rng.random_range(1.0..2.0);
+    let dist = spread.d(rng, 1.0..2.0);
     let dir = rng.random_range(-PI..0.0);
     let sp = Vec2::new(tx + dist * dir.cos(), ty + dist * dir.sin());
     if border.signed_distance(sp) < 0.3 || sp.y > 0.0 {
@@ -550,5 +705,48 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("WALL"));
+    }
+
+    #[test]
+    fn a_spread_draws_its_distances_and_only_those() {
+        let robot = RobotConfig::default();
+        let far = Spread::parse_distance("2.5, 3.5").unwrap();
+        for kind in [
+            SceneKind::Wall,
+            SceneKind::Clutter,
+            SceneKind::Poly,
+            SceneKind::Border,
+        ] {
+            for i in 0..40 {
+                // The default spread is `generate`, scene for scene.
+                assert_eq!(
+                    generate_spread(kind, &robot, 9, i, &Spread::DEFAULT).unwrap(),
+                    generate(kind, &robot, 9, i)
+                );
+                let s = generate_spread(kind, &robot, 9, i, &far).unwrap();
+                s.validate(&robot, false).unwrap();
+                assert!(open_ends(&s, &robot));
+                let d = (s.start.1.position() - s.target.1.position()).norm();
+                // WALL, CLUTTER, POLY: the target d ahead of the start's centre; BORDER:
+                // the start d from the target.
+                assert!(
+                    (2.5 - 1e-9..3.5 + 1e-9).contains(&d),
+                    "{} {i}: {d}",
+                    kind.name()
+                );
+                assert_eq!(s, generate_spread(kind, &robot, 9, i, &far).unwrap());
+            }
+        }
+        for bad in [
+            "3", "3,2", "0,2", "0.05,0.1", "1,nan", "1,inf", "1,11", "a,b", "1,2,3",
+        ] {
+            let e = Spread::parse_distance(bad).unwrap_err().to_string();
+            assert!(e.contains("distance range"), "{bad}: {e}");
+        }
+        let e = generate_spread(SceneKind::Fo, &robot, 0, 0, &far).unwrap_err();
+        assert!(e.to_string().contains("FO is the paper's"), "{e}");
+        assert_eq!(far.label().as_deref(), Some("2.5,3.5"));
+        assert_eq!(far.file_tag(), "_d2.5-3.5");
+        assert_eq!(Spread::DEFAULT.file_tag(), "");
     }
 }

@@ -8,12 +8,12 @@
 //! FootstepNet and a failure of FootstepNet alone against it.
 //!
 //! Issue 9 adds the generated situations WALL, CLUTTER, POLY and BORDER
-//! ([`super::scenes`], [`run_scenes`]): there the FootstepNet column is our planner
+//! ([`super::scenes`], [`run_situation`]): there the FootstepNet column is our planner
 //! ([`super::compare::ours`]) and ARA* plans on the whole scene (circles and polygons,
 //! [`crate::search::lattice::plan_ara_scene`]). The paper's NO, AO and FO columns are
 //! computed as before (single roll-out; 16 roll-outs + guard beside it).
 
-use super::scenes::{generate, SceneKind};
+use super::scenes::{generate_spread, SceneKind, Spread};
 use super::{mean_sd, ProgressFn};
 use crate::geom::{Circle, Pose2, Real};
 use crate::planner::{PlanRequest, Planner};
@@ -202,24 +202,27 @@ fn ara(ep: &Scene, robot: &RobotConfig, set: FootstepSet, limit: AraBudget) -> A
 }
 
 /// The scene of episode `i` of a situation: one of the paper's (NO, AO, FO with obstacle
-/// radius `radius`, [`super::sample_episode`]) or a generated kind ([`generate`]; `radius`
-/// unused).
-#[must_use]
+/// radius `radius`, [`super::sample_episode`]) or a generated kind drawn with `spread`
+/// ([`generate_spread`]; `radius` unused).
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a spread the kind does not take ([`generate_spread`]).
 pub fn episode_scene(
     situation: SceneKind,
     radius: Real,
     robot: &RobotConfig,
     seed: u64,
     i: u64,
-) -> Scene {
+    spread: &Spread,
+) -> Result<Scene> {
     match situation.paper() {
-        Some((paper, _)) => {
+        Some((paper, _)) if spread.distance.is_none() => {
             let e = super::sample_episode(paper, radius, robot, &mut super::episode_rng(seed, i));
             let mut s = Scene::new(e.start, e.target);
             s.circles = e.obstacles;
-            s
+            Ok(s)
         }
-        None => generate(situation, robot, seed, i),
+        _ => generate_spread(situation, robot, seed, i, spread),
     }
 }
 
@@ -317,6 +320,9 @@ pub struct Table1Settings {
     pub seed: u64,
     /// ARA*'s time limit per plan.
     pub ara_limit: AraBudget,
+    /// How far apart the generated situations draw start and target
+    /// ([`Spread::DEFAULT`]: each kind's own).
+    pub spread: Spread,
 }
 
 /// One ARA* job: an episode of a situation.
@@ -461,10 +467,17 @@ impl AraQuery {
         robot: &RobotConfig,
         robot_json: &str,
         job: AraJob,
-        seed: u64,
-        limit: AraBudget,
-    ) -> Self {
-        let scene = episode_scene(job.situation, job.radius, robot, seed, job.episode);
+        run: &Table1Settings,
+    ) -> Result<Self> {
+        let (seed, limit) = (run.seed, run.ara_limit);
+        let scene = episode_scene(
+            job.situation,
+            job.radius,
+            robot,
+            seed,
+            job.episode,
+            &run.spread,
+        )?;
         let empty = CachedAra {
             steps: None,
             time_s: 0.0,
@@ -485,7 +498,7 @@ impl AraQuery {
             a: empty.clone(),
             b: empty,
         };
-        Self { line, scene }
+        Ok(Self { line, scene })
     }
 
     /// The cached outcomes, or ARA* run now (and cached).
@@ -525,7 +538,6 @@ pub fn missing_ara(
     cache: &AraCache,
 ) -> Result<Vec<AraJob>> {
     let rj = robot_json(robot)?;
-    let (seed, limit) = (run.seed, run.ara_limit);
     let mut jobs = Vec::new();
     for episode in 0..run.episodes as u64 {
         for &(situation, radius) in situations {
@@ -534,7 +546,7 @@ pub fn missing_ara(
                 radius,
                 episode,
             };
-            let q = AraQuery::new(robot, &rj, job, seed, limit);
+            let q = AraQuery::new(robot, &rj, job, run)?;
             if cache.get(&q.line.key()).is_none() {
                 jobs.push(job);
             }
@@ -556,9 +568,8 @@ pub fn fill_ara_cache(
     progress: ProgressFn<'_>,
 ) -> Result<()> {
     let rj = robot_json(robot)?;
-    let (seed, limit) = (run.seed, run.ara_limit);
     for_each_in_order(jobs, |&job| {
-        AraQuery::new(robot, &rj, job, seed, limit).outcomes(robot, limit, cache)?;
+        AraQuery::new(robot, &rj, job, run)?.outcomes(robot, run.ara_limit, cache)?;
         progress();
         Ok(())
     })
@@ -592,7 +603,7 @@ fn for_each_in_order<T: Sync>(items: &[T], f: impl Fn(&T) -> Result<()> + Sync) 
 ///
 /// In the paper's situations (NO, AO, FO with obstacle radius `radius`) FootstepNet is the
 /// paper's single roll-out, with our planner's 16 roll-outs and guard beside it. In a
-/// generated situation ([`generate`] with `seed`, scene `i`) it is our planner
+/// generated situation ([`generate_spread`] with `seed`, scene `i`) it is our planner
 /// ([`super::compare::ours`], every plan checked against every circle and polygon), and
 /// ARA* plans on the whole scene; `footstepnet16` repeats our planner's result.
 ///
@@ -608,7 +619,7 @@ pub fn run_situation(
 ) -> Result<Vec<Table1Episode>> {
     let robot = planner.robot().clone();
     let rj = robot_json(&robot)?;
-    let (seed, ara_limit) = (run.seed, run.ara_limit);
+    let ara_limit = run.ara_limit;
     (0..run.episodes as u64)
         .into_par_iter()
         .map_init(
@@ -619,7 +630,7 @@ pub fn run_situation(
                     radius,
                     episode: i,
                 };
-                let q = AraQuery::new(&robot, &rj, job, seed, ara_limit);
+                let q = AraQuery::new(&robot, &rj, job, run)?;
                 let ep = q.scene.clone();
                 let (footstepnet, footstepnet_time_s, footstepnet_plan, footstepnet16) =
                     if situation.paper().is_some() {
@@ -839,6 +850,7 @@ mod tests {
             episodes: 2,
             seed,
             ara_limit,
+            spread: Spread::DEFAULT,
         }
     }
 
@@ -864,11 +876,17 @@ mod tests {
             ]
         );
         fill_ara_cache(&robot, &jobs[..3], &run(7, limit(40)), &cache, &|| {}).unwrap();
-        let first = cache.get(
-            &AraQuery::new(&robot, &robot_json(&robot).unwrap(), jobs[1], 7, limit(40))
-                .line
-                .key(),
-        );
+        // The cache key of episode 1 of WALL.
+        let key = AraQuery::new(
+            &robot,
+            &robot_json(&robot).unwrap(),
+            jobs[1],
+            &run(7, limit(40)),
+        )
+        .unwrap()
+        .line
+        .key();
+        let first = cache.get(&key);
         // The CPU clock's time is kept: what the limit counted, within the limit (plus the
         // last expansion's overshoot).
         let (a, b) = first.clone().unwrap();
@@ -897,11 +915,7 @@ mod tests {
         let (cache, skipped) = AraCache::open(&path).unwrap();
         assert_eq!((skipped, cache.len()), (1, 4));
         // Reused outcomes are the ones computed (times included: nothing rerun).
-        let again = cache.get(
-            &AraQuery::new(&robot, &robot_json(&robot).unwrap(), jobs[1], 7, limit(40))
-                .line
-                .key(),
-        );
+        let again = cache.get(&key);
         assert_eq!(first, again);
         // Another seed, limit, clock or robot is not read from it.
         assert_eq!(
@@ -935,6 +949,18 @@ mod tests {
                 .unwrap()
                 .len(),
             4
+        );
+        // Nor another spread of the generated situations (the paper's take none).
+        let far = Table1Settings {
+            spread: Spread::parse_distance("2,3").unwrap(),
+            ..run(7, limit(40))
+        };
+        let e = missing_ara(&robot, &sits, &far, &cache).unwrap_err();
+        assert!(e.to_string().contains("NO is the paper's"), "{e}");
+        let wall_only = [(SceneKind::Wall, 0.0)];
+        assert_eq!(
+            missing_ara(&robot, &wall_only, &far, &cache).unwrap().len(),
+            2
         );
         // Footsteps are kept for the figures' episodes only.
         let o = AraOutcome {

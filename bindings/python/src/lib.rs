@@ -1351,6 +1351,51 @@ fn bench_plan_rust(
     })
 }
 
+/// Scene `index` of a generated kind (`experiments::scenes`, the scenes the experiments
+/// and `footstepnet generate` draw), as the keyword arguments of `Planner.plan_anytime`,
+/// `Planner.forecast_scene` and `Planner.plan`: `start`, `target`, `obstacles`,
+/// `polygons`, `start_foot`, `target_foot`.
+#[pyfunction]
+#[pyo3(signature = (kind, seed = 0, index = 0, *, distance = None, robot = None))]
+fn generate_scene<'py>(
+    py: Python<'py>,
+    kind: &str,
+    seed: u64,
+    index: u64,
+    distance: Option<(f64, f64)>,
+    robot: Option<PyRef<'_, PyRobot>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use footstepnet::experiments::scenes::{generate_spread, SceneKind, Spread};
+    guard(|| {
+        let kind = SceneKind::parse(kind).py()?;
+        let spread = Spread {
+            distance: distance.map(|(lo, hi)| [lo, hi]),
+        };
+        let robot = robot.map_or_else(RobotConfig::default, |r| r.inner.clone());
+        let s = generate_spread(kind, &robot, seed, index, &spread).py()?;
+        let foot = |f: Foot| if f == Foot::Left { "left" } else { "right" };
+        let d = PyDict::new(py);
+        let p = |q: Pose2| (q.x, q.y, q.theta);
+        d.set_item("start", p(s.start.1))?;
+        d.set_item("target", p(s.target.1))?;
+        let obstacles: Vec<[f64; 3]> = s
+            .circles
+            .iter()
+            .map(|c| [c.center.x, c.center.y, c.radius])
+            .collect();
+        d.set_item("obstacles", obstacles)?;
+        let polygons: Vec<Vec<[f64; 2]>> = s
+            .polygons
+            .iter()
+            .map(|q| q.vertices().iter().map(|v| [v.x, v.y]).collect())
+            .collect();
+        d.set_item("polygons", polygons)?;
+        d.set_item("start_foot", foot(s.start.0))?;
+        d.set_item("target_foot", foot(s.target.0))?;
+        Ok(d)
+    })
+}
+
 /// The names of the environment presets (the reference's 15 and ours).
 #[pyfunction]
 fn presets() -> Vec<&'static str> {
@@ -1368,6 +1413,7 @@ fn _footstepnet(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPlanner>()?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(generate_scene, m)?)?;
     m.add_function(wrap_pyfunction!(bench_plan_rust, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(model_from_files, m)?)?;

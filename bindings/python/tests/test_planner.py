@@ -326,3 +326,41 @@ def test_clearance_keeps_every_footstep_away_from_the_obstacles():
     for bad in (-0.1, 2.0, float("nan")):
         with pytest.raises(ValueError, match="clearance"):
             planner.plan_anytime(start, target, [ball], clearance=bad)
+
+
+def test_generate_scene_is_the_clis_scene_and_plans(cli, tmp_path):
+    out = subprocess.run(
+        [cli, "generate", "--kind", "POLY", "--seed", "4", "--index", "2", "--distance", "2,3"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    ref = json.loads(out.stdout)
+    s = footstepnet.generate_scene("poly", 4, 2, distance=(2.0, 3.0))
+    assert tuple(ref["start"]["pose"]) == s["start"] and ref["start"]["foot"] == s["start_foot"]
+    assert tuple(ref["target"]["pose"]) == s["target"] and ref["target"]["foot"] == s["target_foot"]
+    assert [[*c["center"], c["radius"]] for c in ref.get("circles", [])] == [list(o) for o in s["obstacles"]]
+    assert [[list(v) for v in poly] for poly in s["polygons"]] == ref["polygons"] and s["polygons"]
+    assert 2.0 <= math.dist(s["start"][:2], s["target"][:2]) < 3.0 + 1e-9
+    plan = footstepnet.Planner().plan_anytime(**s, budget_rounds=2)
+    assert plan.valid, plan.problems
+    # Drawn for another robot's feet, as the CLI's --robot; bad kinds and ranges raise.
+    toml = REPO / "configs/robots/nao-like.toml"
+    out = subprocess.run(
+        [cli, "generate", "--kind", "CLUTTER", "--index", "17", "--robot", str(toml)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    ref = json.loads(out.stdout)
+    s = footstepnet.generate_scene("CLUTTER", index=17, robot=footstepnet.Robot.from_toml(toml))
+    # (Scene 17 is one the two robots draw differently: a Sigmaban draw the NAO-like feet reject.)
+    assert s != footstepnet.generate_scene("CLUTTER", index=17)
+    assert tuple(ref["target"]["pose"]) == s["target"]
+    assert [[*c["center"], c["radius"]] for c in ref["circles"]] == [list(o) for o in s["obstacles"]]
+    with pytest.raises(ValueError, match="unknown situation"):
+        footstepnet.generate_scene("HEDGE")
+    with pytest.raises(ValueError, match="FO is the paper's"):
+        footstepnet.generate_scene("FO", distance=(2.0, 3.0))
+    with pytest.raises(ValueError, match="distance range"):
+        footstepnet.generate_scene("WALL", distance=(3.0, 2.0))

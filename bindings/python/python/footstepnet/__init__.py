@@ -8,7 +8,9 @@ A thin Python layer over the Rust crate:
 * :class:`VectorEnv` steps N environments in Rust (gymnasium 1.x vector API);
 * :class:`Model`, :class:`Planner` (``plan``, ``forecast``, ``forecast_batch``),
   :class:`Plan` (``svg``), :class:`Robot`;
-* :func:`train` and :func:`evaluate`.
+* :func:`train` and :func:`evaluate`;
+* :func:`generate_scene`: the experiments' generated scenes (WALL, CLUTTER, POLY, BORDER,
+  and the paper's NO, AO, FO) as ``plan_anytime`` keyword arguments.
 
 Errors raise ``ValueError`` (bad input, config or file contents), ``FileNotFoundError`` or
 ``OSError`` with the library's message.
@@ -21,6 +23,7 @@ from ._footstepnet import (  # noqa: F401
     Robot,
     __version__,
     evaluate,
+    generate_scene,
     presets,
     train,
 )
@@ -38,6 +41,7 @@ __all__ = [
     "VectorEnv",
     "__version__",
     "evaluate",
+    "generate_scene",
     "presets",
     "register_envs",
     "train",

@@ -178,6 +178,21 @@ def evaluate(
 ) -> dict[str, Any]:
     """Success, collision and truncation rates and step statistics on fixed episodes."""
 
+def generate_scene(
+    kind: str,
+    seed: int = 0,
+    index: int = 0,
+    *,
+    distance: Optional[tuple[float, float]] = None,
+    robot: Optional[Robot] = None,
+) -> dict[str, Any]:
+    """Scene ``index`` of a generated kind (``WALL``, ``CLUTTER``, ``POLY``, ``BORDER``; the
+    paper's ``NO``, ``AO``, ``FO``), the one ``footstepnet generate`` writes, as the keyword
+    arguments of ``Planner.plan_anytime``: ``start``, ``target``, ``obstacles``,
+    ``polygons``, ``start_foot``, ``target_foot``. ``distance=(lo, hi)`` draws start and
+    target that far apart (m; not for the paper's kinds); ``robot`` draws for its feet
+    (default: Sigmaban)."""
+
 def train(
     config: Union[_Path, dict[str, Any]],
     out: _Path,
