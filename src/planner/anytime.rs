@@ -74,7 +74,7 @@
 
 use super::certify::{self, Proof};
 use super::funnel::Funnel;
-use super::guide::{carrot, path_length, Guide};
+use super::guide::{carrot, path_length, Field, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
 use super::optimize::{cut_for_completion, steps_left, Shortener};
 use super::{check_footsteps, Footstep, Plan, PlanRequest, Planner};
@@ -367,16 +367,15 @@ impl Planner {
         // box, searched from the target until it has what the path from the start reads.
         let plan_box = scene.planning_bounds(1.0);
         let guide_round = |inflate: Real| {
-            Guide::path_between(
-                s_pos,
-                t_pos,
-                &scene.circles,
-                &scene.polygons,
-                plan_box,
-                1.0,
-                0.05,
+            let field = Field {
+                circles: &scene.circles,
+                polygons: &scene.polygons,
+                bounds: plan_box,
+                margin: 1.0,
+                h: 0.05,
                 inflate,
-            )
+            };
+            Guide::path_between(s_pos, t_pos, &field)
         };
         if scene.obstacle_count() > 0 {
             if let Some(p) = guide_round(0.5 * robot.foot_width) {

@@ -44,34 +44,30 @@ pub fn body_half_width(
     (0.5 * robot.foot_length.min(side_by_side)).max(0.5 * robot.foot_width)
 }
 
+/// What a [`Guide`]'s field is built over: the obstacles, the box `bounds` grown by
+/// `margin`, cells of `h` metres, and the disc radius `inflate` the obstacles are grown by.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Field<'a> {
+    pub circles: &'a [Circle],
+    pub polygons: &'a [ConvexPolygon],
+    pub bounds: (Vec2, Vec2),
+    pub margin: Real,
+    pub h: Real,
+    pub inflate: Real,
+}
+
 impl Guide {
-    /// Builds the field for a target over the box `lo..hi` (grown by `margin`) with
-    /// cells of `h` metres. (The planner takes its path with [`Guide::path_between`].)
+    /// Builds the field for a target. (The planner takes its path with
+    /// [`Guide::path_between`].)
     #[cfg(test)]
-    pub fn new(
-        target: Vec2,
-        circles: &[Circle],
-        polygons: &[ConvexPolygon],
-        bounds: (Vec2, Vec2),
-        margin: Real,
-        h: Real,
-        inflate: Real,
-    ) -> Self {
-        Self::new_multi(&[target], circles, polygons, bounds, margin, h, inflate)
+    pub fn new(target: Vec2, field: &Field) -> Self {
+        Self::new_multi(&[target], field)
     }
 
     /// [`Guide::new`] with several targets: the field holds the distance to the nearest
     /// (their cells count as free). `targets` must not be empty.
-    pub fn new_multi(
-        targets: &[Vec2],
-        circles: &[Circle],
-        polygons: &[ConvexPolygon],
-        bounds: (Vec2, Vec2),
-        margin: Real,
-        h: Real,
-        inflate: Real,
-    ) -> Self {
-        Self::build(targets, circles, polygons, bounds, margin, h, inflate, None)
+    pub fn new_multi(targets: &[Vec2], field: &Field) -> Self {
+        Self::build(targets, field, None)
     }
 
     /// [`Guide::path`] from `from` to `target` over the field of [`Guide::new`], with the
@@ -81,44 +77,22 @@ impl Guide {
     /// cells of ever smaller distance, and takes a neighbour only when it is strictly
     /// nearer, so it reads no cell the stopped search has left unsettled: the path is
     /// the full field's, found in the part of the box nearer the target than the start.
-    #[allow(clippy::too_many_arguments)] // the field's parameters, as Guide::new
-    pub fn path_between(
-        from: Vec2,
-        target: Vec2,
-        circles: &[Circle],
-        polygons: &[ConvexPolygon],
-        bounds: (Vec2, Vec2),
-        margin: Real,
-        h: Real,
-        inflate: Real,
-    ) -> Option<Vec<Vec2>> {
-        let g = Self::build(
-            &[target],
-            circles,
-            polygons,
-            bounds,
-            margin,
-            h,
-            inflate,
-            Some(from),
-        );
-        g.path(from, target)
+    pub fn path_between(from: Vec2, target: Vec2, field: &Field) -> Option<Vec<Vec2>> {
+        Self::build(&[target], field, Some(from)).path(from, target)
     }
 
     /// The field of [`Guide::new_multi`]; with `stop_at`, its search stops as
     /// [`Guide::path_between`] says (the field is then exact only below the start's
     /// distance: for that path alone).
-    #[allow(clippy::too_many_arguments)]
-    fn build(
-        targets: &[Vec2],
-        circles: &[Circle],
-        polygons: &[ConvexPolygon],
-        (lo, hi): (Vec2, Vec2),
-        margin: Real,
-        h: Real,
-        inflate: Real,
-        stop_at: Option<Vec2>,
-    ) -> Self {
+    fn build(targets: &[Vec2], field: &Field, stop_at: Option<Vec2>) -> Self {
+        let Field {
+            circles,
+            polygons,
+            bounds: (lo, hi),
+            margin,
+            h,
+            inflate,
+        } = *field;
         let origin = Vec2::new(lo.x - margin, lo.y - margin);
         let nx = (((hi.x - lo.x + 2.0 * margin) / h).ceil() as usize + 1).clamp(2, 2000);
         let ny = (((hi.y - lo.y + 2.0 * margin) / h).ceil() as usize + 1).clamp(2, 2000);
@@ -429,12 +403,14 @@ mod tests {
         let (s, t) = (Vec2::new(-1.0, 0.0), Vec2::new(1.0, 0.0));
         let g = Guide::new(
             t,
-            &[],
-            std::slice::from_ref(&wall),
-            (Vec2::new(-1.0, -0.6), Vec2::new(1.0, 0.6)),
-            1.0,
-            0.05,
-            0.04,
+            &Field {
+                circles: &[],
+                polygons: std::slice::from_ref(&wall),
+                bounds: (Vec2::new(-1.0, -0.6), Vec2::new(1.0, 0.6)),
+                margin: 1.0,
+                h: 0.05,
+                inflate: 0.04,
+            },
         );
         assert!(!g.visible(s, t));
         let p = g.path(s, t).unwrap();
@@ -460,12 +436,14 @@ mod tests {
             .collect();
         let g = Guide::new(
             t,
-            &ring,
-            &[],
-            (Vec2::new(-1.0, -0.6), Vec2::new(1.5, 0.6)),
-            1.0,
-            0.05,
-            0.04,
+            &Field {
+                circles: &ring,
+                polygons: &[],
+                bounds: (Vec2::new(-1.0, -0.6), Vec2::new(1.5, 0.6)),
+                margin: 1.0,
+                h: 0.05,
+                inflate: 0.04,
+            },
         );
         assert!(g.path(s, t).is_none());
         assert!(!g.distance(s).is_finite());
@@ -491,19 +469,18 @@ mod tests {
                     let (s, t) = (sc.start.1.position(), sc.target.1.position());
                     let b = sc.planning_bounds(1.0);
                     for inflate in [0.5 * robot.foot_width, 0.5 * robot.foot_length, 0.4] {
-                        let full = Guide::new(t, &sc.circles, &sc.polygons, b, 1.0, 0.05, inflate);
+                        let field = Field {
+                            circles: &sc.circles,
+                            polygons: &sc.polygons,
+                            bounds: b,
+                            margin: 1.0,
+                            h: 0.05,
+                            inflate,
+                        };
+                        let full = Guide::new(t, &field);
                         let (si, sj) = full.cell_of(s);
                         blocked_start += usize::from(!full.dist[sj * full.nx + si].is_finite());
-                        let stopped = Guide::path_between(
-                            s,
-                            t,
-                            &sc.circles,
-                            &sc.polygons,
-                            b,
-                            1.0,
-                            0.05,
-                            inflate,
-                        );
+                        let stopped = Guide::path_between(s, t, &field);
                         assert_eq!(stopped, full.path(s, t), "{} {i}", kind.name());
                         n += 1;
                     }

@@ -2,7 +2,7 @@
 //! lattice with an exact final step (see [`super::anytime`] for its search space).
 
 use super::funnel::{stance_for, Funnel};
-use super::guide::Guide;
+use super::guide::{Field, Guide};
 use super::{action_lattice, Footstep, Planner};
 use crate::env::sim;
 use crate::geom::{wrap_angle, Foot, Pose2, Real};
@@ -128,15 +128,15 @@ impl Planner {
             stances.push(target.1.position());
         }
         let field = |inflate: Real| {
-            Guide::new_multi(
-                &stances,
-                &scene.circles,
-                &scene.polygons,
-                (lo, hi),
+            let f = Field {
+                circles: &scene.circles,
+                polygons: &scene.polygons,
+                bounds: (lo, hi),
                 margin,
-                0.05,
+                h: 0.05,
                 inflate,
-            )
+            };
+            Guide::new_multi(&stances, &f)
         };
         let guide = field(0.5 * robot.foot_width);
         // The same field with the obstacles grown by half the biped's narrowest width
