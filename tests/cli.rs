@@ -679,6 +679,39 @@ fn generated_scene_files_are_the_experiments_scenes_and_plan() {
         assert_eq!(v["valid"], true, "{v}");
     }
     assert!(!dir.join("CLUTTER_s5_d2-3_5.json").exists());
+    // The same call again finds the same files: fine. Files holding other scenes (an
+    // edit, another robot's) are refused before anything is written, unless --overwrite.
+    let again = |extra: &[&str]| {
+        bin()
+            .args([
+                "generate", "--kind", "clutter", "--seed", "5", "--index", "2",
+            ])
+            .args(["--count", "3", "--distance", "2,3", "--out"])
+            .arg(&dir)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    assert_eq!(again(&[]).status.code(), Some(0));
+    let name = |i: u64| dir.join(format!("CLUTTER_s5_d2-3_{i}.json"));
+    let scene3 = std::fs::read_to_string(name(3)).unwrap();
+    let edited = std::fs::read_to_string(name(2)).unwrap();
+    for i in [3, 4] {
+        std::fs::write(name(i), &edited).unwrap();
+    }
+    std::fs::remove_file(name(2)).unwrap();
+    let out = again(&[]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("CLUTTER_s5_d2-3_3.json (and 1 more") && err.contains("--overwrite"),
+        "{err}"
+    );
+    assert!(!name(2).exists());
+    assert_eq!(std::fs::read_to_string(name(3)).unwrap(), edited);
+    assert_eq!(again(&["--overwrite"]).status.code(), Some(0));
+    assert_eq!(std::fs::read_to_string(name(3)).unwrap(), scene3);
+    assert_eq!(std::fs::read_to_string(name(2)).unwrap(), edited);
     // One scene without --out is printed, for the NAO-like robot's feet too.
     let out = bin()
         .args([

@@ -36,10 +36,14 @@ pub struct GenerateArgs {
     #[arg(long)]
     pub robot: Option<PathBuf>,
     /// Folder for the files `KIND_sSEED_INDEX.json` (`KIND_sSEED_dMIN-MAX_INDEX.json`
-    /// with --distance; written atomically; one folder per robot). Without it, the one
-    /// scene is printed.
+    /// with --distance; written atomically). A file already there with other content
+    /// (another robot's scene of the same name) is an error, before anything is
+    /// written, unless --overwrite. Without --out, the one scene is printed.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace files in --out that hold other scenes.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Runs `footstepnet generate`.
@@ -52,6 +56,7 @@ pub fn run(args: GenerateArgs) -> Result<ExitCode> {
         distance,
         robot,
         out,
+        overwrite,
     } = args;
     let kind = SceneKind::parse(&kind).map_err(|e| anyhow::anyhow!("--kind: {}", e.detail()))?;
     let spread = super::parse_spread(distance.as_deref())?;
@@ -80,9 +85,31 @@ pub fn run(args: GenerateArgs) -> Result<ExitCode> {
     };
     std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let d = spread.file_tag();
+    let path_of = |i: u64| dir.join(format!("{}_s{seed}{d}_{i}.json", kind.name()));
+    // Scenes are cheap to draw (µs): a first pass finds the files that would be replaced
+    // by other content, so that a refusal writes nothing.
+    if !overwrite {
+        let mut clash: Vec<PathBuf> = Vec::new();
+        for i in index..index + count {
+            let path = path_of(i);
+            match std::fs::read_to_string(&path) {
+                Ok(old) if old != generate_spread(kind, &robot, seed, i, &spread)?.to_json() => {
+                    clash.push(path);
+                }
+                _ => {}
+            }
+        }
+        if let Some(first) = clash.first() {
+            anyhow::bail!(
+                "{} (and {} more of the {count} files) already holds another scene (another robot's, \
+                 or edited): nothing written; choose another --out, or --overwrite",
+                first.display(),
+                clash.len() - 1
+            );
+        }
+    }
     for i in index..index + count {
-        let path = dir.join(format!("{}_s{seed}{d}_{i}.json", kind.name()));
-        generate_spread(kind, &robot, seed, i, &spread)?.save(&path)?;
+        generate_spread(kind, &robot, seed, i, &spread)?.save(&path_of(i))?;
     }
     eprintln!(
         "wrote {count} {} scene(s) to {} ({}_s{seed}{d}_{index}.json …)",

@@ -64,13 +64,14 @@ impl Guide {
         Self::new_multi(&[target], field)
     }
 
-    /// [`Guide::new`] with several targets: the field holds the distance to the nearest
-    /// (their cells count as free). `targets` must not be empty.
+    /// The field for several targets: it holds the distance to the nearest (their cells
+    /// count as free). `targets` must not be empty.
     pub fn new_multi(targets: &[Vec2], field: &Field) -> Self {
         Self::build(targets, field, None)
     }
 
-    /// [`Guide::path`] from `from` to `target` over the field of [`Guide::new`], with the
+    /// [`Guide::path`] from `from` to `target` over the field of [`Guide::new_multi`] for
+    /// that one target, with the
     /// field's search stopped once it has settled every cell the path can read: the
     /// start's cell (or, if that cell is blocked, the nearest of the cells around it)
     /// and every cell nearer the target. The path descends from the start through
@@ -452,12 +453,13 @@ mod tests {
     /// The stopped search gives the full field's path, point for point, on generated
     /// scenes of every kind (their starts often stand within the grown obstacles, so the
     /// blocked-start case is covered), at their own distances and at 2–6 m, with the
-    /// two inflations the planner uses.
+    /// planner's two inflations (half a foot's width, [`body_half_width`]) and a wider one.
     #[test]
     fn path_between_is_the_full_fields_path() {
         use crate::experiments::scenes::{generate_spread, SceneKind, Spread, ALL_KINDS};
         let robot = crate::robot::RobotConfig::default();
         let far = Spread::parse_distance("2,6").unwrap();
+        let body = body_half_width(&robot, crate::env::sim::StepClip::new(&robot).geometry());
         let (mut n, mut blocked_start) = (0, 0);
         for kind in ALL_KINDS.into_iter().filter(|k| *k != SceneKind::No) {
             for spread in [Spread::DEFAULT, far] {
@@ -468,7 +470,7 @@ mod tests {
                     let sc = generate_spread(kind, &robot, 21, i, &spread).unwrap();
                     let (s, t) = (sc.start.1.position(), sc.target.1.position());
                     let b = sc.planning_bounds(1.0);
-                    for inflate in [0.5 * robot.foot_width, 0.5 * robot.foot_length, 0.4] {
+                    for inflate in [0.5 * robot.foot_width, body, 0.4] {
                         let field = Field {
                             circles: &sc.circles,
                             polygons: &sc.polygons,

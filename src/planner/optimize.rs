@@ -22,7 +22,7 @@
 //! the plan unchanged, carried from the window's end): the optimizer's cost grows with
 //! the cube of the steps it moves, and across 4–8 m (plans of 50–90 steps) a window is 3–8 times
 //! cheaper per cut. A candidate is accepted only when the exact plan check passes
-//! and the target is reached within 90 % of the tolerances, so the optimizer can never
+//! and the target is reached within 95 % of the tolerances, so the optimizer can never
 //! return a worse or an invalid plan; it only ever *shortens* a valid one.
 
 use super::{check_footsteps, Footstep};
@@ -86,8 +86,8 @@ pub(crate) struct Shortener<'a> {
     pub goal_tolerance: Real,
 }
 
-/// Plans longer than this many steps are shortened a window at a time
-/// ([`Shortener::shorten`]): the optimizer's cost grows with the cube of the steps it
+/// Plans longer than this many steps first try each cut over a window of the steps
+/// around it, then over the whole plan ([`Shortener::shorten`]): the optimizer's cost grows with the cube of the steps it
 /// moves (every active constraint is a row of a dense `J Jᵀ`), and a cut needs only the
 /// steps near it to close the gap.
 pub const WINDOW_ABOVE: usize = 40;
@@ -97,7 +97,7 @@ pub const WINDOW_HALF: usize = 12;
 
 /// How closely a window must end on the footstep the rest of the plan starts from (a
 /// fraction of the tolerances): the rest, carried rigidly from the window's end, then
-/// moves by well under a millimetre (the whole plan is checked again anyway).
+/// moves by under a millimetre (the whole plan is checked again anyway).
 pub const WINDOW_END_TOLERANCE: Real = 1e-3;
 
 /// A plan as displacements.

@@ -191,7 +191,8 @@ def generate_scene(
     arguments of ``Planner.plan_anytime``: ``start``, ``target``, ``obstacles``,
     ``polygons``, ``start_foot``, ``target_foot``. ``distance=(lo, hi)`` draws start and
     target that far apart (m; not for the paper's kinds); ``robot`` draws for its feet
-    (default: Sigmaban)."""
+    (default: Sigmaban). ValueError for an unknown kind or a bad range; OverflowError
+    for a negative ``seed`` or ``index`` (unsigned, as every seed of this module)."""
 
 def train(
     config: Union[_Path, dict[str, Any]],
