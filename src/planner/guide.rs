@@ -108,10 +108,12 @@ impl Guide {
             polygons: polygons.to_vec(),
         };
         let mut free = vec![true; nx * ny];
-        // Mark cells covered by each obstacle (only those near it are tested).
-        let mut mark = |cx: Real, cy: Real, r: Real, test: &dyn Fn(Vec2) -> bool| {
-            let (i0, j0) = g.cell_of(Vec2::new(cx - r, cy - r));
-            let (i1, j1) = g.cell_of(Vec2::new(cx + r, cy + r));
+        // Mark cells covered by each obstacle: only those whose centres lie in the
+        // obstacle's box grown by `inflate` and a cell are tested (a long thin polygon —
+        // a field border — has a box far smaller than its bounding circle's square).
+        let mut mark = |lo: Vec2, hi: Vec2, test: &dyn Fn(Vec2) -> bool| {
+            let (i0, j0) = g.cell_of(lo);
+            let (i1, j1) = g.cell_of(hi);
             for j in j0..=j1 {
                 for i in i0..=i1 {
                     if test(g.center(i, j)) {
@@ -122,15 +124,17 @@ impl Guide {
         };
         for c in circles {
             let rr = c.radius + inflate;
-            mark(c.center.x, c.center.y, rr + h, &|p| {
-                (p - c.center).norm() < rr
-            });
+            let r = Vec2::new(rr + h, rr + h);
+            mark(c.center - r, c.center + r, &|p| (p - c.center).norm() < rr);
         }
         for p in polygons {
-            let b = p.bounding_circle();
-            mark(b.center.x, b.center.y, b.radius + inflate + h, &|q| {
-                p.signed_distance(q) < inflate
-            });
+            let (mut lo, mut hi) = (p.vertices()[0], p.vertices()[0]);
+            for v in p.vertices() {
+                lo = Vec2::new(lo.x.min(v.x), lo.y.min(v.y));
+                hi = Vec2::new(hi.x.max(v.x), hi.y.max(v.y));
+            }
+            let grow = Vec2::new(inflate + h, inflate + h);
+            mark(lo - grow, hi + grow, &|q| p.signed_distance(q) < inflate);
         }
         // Dijkstra from the target cells.
         let mut heap = BinaryHeap::new();
