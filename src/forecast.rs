@@ -106,8 +106,9 @@ pub struct SceneForecast {
     /// Estimated steps (∞ when the planner found no way within its budget).
     pub steps: Real,
     /// `"critic"`: the critic's value (the paper's forecast), used when the scene is one
-    /// the critic can read — at most one circle, no polygon, the target within the
-    /// training scenes' distance; `"planner"`: the steps of the anytime planner's plan
+    /// the critic can read ([`Planner::critic_sees`]) — at most one circle, no polygon,
+    /// the target within the training scenes' distance, the circle not beside the
+    /// target; `"planner"`: the steps of the anytime planner's plan
     /// (budget [`SCENE_FORECAST_BUDGET_MS`]), used otherwise, since the critic sees only
     /// the nearest obstacle and extrapolates badly beyond its training range; `"proof"`:
     /// no plan exists, the start being proved trapped
@@ -123,6 +124,21 @@ pub struct SceneForecast {
 
 /// Most candidates [`Planner::forecast_candidates`] runs through the networks at once.
 pub const FORECAST_CHUNK: usize = 4096;
+
+/// How near the target (its centre to the circle's edge, m) a circle may stand for the
+/// critic to forecast the scene ([`Planner::critic_sees`]). Measured with the default
+/// model on 200 random scenes of a ball (radius 0.03–0.25 m) beside a target facing it
+/// (docs/results.md, session 16): with the ball's edge within 0.1 m of the target the
+/// critic's forecast exceeded the plan's steps by 6.9 steps more than the same target's
+/// forecast without the ball did, 4.3 within 0.1–0.2 m, 2.1 within 0.2–0.3, 1.0 within
+/// 0.3–0.4, 0.5 or less beyond, while the plans themselves took 0–0.6 steps more. The
+/// critic counts the collision penalties its training paid near the ball as steps.
+pub const CRITIC_TARGET_CLEARANCE: Real = 0.4;
+
+/// Most critic forecasts [`Planner::forecast_scenes`] replaces by plans, so that they
+/// compare with the candidates the planner forecast (16 plans: about 50 ms); beyond it
+/// the methods stay mixed, each candidate saying which it is.
+pub const MIXED_PLAN_LIMIT: usize = 16;
 
 /// Budget of the planner behind a [`SceneForecast`] the critic cannot make, ms.
 pub const SCENE_FORECAST_BUDGET_MS: u64 = 3;
@@ -154,14 +170,18 @@ impl Planner {
     /// Can the critic read this scene: at most one circle, no polygon, the target within
     /// the training distance, and the circle like the training scenes' — no larger than
     /// their largest radius, its centre within the training area's diagonal of the
-    /// start (a model trained without obstacles reads only scenes without one)? Where it
-    /// cannot, [`Planner::forecast_scene`] plans: the critic extrapolates badly (a
-    /// ball 140 m away read as 1 000 steps).
+    /// start (a model trained without obstacles reads only scenes without one) — and
+    /// not within [`CRITIC_TARGET_CLEARANCE`] of the target? Where it cannot,
+    /// [`Planner::forecast_scene`] plans: the critic extrapolates badly (a ball 140 m
+    /// away read as 1 000 steps), and a ball beside the target, where a kick is
+    /// planned, adds steps to its value that the plans do not walk.
     #[must_use]
     pub fn critic_sees(&self, scene: &crate::scene::Scene) -> bool {
+        let t = scene.target.1.position();
         let circle_ok = |c: &crate::geom::Circle| {
             self.trained_radius.is_some_and(|r| c.radius <= r + 1e-9)
                 && (c.center - scene.start.1.position()).norm() <= 2.0 * self.trained_distance
+                && (c.center - t).norm() - c.radius >= CRITIC_TARGET_CLEARANCE
         };
         scene.polygons.is_empty()
             && scene.circles.len() <= 1
@@ -224,6 +244,17 @@ impl Planner {
                 q: f.q,
             });
         }
+        self.planned_forecast(scene, max_steps, in_range)
+    }
+
+    /// The `"planner"` forecast of a scene: the steps of the anytime planner's plan
+    /// within [`SCENE_FORECAST_BUDGET_MS`] (∞ when none is valid).
+    fn planned_forecast(
+        &mut self,
+        scene: &crate::scene::Scene,
+        max_steps: usize,
+        in_range: bool,
+    ) -> crate::Result<SceneForecast> {
         let opts = crate::planner::AnytimeOptions {
             budget: crate::planner::Budget::Time(std::time::Duration::from_millis(
                 SCENE_FORECAST_BUDGET_MS,
@@ -242,6 +273,50 @@ impl Planner {
             in_training_range: in_range,
             q: Real::NAN,
         })
+    }
+
+    /// Forecasts candidate scenes so that their steps compare, and picks the one of
+    /// fewest (finite) steps: each as [`Planner::forecast_scene`] does, then, where some
+    /// are the critic's and others the planner's and at most [`MIXED_PLAN_LIMIT`] are
+    /// the critic's, those are planned too. The critic estimates the steps of the
+    /// policy's roll-out (the paper's forecast); the anytime planner's plans are shorter
+    /// (by 2.4 steps, about 12 %, on 200 random targets 0.6–2 m away, default model), so
+    /// a critic's number beside a plan's would lose against an equal candidate.
+    ///
+    /// # Errors
+    /// As [`Planner::forecast_scene`], for the first bad scene, naming its index.
+    pub fn forecast_scenes(
+        &mut self,
+        scenes: &[crate::scene::Scene],
+    ) -> crate::Result<(Vec<SceneForecast>, Option<usize>)> {
+        let max_steps = crate::planner::AnytimeOptions::default().max_steps;
+        let named = |i: usize, e: crate::Error| {
+            crate::Error::InvalidInput(format!("candidate {i}: {}", e.detail()))
+        };
+        let mut fcs = Vec::with_capacity(scenes.len());
+        for (i, s) in scenes.iter().enumerate() {
+            fcs.push(
+                self.forecast_scene_within(s, max_steps)
+                    .map_err(|e| named(i, e))?,
+            );
+        }
+        let critics = fcs.iter().filter(|f| f.method == "critic").count();
+        if critics > 0 && critics <= MIXED_PLAN_LIMIT && fcs.iter().any(|f| f.method == "planner") {
+            for (i, (f, s)) in fcs.iter_mut().zip(scenes).enumerate() {
+                if f.method == "critic" {
+                    *f = self
+                        .planned_forecast(s, max_steps, f.in_training_range)
+                        .map_err(|e| named(i, e))?;
+                }
+            }
+        }
+        let best = fcs
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| f.steps.is_finite())
+            .min_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
+            .map(|(i, _)| i);
+        Ok((fcs, best))
     }
 
     /// Shaping weight sum `S0` of an observation.
@@ -657,7 +732,8 @@ mod tests {
 
 #[cfg(test)]
 mod batch_tests {
-    use crate::geom::{Circle, Foot, Pose2};
+    use super::MIXED_PLAN_LIMIT;
+    use crate::geom::{Circle, Foot, Pose2, Real};
     use crate::model::Model;
     use crate::planner::Planner;
     use rand::{Rng, SeedableRng};
@@ -763,6 +839,93 @@ mod batch_tests {
             &[],
         );
         assert!(nan.steps.is_nan(), "{nan:?}");
+    }
+
+    /// A ball beside the target (a kick spot) is planned, not read: the critic's value
+    /// there is steps too high (CRITIC_TARGET_CLEARANCE). Just past the clearance the
+    /// critic reads it again.
+    #[test]
+    fn a_ball_beside_the_target_is_planned() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let with = |x: Real, y: Real, r: Real| {
+            let mut s = crate::scene::Scene::new(
+                (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+                (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
+            );
+            s.add_circle(Circle::new(x, y, r)).unwrap();
+            s
+        };
+        // The edge at 0.08, 0.25 and 0.39 m from the target centre: planned.
+        for (x, y, r) in [(1.15, 0.0, 0.07), (1.0, 0.4, 0.15), (0.5, 0.0, 0.11)] {
+            let s = with(x, y, r);
+            assert!(!p.critic_sees(&s), "{x} {y} {r}");
+            let f = p.forecast_scene(&s).unwrap();
+            assert_eq!(f.method, "planner", "{x} {y} {r}");
+            assert!(f.steps.is_finite() && f.steps.fract() == 0.0, "{f:?}");
+        }
+        // 0.41 m: the critic's.
+        let s = with(1.0, 0.56, 0.15);
+        assert!(p.critic_sees(&s));
+        assert_eq!(p.forecast_scene(&s).unwrap().method, "critic");
+    }
+
+    /// Candidates forecast by both methods are all planned, so that the best compares
+    /// plans with plans; past MIXED_PLAN_LIMIT critic candidates they stay the critic's.
+    #[test]
+    fn forecast_scenes_compares_like_with_like() {
+        let mut p = Planner::new(&Model::embedded().unwrap());
+        let target = |x: Real, y: Real| {
+            crate::scene::Scene::new(
+                (Foot::Left, Pose2::new(0.0, 0.0, 0.0)),
+                (Foot::Right, Pose2::new(x, y, 0.0)),
+            )
+        };
+        // Clear targets: the critic's, and its best is the batched forecast's.
+        let clear: Vec<_> = [(1.0, 0.0), (0.5, 0.3), (1.5, -0.4)]
+            .iter()
+            .map(|&(x, y)| target(x, y))
+            .collect();
+        let (f, best) = p.forecast_scenes(&clear).unwrap();
+        assert!(f.iter().all(|f| f.method == "critic"), "{f:?}");
+        assert_eq!(best, Some(1));
+        // One beside a box (a polygon: the critic cannot read it): every candidate is
+        // planned.
+        let mut mixed = clear.clone();
+        let mut walled = target(1.2, 0.0);
+        walled
+            .add_polygon(vec![
+                crate::geom::Vec2::new(0.6, 0.5),
+                crate::geom::Vec2::new(0.7, 0.5),
+                crate::geom::Vec2::new(0.7, 0.6),
+                crate::geom::Vec2::new(0.6, 0.6),
+            ])
+            .unwrap();
+        mixed.push(walled);
+        let (f, best) = p.forecast_scenes(&mixed).unwrap();
+        assert!(f.iter().all(|f| f.method == "planner"), "{f:?}");
+        assert!(
+            f.iter()
+                .all(|f| f.steps.is_finite() && f.steps.fract() == 0.0),
+            "{f:?}"
+        );
+        let min = f.iter().map(|f| f.steps).fold(Real::INFINITY, Real::min);
+        assert_eq!(f[best.unwrap()].steps, min);
+        // Past the limit the critic's numbers stay (and say so).
+        let mut many: Vec<_> = (0..=MIXED_PLAN_LIMIT)
+            .map(|k| target(0.5 + 0.05 * k as Real, 0.2))
+            .collect();
+        many.push(mixed[3].clone());
+        let (f, _) = p.forecast_scenes(&many).unwrap();
+        assert_eq!(
+            f.iter().filter(|f| f.method == "critic").count(),
+            MIXED_PLAN_LIMIT + 1
+        );
+        assert_eq!(f[MIXED_PLAN_LIMIT + 1].method, "planner");
+        // A bad candidate is named.
+        let mut bad = clear;
+        bad.push(target(f64::NAN, 0.0));
+        let e = p.forecast_scenes(&bad).unwrap_err().to_string();
+        assert!(e.contains("candidate 3"), "{e}");
     }
 
     /// More candidates than one chunk: the same forecasts as one at a time, across the

@@ -735,3 +735,52 @@ fn generated_scene_files_are_the_experiments_scenes_and_plan() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Kick spots beside the ball are planned, not read by the critic (whose value there is
+/// steps too high), and a clear candidate beside them is planned too, so that the best
+/// compares plans with plans.
+#[test]
+fn forecast_plans_kick_spots_beside_the_ball() {
+    let v = json_of(bin().args([
+        "forecast",
+        "--start",
+        "0,0,0",
+        "--obstacle",
+        "1,0,0.07",
+        "--target",
+        "0.85,-0.05,0",
+        "--target",
+        "1.0,0.15,-90",
+        "--target",
+        "1.15,0.05,180",
+        "--target",
+        "0.4,0.6,0",
+        "--json",
+    ]));
+    let c = v["candidates"].as_array().unwrap();
+    assert!(c.iter().all(|c| c["method"] == "planner"), "{v}");
+    let steps: Vec<f64> = c
+        .iter()
+        .map(|c| c["forecast_steps"].as_f64().unwrap())
+        .collect();
+    let best = v["best"].as_u64().unwrap() as usize;
+    assert!(steps.iter().all(|&s| s >= steps[best]), "{v}");
+    // A bad candidate is named by its place on the command line.
+    let out = bin()
+        .args([
+            "forecast",
+            "--start",
+            "0,0,0",
+            "--obstacle",
+            "1,0,0.2",
+            "--target",
+            "2,0,0",
+            "--target",
+            "1,0,0",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("candidate 1 (--target number 2)"), "{err}");
+}

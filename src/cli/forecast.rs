@@ -22,12 +22,13 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
     let robot = planner.robot().clone();
     let scenes: Vec<_> = (0..sc.targets.len()).map(|k| sc.scene(k)).collect();
     for (i, s) in scenes.iter().enumerate() {
-        s.validate(&robot, false)
-            .map_err(|e| anyhow::anyhow!("--target {i}: {e}"))?;
+        s.validate(&robot, false).map_err(|e| {
+            anyhow::anyhow!("candidate {i} (--target number {}): {}", i + 1, e.detail())
+        })?;
     }
-    let mut fcs = Vec::new();
+    let fcs: Vec<footstepnet::forecast::Forecast>;
     let best;
-    let mut methods = Vec::new();
+    let methods: Vec<(&str, bool)>;
     if scenes
         .iter()
         .all(|s| planner.critic_sees(s) && !planner.start_proved_trapped(s))
@@ -37,23 +38,19 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
         best = b;
         methods = vec![("critic", true); fcs.len()];
     } else {
-        for (i, s) in scenes.iter().enumerate() {
-            let f = planner
-                .forecast_scene(s)
-                .map_err(|e| anyhow::anyhow!("--target {i}: {e}"))?;
-            // A critic forecast keeps its critic value; the other methods have none.
-            fcs.push(footstepnet::forecast::Forecast {
+        // Each as forecast_scene does; critic numbers are planned too where they would
+        // stand beside plans (Planner::forecast_scenes).
+        let (f, b) = planner.forecast_scenes(&scenes)?;
+        best = b;
+        // A critic forecast keeps its critic value; the other methods have none.
+        fcs = f
+            .iter()
+            .map(|f| footstepnet::forecast::Forecast {
                 steps: f.steps,
                 q: f.q,
-            });
-            methods.push((f.method, f.in_training_range));
-        }
-        best = fcs
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| f.steps.is_finite())
-            .min_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
-            .map(|(i, _)| i);
+            })
+            .collect();
+        methods = f.iter().map(|f| (f.method, f.in_training_range)).collect();
     }
     if json {
         let num = |v: f64| {
