@@ -12,8 +12,10 @@
 //! ```
 //! Poses are `[x, y, θ]` in metres and **radians** in the world frame; `foot` is the
 //! current support foot (`start`) and the foot that must end on the target (`target`).
-//! `circles` and `polygons` may be omitted (no obstacle of that kind). A polygon is its
-//! vertex list, convex, in either orientation. Unknown keys are errors, and so are
+//! `circles` and `polygons` may be omitted (no obstacle of that kind), and so may
+//! `start` and `target` where they are given beside the file ([`Scene::from_json_with`]).
+//! A polygon is its vertex list, convex, in either orientation (a closed ring is taken
+//! as the open one). Unknown keys are errors, and so are
 //! non-finite numbers, negative radii and non-convex or degenerate polygons.
 //!
 //! # Example
@@ -60,21 +62,41 @@ pub struct Scene {
 #[serde(deny_unknown_fields)]
 struct FootFile {
     foot: Foot,
+    #[serde(deserialize_with = "numbers::<_, 3>")]
     pose: [Real; 3],
 }
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CircleFile {
+    #[serde(deserialize_with = "numbers::<_, 2>")]
     center: [Real; 2],
     radius: Real,
+}
+
+/// An array of exactly `N` numbers, with a message saying how many were given (serde's
+/// own says "trailing characters" for one too many).
+fn numbers<'de, D: serde::Deserializer<'de>, const N: usize>(
+    d: D,
+) -> std::result::Result<[Real; N], D::Error> {
+    let v: Vec<Real> = Vec::deserialize(d)?;
+    v.as_slice().try_into().map_err(|_| {
+        serde::de::Error::custom(format!(
+            "expected an array of {N} numbers ({}), got {}",
+            if N == 3 { "x, y, theta" } else { "x, y" },
+            v.len()
+        ))
+    })
 }
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SceneFile {
-    start: FootFile,
-    target: FootFile,
+    // Optional when the caller gives them (`Scene::from_json_with`).
+    #[serde(default)]
+    start: Option<FootFile>,
+    #[serde(default)]
+    target: Option<FootFile>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     circles: Vec<CircleFile>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -175,6 +197,20 @@ impl Scene {
     /// # Errors
     /// [`Error::InvalidInput`] naming what is malformed or out of range.
     pub fn from_json(text: &str) -> Result<Self> {
+        Self::from_json_with(text, None, None)
+    }
+
+    /// [`Scene::from_json`] with a start and a target given beside the file: each given
+    /// one replaces the file's, and a file may then leave it out (a file of obstacles
+    /// only, from a world model, with the robot's pose and target given apart).
+    ///
+    /// # Errors
+    /// As [`Scene::from_json`]; a start or target in neither is named.
+    pub fn from_json_with(
+        text: &str,
+        start: Option<(Foot, Pose2)>,
+        target: Option<(Foot, Pose2)>,
+    ) -> Result<Self> {
         // An object, as documented (serde would also take the fields as an array).
         if !text.trim_start().starts_with('{') {
             return Err(Error::InvalidInput(
@@ -183,10 +219,18 @@ impl Scene {
         }
         let f: SceneFile =
             serde_json::from_str(text).map_err(|e| Error::InvalidInput(format!("scene: {e}")))?;
-        let pose = |p: [Real; 3]| Pose2::new(p[0], p[1], p[2]);
+        let pose = |name: &str, given: Option<(Foot, Pose2)>, file: Option<FootFile>| match (
+            given, file,
+        ) {
+            (Some(g), _) => Ok(g),
+            (None, Some(f)) => Ok((f.foot, Pose2::new(f.pose[0], f.pose[1], f.pose[2]))),
+            (None, None) => Err(Error::InvalidInput(format!(
+                "scene: missing field `{name}` (none given beside the file either)"
+            ))),
+        };
         let s = Scene {
-            start: (f.start.foot, pose(f.start.pose)),
-            target: (f.target.foot, pose(f.target.pose)),
+            start: pose("start", start, f.start)?,
+            target: pose("target", target, f.target)?,
             circles: f
                 .circles
                 .iter()
@@ -206,8 +250,8 @@ impl Scene {
             pose: [p.x, p.y, p.theta],
         };
         let f = SceneFile {
-            start: ff(self.start),
-            target: ff(self.target),
+            start: Some(ff(self.start)),
+            target: Some(ff(self.target)),
             circles: self
                 .circles
                 .iter()
@@ -226,8 +270,21 @@ impl Scene {
     /// # Errors
     /// [`Error::Io`] when unreadable, [`Error::Format`] naming the file and what is wrong.
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_with(path, None, None)
+    }
+
+    /// [`Scene::load`] with a start and a target given beside the file
+    /// ([`Scene::from_json_with`]).
+    ///
+    /// # Errors
+    /// As [`Scene::load`].
+    pub fn load_with(
+        path: &Path,
+        start: Option<(Foot, Pose2)>,
+        target: Option<(Foot, Pose2)>,
+    ) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Self::from_json(&text).map_err(|e| Error::Format {
+        Self::from_json_with(&text, start, target).map_err(|e| Error::Format {
             path: path.to_owned(),
             reason: e.detail(),
         })
@@ -576,6 +633,57 @@ impl<'a> Near<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A file of obstacles only takes its start and target from beside it; one given
+    /// beside a full file replaces the file's; one in neither is named; a pose of the
+    /// wrong length says how many numbers it had.
+    #[test]
+    fn start_and_target_beside_the_file() {
+        let obstacles = r#"{"circles": [{"center": [0.5, 0.0], "radius": 0.1}]}"#;
+        let st = (Foot::Left, Pose2::new(0.0, 0.0, 0.0));
+        let tg = (Foot::Right, Pose2::new(1.0, 0.2, 0.5));
+        let s = Scene::from_json_with(obstacles, Some(st), Some(tg)).unwrap();
+        assert_eq!((s.start, s.target, s.circles.len()), (st, tg, 1));
+        let e = Scene::from_json_with(obstacles, Some(st), None).unwrap_err();
+        assert!(e.to_string().contains("missing field `target`"), "{e}");
+        assert!(Scene::from_json(obstacles)
+            .unwrap_err()
+            .to_string()
+            .contains("`start`"));
+        let full = Scene::from_json_with(obstacles, Some(st), Some(tg))
+            .unwrap()
+            .to_json();
+        let other = (Foot::Left, Pose2::new(-1.0, 0.0, 0.0));
+        let s = Scene::from_json_with(&full, Some(other), None).unwrap();
+        assert_eq!((s.start, s.target), (other, tg));
+        for (bad, want) in [
+            (
+                r#""pose": [0, 0, 0, 0]"#,
+                "expected an array of 3 numbers (x, y, theta), got 4",
+            ),
+            (
+                r#""pose": [0, 0]"#,
+                "expected an array of 3 numbers (x, y, theta), got 2",
+            ),
+        ] {
+            // The start's pose (the file's first array) replaced by a bad one.
+            let first = &full[full.find(r#""pose""#).unwrap()..=full.find(']').unwrap()];
+            let text = full.replacen(first, bad, 1);
+            let e = Scene::from_json(&text).unwrap_err().to_string();
+            assert!(e.contains(want), "{e}");
+        }
+        let e = Scene::from_json_with(
+            r#"{"circles": [{"center": [0.5], "radius": 0.1}]}"#,
+            Some(st),
+            Some(tg),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("expected an array of 2 numbers (x, y), got 1"),
+            "{e}"
+        );
+    }
 
     /// The broad phase answers as the whole scene does, for every foot within its reach,
     /// on a crowded random field (circles and polygons, touching feet included).

@@ -171,8 +171,21 @@ pub const DEMO_OBSTACLE: &str = "-0.55,0.25,0.15";
 /// match the embedded model (ARA*, which uses no model).
 pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedScene> {
     use footstepnet::Foot;
+    // The flags' start and target replace the file's, which may then leave them out.
+    let flag_start = match &a.start {
+        Some(s) => Some(parse_foot_pose("--start", s, Foot::Left)?),
+        None => None,
+    };
+    let flag_target = match a.target.first() {
+        Some(t) => Some(parse_foot_pose("--target", t, Foot::Right)?),
+        None => None,
+    };
     let file = match &a.scene {
-        Some(p) => Some(footstepnet::scene::Scene::load(p)?),
+        Some(p) => Some(footstepnet::scene::Scene::load_with(
+            p,
+            flag_start,
+            flag_target,
+        )?),
         None => None,
     };
     let demo = demo
@@ -181,8 +194,8 @@ pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedS
         && a.target.is_empty()
         && a.obstacle.is_empty()
         && a.polygon.is_empty();
-    let start = match (&a.start, &file, demo) {
-        (Some(s), _, _) => parse_foot_pose("--start", s, Foot::Left)?,
+    let start = match (flag_start, &file, demo) {
+        (Some(s), _, _) => s,
         (None, Some(f), _) => f.start,
         (None, None, true) => parse_foot_pose("--start", DEMO_START, Foot::Left)?,
         (None, None, false) => {

@@ -43,7 +43,8 @@ pub struct ConvexPolygon {
 }
 
 impl ConvexPolygon {
-    /// Validates and builds a polygon from its vertices, in either orientation.
+    /// Validates and builds a polygon from its vertices, in either orientation; a
+    /// closed ring (the first vertex repeated last) is taken as its open ring.
     ///
     /// # Errors
     /// [`Error::InvalidInput`] for fewer than 3 or more than [`MAX_POLYGON_VERTICES`]
@@ -51,6 +52,11 @@ impl ConvexPolygon {
     /// consecutive vertices, a non-convex or self-intersecting outline, or an area below
     /// [`MIN_POLYGON_AREA`].
     pub fn new(mut vertices: Vec<Vec2>) -> Result<Self> {
+        // A closed ring (the last vertex repeating the first, as GeoJSON and shapely
+        // write it) is its open ring.
+        if vertices.len() >= 4 && (vertices[vertices.len() - 1] - vertices[0]).norm() < 1e-9 {
+            vertices.pop();
+        }
         let n = vertices.len();
         if n < 3 {
             return Err(Error::InvalidInput(format!(
@@ -467,6 +473,13 @@ mod tests {
         assert!(p(&[(0.0, 0.0), (1.0, 0.0)]).contains("at least 3"));
         assert!(p(&[(0.0, 0.0), (1.0, 0.0), (Real::NAN, 1.0)]).contains("vertex 2 must be finite"));
         assert!(p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.0), (0.0, 1.0)]).contains("same point"));
+        // A closed ring is the open one; a triangle "closed" into three points is not.
+        let tri = |v: &[(Real, Real)]| v.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+        assert_eq!(
+            ConvexPolygon::new(tri(&[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (0.0, 0.0)])).unwrap(),
+            ConvexPolygon::new(tri(&[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)])).unwrap()
+        );
+        assert!(p(&[(0.0, 0.0), (1.0, 0.0), (0.0, 0.0)]).contains("same point"));
         assert!(p(&[(0.0, 0.0), (0.5, 0.0), (1.0, 0.0), (0.0, 1.0)]).contains("collinear"));
         assert!(p(&[(0.0, 0.0), (2.0, 0.0), (1.0, 0.3), (1.0, 2.0)]).contains("not convex"));
         assert!(p(&[(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)]).contains("convex"));
