@@ -700,6 +700,14 @@ impl Planner {
         if let Some(p) = proved {
             problems.push(p);
         } else if source == "none" {
+            // Where the guide found no way at all, say so: a larger budget rarely helps.
+            let enclosed = if scene.obstacle_count() > 0 && guide_path.is_none() {
+                "; the target looks walled in: no way as wide as a foot leads to it between \
+                 the obstacles (feet step over only what is narrower than a step), so a larger \
+                 budget is unlikely to find one"
+            } else {
+                ""
+            };
             if start_proof == Proof::Unknown && !has_clear_first_step(&robot, scene) {
                 problems.push(format!(
                     "the start looks trapped: every feasible step of the {} foot from the start \
@@ -737,13 +745,13 @@ impl Planner {
                 } else if lattice_capped {
                     format!(
                         "no valid plan found: the lattice search stopped at its cap of {} \
-                     expansions without one (a very large or closed-off scene)",
+                     expansions without one (a very large or closed-off scene){enclosed}",
                         super::lattice_search::MAX_EXPANSIONS
                     )
                 } else if reached {
-                    "no valid plan found within the budget".to_string()
+                    format!("no valid plan found within the budget{enclosed}")
                 } else {
-                    "target not reached within the budget".to_string()
+                    format!("target not reached within the budget{enclosed}")
                 },
             );
         }
@@ -949,6 +957,13 @@ mod tests {
             "{:?}",
             a.plan.problems
         );
+        // No way between the circles: the budget message says a larger one won't help.
+        for m in &a.plan.problems {
+            assert!(
+                !m.contains("within the budget") || m.contains("walled in"),
+                "{m}"
+            );
+        }
     }
 
     #[test]
