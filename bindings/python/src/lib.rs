@@ -1124,7 +1124,7 @@ impl PyPlanner {
     /// The steps of a scene, forecast with what can see what matters (the library's
     /// `forecast_scene`): `(steps, method, in_training_range)`. `method` is `"critic"`
     /// (the critic can read the scene: at most one circle, no polygon, the target within
-    /// the training distance), `"planner"` (an anytime plan's steps, 3 ms; infinite when
+    /// the training distance, the circle's edge at least 0.4 m from the target), `"planner"` (an anytime plan's steps, 3 ms; infinite when
     /// none is found), `"proof"` (the start is proved trapped: no plan exists, steps
     /// infinite) or `"bound"` (no plan of at most 200 steps can reach the target: steps
     /// infinite).
@@ -1148,6 +1148,53 @@ impl PyPlanner {
             let planner = &mut self.inner;
             let f = py.detach(|| planner.forecast_scene(&scene)).py()?;
             Ok((f.steps, f.method, f.in_training_range))
+        })
+    }
+
+    /// Candidate targets from one start among the same obstacles, forecast so that
+    /// their steps compare (the library's `Planner::forecast_scenes`): each as
+    /// `forecast_scene` does, and where some are the critic's and others the planner's,
+    /// up to 16 critic ones are planned too (the critic forecasts the policy's roll-out,
+    /// about 12 % longer than the planner's plans). Returns `([(steps, method,
+    /// in_training_range), ...], best)`: `best` the index of the fewest finite steps,
+    /// `None` when none is finite. A bad candidate is a `ValueError` naming it.
+    #[pyo3(signature = (start, targets, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", clearance = 0.0))]
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn forecast_scenes(
+        &mut self,
+        py: Python<'_>,
+        start: [f64; 3],
+        targets: Vec<[f64; 3]>,
+        obstacles: Option<Vec<[f64; 3]>>,
+        polygons: Option<Vec<Vec<[f64; 2]>>>,
+        start_foot: &str,
+        target_foot: &str,
+        clearance: f64,
+    ) -> PyResult<(Vec<(f64, &'static str, bool)>, Option<usize>)> {
+        guard(|| {
+            let mut scenes = Vec::with_capacity(targets.len());
+            for t in &targets {
+                scenes.push(
+                    scene_of(
+                        start,
+                        *t,
+                        obstacles.clone(),
+                        polygons.clone(),
+                        start_foot,
+                        target_foot,
+                    )?
+                    .inflated(clearance)
+                    .py()?,
+                );
+            }
+            let planner = &mut self.inner;
+            let (f, best) = py.detach(|| planner.forecast_scenes(&scenes)).py()?;
+            Ok((
+                f.iter()
+                    .map(|f| (f.steps, f.method, f.in_training_range))
+                    .collect(),
+                best,
+            ))
         })
     }
 

@@ -364,3 +364,23 @@ def test_generate_scene_is_the_clis_scene_and_plans(cli, tmp_path):
         footstepnet.generate_scene("FO", distance=(2.0, 3.0))
     with pytest.raises(ValueError, match="distance range"):
         footstepnet.generate_scene("WALL", distance=(3.0, 2.0))
+
+
+def test_forecast_scenes_plans_kick_spots_beside_the_ball():
+    p = footstepnet.Planner()
+    ball = [(1.0, 0.0, 0.07)]
+    spots = [(0.85, -0.05, 0.0), (1.0, 0.15, -math.pi / 2), (1.15, 0.05, math.pi)]
+    fcs, best = p.forecast_scenes((0.0, 0.0, 0.0), spots, ball)
+    # Beside the ball the critic's value is steps too high: every spot is planned.
+    assert [m for _, m, _ in fcs] == ["planner"] * 3
+    steps = [s for s, _, _ in fcs]
+    assert all(s == int(s) for s in steps) and steps[best] == min(steps)
+    # Clear targets alone stay the critic's, and agree with forecast_scene.
+    clear = [(1.0, 0.6, 0.0), (0.5, -0.8, 0.0)]
+    fcs, best = p.forecast_scenes((0.0, 0.0, 0.0), clear, ball)
+    assert [m for _, m, _ in fcs] == ["critic"] * 2
+    for (s, _, _), t in zip(fcs, clear):
+        assert s == pytest.approx(p.forecast_scene((0.0, 0.0, 0.0), t, ball)[0])
+    # A bad candidate names itself.
+    with pytest.raises(ValueError, match="candidate 1"):
+        p.forecast_scenes((0.0, 0.0, 0.0), [(1.0, 0.6, 0.0), (1.0, 0.0, 0.0)], [(1.0, 0.0, 0.2)])

@@ -150,6 +150,18 @@ class Planner:
         clearance: float = 0.0,
     ) -> tuple[float, str, bool]:
         """(steps, method, in_training_range): method "critic", "planner" (an anytime plan, inf if none) "proof" (start proved trapped: no plan, inf) or "bound" (no plan of at most 200 steps reaches it, inf)."""
+    def forecast_scenes(
+        self,
+        start: _Pose,
+        targets: Sequence[_Pose],
+        obstacles: _Obstacles = None,
+        polygons: _Polygons = None,
+        *,
+        start_foot: str = "left",
+        target_foot: str = "right",
+        clearance: float = 0.0,
+    ) -> tuple[list[tuple[float, str, bool]], Optional[int]]:
+        """([(steps, method, in_training_range), ...], best): candidate targets forecast so that their steps compare (where methods would mix, up to 16 critic ones are planned too); best is the index of the fewest finite steps, None if none."""
     def forecast(self, start: _Pose, target: _Pose, obstacles: _Obstacles = None, *, start_foot: str = "left", target_foot: str = "right") -> tuple[float, float]:
         """(steps, q): the critic's estimate of the steps to the target."""
     def forecast_batch(
