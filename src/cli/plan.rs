@@ -129,11 +129,26 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         }
         p
     };
-    let mut fc = planner.forecast_scene_within(&scene_def, max_steps)?;
-    // Where the forecast is a plan, the full plan just made is the better one.
-    if fc.method == "planner" && plan.valid && plan.reached && horizon.is_none() {
-        fc.steps = plan.steps as f64;
-    }
+    // Where the forecast would be a plan, the full plan just made is the better one:
+    // no second, shorter-budget plan is made for it.
+    let fc = if !planner.critic_sees(&scene_def)
+        && plan.valid
+        && plan.reached
+        && horizon.is_none()
+    {
+        footstepnet::forecast::SceneForecast {
+            steps: plan.steps as f64,
+            method: "planner",
+            in_training_range: planner.in_training_range(&scene_def),
+            q: f64::NAN,
+        }
+    } else {
+        let mut fc = planner.forecast_scene_within(&scene_def, max_steps)?;
+        if fc.method == "planner" && plan.valid && plan.reached && horizon.is_none() {
+            fc.steps = plan.steps as f64;
+        }
+        fc
+    };
     if let Some(path) = &svg {
         let text = footstepnet::render::plan_svg(
             planner.robot(),
