@@ -79,6 +79,10 @@ impl Guide {
     /// nearer, so it reads no cell the stopped search has left unsettled: the path is
     /// the full field's, found in the part of the box nearer the target than the start.
     pub fn path_between(from: Vec2, target: Vec2, field: &Field) -> Option<Vec<Vec2>> {
+        // A clear straight way is the path (`path`'s own first test): no field needed.
+        if segment_clear(field.circles, field.polygons, field.inflate, from, target) {
+            return Some(vec![from, target]);
+        }
         Self::build(&[target], field, Some(from)).path(from, target)
     }
 
@@ -240,13 +244,7 @@ impl Guide {
 
     /// Is the straight segment `a`–`b` clear of every obstacle inflated by `inflate`?
     pub fn visible(&self, a: Vec2, b: Vec2) -> bool {
-        self.circles
-            .iter()
-            .all(|c| segment_distance(c.center, a, b) >= c.radius + self.inflate)
-            && self
-                .polygons
-                .iter()
-                .all(|p| segment_polygon_distance(p, a, b) >= self.inflate)
+        segment_clear(&self.circles, &self.polygons, self.inflate, a, b)
     }
 
     /// The cells within `r` cells of `(i, j)` (inside the grid), as indices.
@@ -356,6 +354,22 @@ pub(crate) fn carrot(path: &[Vec2], p: Vec2, ahead: Real) -> Option<(Vec2, Real)
 /// Length of a polyline.
 pub(crate) fn path_length(path: &[Vec2]) -> Real {
     path.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+/// Is the straight segment `a`–`b` clear of every obstacle grown by `inflate`?
+fn segment_clear(
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+    inflate: Real,
+    a: Vec2,
+    b: Vec2,
+) -> bool {
+    circles
+        .iter()
+        .all(|c| segment_distance(c.center, a, b) >= c.radius + inflate)
+        && polygons
+            .iter()
+            .all(|p| segment_polygon_distance(p, a, b) >= inflate)
 }
 
 fn segment_polygon_distance(poly: &ConvexPolygon, a: Vec2, b: Vec2) -> Real {
