@@ -35,17 +35,16 @@ impl StepsFromQ {
         let mut b = Vec::with_capacity(MAX_T + 1);
         a.push(0.0); // T = 0 (unused)
         b.push(0.0);
+        // With n = t − 1: a = Σ_{k<n} γᵏ, s = Σ_{k<n} (n − k) γᵏ, both carried from n to
+        // n + 1 (a gains γⁿ, s gains the new a): O(MAX_T) where the direct sums were
+        // O(MAX_T²) — 1.5 ms of every process that loads a model.
+        let (mut g0, mut g, mut s) = (0.0, 1.0, 0.0);
         for t in 1..=MAX_T {
-            let n = t - 1;
-            let (mut g0, mut g) = (0.0, 1.0);
-            let mut s = 0.0;
-            for k in 0..n {
-                g0 += g;
-                s += (n - k) as Real * g;
-                g *= gamma;
-            }
             a.push(g0);
             b.push(s / t as Real);
+            g0 += g;
+            s += g0;
+            g *= gamma;
         }
         Self { a, b }
     }
@@ -718,6 +717,26 @@ mod tests {
                 }
                 let est = inv.steps(ret, s0);
                 assert!((est - t as f64).abs() < 1e-6, "T {t} s0 {s0}: {est}");
+            }
+        }
+        // The table carried step to step is the direct sums, up to rounding, to the
+        // table's end and for other discounts.
+        for gamma in [0.9, 0.98, 0.995] {
+            let inv = StepsFromQ::new(gamma);
+            for t in [1usize, 2, 7, 60, 333, 999, 1000] {
+                for s0 in [0.0, 0.3] {
+                    let n = t - 1;
+                    let (mut ret, mut g) = (0.0, 1.0);
+                    for k in 0..n {
+                        ret += g * (1.0 + s0 * (n - k) as f64 / t as f64);
+                        g *= gamma;
+                    }
+                    let m = inv.modelled_return(t as f64, s0);
+                    assert!(
+                        (m - ret).abs() <= 1e-12 * ret.max(1.0),
+                        "γ {gamma} T {t}: {m} vs {ret}"
+                    );
+                }
             }
         }
         // 25 plain steps discount to about 19.7 (the module doc's figure).

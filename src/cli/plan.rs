@@ -131,10 +131,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
     };
     // Where the forecast would be a plan, the full plan just made is the better one:
     // no second, shorter-budget plan is made for it.
-    let fc = if !planner.critic_sees(&scene_def)
-        && plan.valid
-        && plan.reached
-        && horizon.is_none()
+    let fc = if !planner.critic_sees(&scene_def) && plan.valid && plan.reached && horizon.is_none()
     {
         footstepnet::forecast::SceneForecast {
             steps: plan.steps as f64,
