@@ -68,7 +68,8 @@ typedef enum {
 // How fsn_forecast_scene() made its forecast.
 typedef enum {
   // The critic's value (the paper's forecast): the scene has at most one circle, no
-  // polygon, and the target is within the training scenes' distance.
+  // polygon, the target is within the training scenes' distance, and the circle's
+  // edge is at least 0.4 m from the target.
   FSN_FORECAST_METHOD_CRITIC = 0,
   // The steps of an anytime plan (3 ms budget): the critic sees only the nearest
   // obstacle and extrapolates badly beyond its training range.
@@ -468,6 +469,24 @@ FsnStatus fsn_plan_anytime(FsnPlanner *planner,
 // `planner` and `scene` must be live (the planner used by this thread only); `out` must
 // be a valid pointer to write to.
 FsnStatus fsn_forecast_scene(FsnPlanner *planner, const FsnScene *scene, FsnSceneForecast *out);
+
+// Forecasts candidate targets from `scene`'s start among its obstacles (the scene's own
+// target is not used) so that their steps compare: each as fsn_forecast_scene() does,
+// and where some are the critic's and others the planner's, up to 16 critic ones are
+// planned too (the critic forecasts the policy's roll-out, about 12 % longer than the
+// planner's plans). `out[i]` receives candidate `i`'s forecast; `*best` (if not NULL)
+// the index of the fewest finite steps, or `SIZE_MAX` when none is finite. A bad
+// candidate is `FSN_STATUS_INVALID_INPUT` naming it, and nothing is written.
+//
+// # Safety
+// `planner` and `scene` must be live (the planner used by this thread only);
+// `targets` and `out` must hold `n_targets` values; `best` must be NULL or valid.
+FsnStatus fsn_forecast_targets(FsnPlanner *planner,
+                               const FsnScene *scene,
+                               const FsnFootstep *targets,
+                               size_t n_targets,
+                               FsnSceneForecast *out,
+                               size_t *best);
 
 #ifdef __cplusplus
 }  // extern "C"

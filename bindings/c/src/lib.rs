@@ -233,7 +233,8 @@ pub struct FsnAnytimeResult {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FsnForecastMethod {
     /// The critic's value (the paper's forecast): the scene has at most one circle, no
-    /// polygon, and the target is within the training scenes' distance.
+    /// polygon, the target is within the training scenes' distance, and the circle's
+    /// edge is at least 0.4 m from the target.
     Critic = 0,
     /// The steps of an anytime plan (3 ms budget): the critic sees only the nearest
     /// obstacle and extrapolates badly beyond its training range.
@@ -1287,25 +1288,82 @@ pub unsafe extern "C" fn fsn_forecast_scene(
             return Err(null("out"));
         }
         let f = p.inner.forecast_scene(&sc.inner)?;
-        let method = match f.method {
-            "critic" => FsnForecastMethod::Critic,
-            "planner" => FsnForecastMethod::Planner,
-            "proof" => FsnForecastMethod::Proof,
-            "bound" => FsnForecastMethod::Bound,
-            m => {
-                return Err(Failure(
-                    FsnStatus::Panic,
-                    format!("footstepnet internal error (please report): forecast method {m:?}"),
-                ))
-            }
-        };
+        let c = c_scene_forecast(&f)?;
         // SAFETY: checked non-null.
-        unsafe {
-            out.write(FsnSceneForecast {
-                steps: f.steps,
-                method,
-                in_training_range: f.in_training_range,
-            });
+        unsafe { out.write(c) };
+        Ok(())
+    })
+}
+
+/// A library scene forecast as C's.
+fn c_scene_forecast(f: &footstepnet::forecast::SceneForecast) -> Result<FsnSceneForecast, Failure> {
+    let method = match f.method {
+        "critic" => FsnForecastMethod::Critic,
+        "planner" => FsnForecastMethod::Planner,
+        "proof" => FsnForecastMethod::Proof,
+        "bound" => FsnForecastMethod::Bound,
+        m => {
+            return Err(Failure(
+                FsnStatus::Panic,
+                format!("footstepnet internal error (please report): forecast method {m:?}"),
+            ))
+        }
+    };
+    Ok(FsnSceneForecast {
+        steps: f.steps,
+        method,
+        in_training_range: f.in_training_range,
+    })
+}
+
+/// Forecasts candidate targets from `scene`'s start among its obstacles (the scene's own
+/// target is not used) so that their steps compare: each as fsn_forecast_scene() does,
+/// and where some are the critic's and others the planner's, up to 16 critic ones are
+/// planned too (the critic forecasts the policy's roll-out, about 12 % longer than the
+/// planner's plans). `out[i]` receives candidate `i`'s forecast; `*best` (if not NULL)
+/// the index of the fewest finite steps, or `SIZE_MAX` when none is finite. A bad
+/// candidate is `FSN_STATUS_INVALID_INPUT` naming it, and nothing is written.
+///
+/// # Safety
+/// `planner` and `scene` must be live (the planner used by this thread only);
+/// `targets` and `out` must hold `n_targets` values; `best` must be NULL or valid.
+#[no_mangle]
+pub unsafe extern "C" fn fsn_forecast_targets(
+    planner: *mut FsnPlanner,
+    scene: *const FsnScene,
+    targets: *const FsnFootstep,
+    n_targets: usize,
+    out: *mut FsnSceneForecast,
+    best: *mut usize,
+) -> FsnStatus {
+    ffi_boundary!({
+        // SAFETY: live handles, the planner used by one thread.
+        let p = unsafe { handle("planner", planner) }?;
+        // SAFETY: as above.
+        let sc = unsafe { handle_ref("scene", scene) }?;
+        if n_targets > 0 && out.is_null() {
+            return Err(null("out"));
+        }
+        // SAFETY: the caller's array.
+        let ts = unsafe { slice("targets", targets, n_targets, MAX_TARGETS) }?;
+        let mut scenes = Vec::with_capacity(ts.len());
+        for (i, t) in ts.iter().enumerate() {
+            let mut s = sc.inner.clone();
+            s.target = footstep(&format!("targets[{i}]"), *t)?;
+            scenes.push(s);
+        }
+        let (f, b) = p.inner.forecast_scenes(&scenes)?;
+        let c = f
+            .iter()
+            .map(c_scene_forecast)
+            .collect::<Result<Vec<_>, _>>()?;
+        for (i, x) in c.into_iter().enumerate() {
+            // SAFETY: i < n_targets, the caller's buffer size.
+            unsafe { out.add(i).write(x) };
+        }
+        if !best.is_null() {
+            // SAFETY: non-null.
+            unsafe { best.write(b.unwrap_or(usize::MAX)) };
         }
         Ok(())
     })

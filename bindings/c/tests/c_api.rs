@@ -1094,6 +1094,90 @@ fn scene_and_anytime_statuses() {
         assert!(f.steps.is_infinite());
         fsn_scene_free(sc3);
 
+        // forecast_targets: kick spots beside a ball are planned, as the library's
+        // forecast_scenes; a bad candidate is named and nothing is written.
+        let mut ball = footstepnet::scene::Scene::new(
+            (
+                footstepnet::Foot::Left,
+                footstepnet::Pose2::new(0.0, 0.0, 0.0),
+            ),
+            (
+                footstepnet::Foot::Right,
+                footstepnet::Pose2::new(2.0, 0.0, 0.0),
+            ),
+        );
+        ball.circles.push(footstepnet::Circle::new(1.0, 0.0, 0.07));
+        let sc4 = new_scene(&ball);
+        let spot = |x: f64, y: f64, theta: f64| FsnFootstep {
+            x,
+            y,
+            theta,
+            foot: FSN_FOOT_RIGHT,
+        };
+        let spots = [
+            spot(0.85, -0.05, 0.0),
+            spot(1.0, 0.15, -std::f64::consts::FRAC_PI_2),
+            spot(1.15, 0.05, std::f64::consts::PI),
+        ];
+        let mut out = [f; 3];
+        let mut best = usize::MAX;
+        assert_eq!(
+            fsn_forecast_targets(
+                planner,
+                sc4,
+                spots.as_ptr(),
+                3,
+                out.as_mut_ptr(),
+                &raw mut best
+            ),
+            FsnStatus::Ok
+        );
+        assert!(out.iter().all(|o| o.method == FsnForecastMethod::Planner));
+        assert!(out
+            .iter()
+            .all(|o| o.steps >= out[best].steps && o.steps.fract() == 0.0));
+        let scenes: Vec<_> = spots
+            .iter()
+            .map(|t| {
+                let mut s = ball.clone();
+                s.target = (
+                    footstepnet::Foot::Right,
+                    footstepnet::Pose2::new(t.x, t.y, t.theta),
+                );
+                s
+            })
+            .collect();
+        let (lf, _) = lib.forecast_scenes(&scenes).unwrap();
+        assert!(lf.iter().all(|l| l.method == "planner"));
+        let bad = [spots[0], spot(f64::NAN, 0.0, 0.0)];
+        let mut untouched = [f; 2];
+        untouched[0].steps = -7.0;
+        assert_eq!(
+            fsn_forecast_targets(
+                planner,
+                sc4,
+                bad.as_ptr(),
+                2,
+                untouched.as_mut_ptr(),
+                &raw mut best
+            ),
+            FsnStatus::InvalidInput
+        );
+        assert_eq!(untouched[0].steps, -7.0);
+        assert!(last_error().contains("targets[1]"), "{}", last_error());
+        assert_eq!(
+            fsn_forecast_targets(
+                planner,
+                sc4,
+                spots.as_ptr(),
+                3,
+                std::ptr::null_mut(),
+                &raw mut best
+            ),
+            FsnStatus::NullArgument
+        );
+        fsn_scene_free(sc4);
+
         // An assistant for a planner of a loaded model; NULL model is a status.
         let mut model = std::ptr::null_mut();
         assert_eq!(fsn_model_new_default(&raw mut model), FsnStatus::Ok);
