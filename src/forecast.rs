@@ -135,8 +135,9 @@ pub const FORECAST_CHUNK: usize = 4096;
 pub const CRITIC_TARGET_CLEARANCE: Real = 0.4;
 
 /// Most critic forecasts [`Planner::forecast_scenes`] replaces by plans, so that they
-/// compare with the candidates the planner forecast (16 plans: about 50 ms); beyond it
-/// the methods stay mixed, each candidate saying which it is.
+/// compare with the candidates the planner forecast (16 plans: about 50 ms), the
+/// critic's fewest-steps first; beyond it the rest stay the critic's, each candidate
+/// saying which method it is.
 pub const MIXED_PLAN_LIMIT: usize = 16;
 
 /// Budget of the planner behind a [`SceneForecast`] the critic cannot make, ms.
@@ -276,8 +277,8 @@ impl Planner {
 
     /// Forecasts candidate scenes so that their steps compare, and picks the one of
     /// fewest (finite) steps: each as [`Planner::forecast_scene`] does, then, where some
-    /// are the critic's and others the planner's and at most [`MIXED_PLAN_LIMIT`] are
-    /// the critic's, those are planned too. The critic estimates the steps of the
+    /// are the critic's and others the planner's, the critic's are planned too, the
+    /// fewest-steps first, up to [`MIXED_PLAN_LIMIT`] of them. The critic estimates the steps of the
     /// policy's roll-out (the paper's forecast); the anytime planner's plans are shorter
     /// (by 2.4 steps, about 12 %, on 200 random targets 0.6–2 m away, default model), so
     /// a critic's number beside a plan's would lose against an equal candidate.
@@ -299,14 +300,17 @@ impl Planner {
                     .map_err(|e| named(i, e))?,
             );
         }
-        let critics = fcs.iter().filter(|f| f.method == "critic").count();
-        if critics > 0 && critics <= MIXED_PLAN_LIMIT && fcs.iter().any(|f| f.method == "planner") {
-            for (i, (f, s)) in fcs.iter_mut().zip(scenes).enumerate() {
-                if f.method == "critic" {
-                    *f = self
-                        .planned_forecast(s, max_steps, f.in_training_range)
-                        .map_err(|e| named(i, e))?;
-                }
+        if fcs.iter().any(|f| f.method == "planner") {
+            // The most promising critic candidates first: past the limit, those left are
+            // the ones the critic itself puts farthest.
+            let mut critics: Vec<usize> = (0..fcs.len())
+                .filter(|&i| fcs[i].method == "critic")
+                .collect();
+            critics.sort_by(|&a, &b| fcs[a].steps.total_cmp(&fcs[b].steps));
+            for &i in critics.iter().take(MIXED_PLAN_LIMIT) {
+                fcs[i] = self
+                    .planned_forecast(&scenes[i], max_steps, fcs[i].in_training_range)
+                    .map_err(|e| named(i, e))?;
             }
         }
         let best = fcs
@@ -316,6 +320,32 @@ impl Planner {
             .min_by(|a, b| a.1.steps.total_cmp(&b.1.steps))
             .map(|(i, _)| i);
         Ok((fcs, best))
+    }
+
+    /// [`Planner::forecast_scenes`] of candidate targets from one scene's start among its
+    /// obstacles (the scene's own target is not used): the shared part is checked first,
+    /// so that its errors name no candidate, then each candidate, named by its index.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidInput`] for a bad start or obstacle, or a bad candidate
+    /// ("candidate i: …").
+    pub fn forecast_targets(
+        &mut self,
+        scene: &crate::scene::Scene,
+        targets: &[(Foot, Pose2)],
+    ) -> crate::Result<(Vec<SceneForecast>, Option<usize>)> {
+        let mut shared = scene.clone();
+        shared.target = scene.start;
+        shared.validate(&self.robot, false)?;
+        let scenes: Vec<_> = targets
+            .iter()
+            .map(|&t| {
+                let mut s = scene.clone();
+                s.target = t;
+                s
+            })
+            .collect();
+        self.forecast_scenes(&scenes)
     }
 
     /// Shaping weight sum `S0` of an observation.
@@ -929,17 +959,33 @@ mod batch_tests {
         );
         let min = f.iter().map(|f| f.steps).fold(Real::INFINITY, Real::min);
         assert_eq!(f[best.unwrap()].steps, min);
-        // Past the limit the critic's numbers stay (and say so).
-        let mut many: Vec<_> = (0..=MIXED_PLAN_LIMIT)
-            .map(|k| target(0.5 + 0.05 * k as Real, 0.2))
+        // Past the limit the critic's fewest-steps candidates are planned, and the rest
+        // stay the critic's (and say so).
+        let mut many: Vec<_> = (0..MIXED_PLAN_LIMIT + 2)
+            .map(|k| target(1.3 - 0.05 * k as Real, 0.2))
             .collect();
         many.push(mixed[3].clone());
+        let critic: Vec<Real> = many[..MIXED_PLAN_LIMIT + 2]
+            .iter()
+            .map(|s| p.forecast_scene(s).unwrap().steps)
+            .collect();
         let (f, _) = p.forecast_scenes(&many).unwrap();
-        assert_eq!(
-            f.iter().filter(|f| f.method == "critic").count(),
-            MIXED_PLAN_LIMIT + 1
+        let left: Vec<usize> = (0..f.len()).filter(|&i| f[i].method == "critic").collect();
+        assert_eq!(left.len(), 2, "{f:?}");
+        let mut order: Vec<usize> = (0..critic.len()).collect();
+        order.sort_by(|&a, &b| critic[a].total_cmp(&critic[b]));
+        let mut farthest = order[MIXED_PLAN_LIMIT..].to_vec();
+        farthest.sort_unstable();
+        assert_eq!(left, farthest);
+        // Copies of a candidate do not change the pick: the planned copies win.
+        let mut copies = vec![mixed[0].clone(); MIXED_PLAN_LIMIT + 1];
+        copies.push(mixed[3].clone());
+        let (f, best) = p.forecast_scenes(&copies).unwrap();
+        let b = best.unwrap();
+        assert!(
+            b < MIXED_PLAN_LIMIT + 1 && f[b].method == "planner",
+            "{f:?}"
         );
-        assert_eq!(f[MIXED_PLAN_LIMIT + 1].method, "planner");
         // A bad candidate is named.
         let mut bad = clear;
         bad.push(target(f64::NAN, 0.0));

@@ -712,6 +712,19 @@ fn generated_scene_files_are_the_experiments_scenes_and_plan() {
     assert_eq!(again(&["--overwrite"]).status.code(), Some(0));
     assert_eq!(std::fs::read_to_string(name(3)).unwrap(), scene3);
     assert_eq!(std::fs::read_to_string(name(2)).unwrap(), edited);
+    // A file that is not text is other content; a folder in a file's place is an error;
+    // neither writes anything.
+    std::fs::write(name(4), b"\xff\xfe notes").unwrap();
+    std::fs::remove_file(name(2)).unwrap();
+    assert_eq!(again(&[]).status.code(), Some(2));
+    assert!(!name(2).exists());
+    std::fs::remove_file(name(4)).unwrap();
+    std::fs::create_dir(name(4)).unwrap();
+    let out = again(&["--overwrite"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("is a folder"));
+    assert!(!name(2).exists());
+    std::fs::remove_dir(name(4)).unwrap();
     // One scene without --out is printed, for the NAO-like robot's feet too.
     let out = bin()
         .args([

@@ -21,6 +21,11 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
     let mut planner = super::planner_for(sc.model_path.as_ref(), &sc.model)?;
     let robot = planner.robot().clone();
     let scenes: Vec<_> = (0..sc.targets.len()).map(|k| sc.scene(k)).collect();
+    // The start and the obstacles first (their errors are no candidate's), then each
+    // candidate.
+    let mut shared = sc.scene(0);
+    shared.target = shared.start;
+    shared.validate(&robot, false)?;
     for (i, s) in scenes.iter().enumerate() {
         s.validate(&robot, false).map_err(|e| {
             anyhow::anyhow!("candidate {i} (--target number {}): {}", i + 1, e.detail())
@@ -40,7 +45,7 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
     } else {
         // Each as forecast_scene does; critic numbers are planned too where they would
         // stand beside plans (Planner::forecast_scenes).
-        let (f, b) = planner.forecast_scenes(&scenes)?;
+        let (f, b) = planner.forecast_targets(&scenes[0], &sc.targets)?;
         best = b;
         // A critic forecast keeps its critic value; the other methods have none.
         fcs = f

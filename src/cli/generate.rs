@@ -88,15 +88,18 @@ pub fn run(args: GenerateArgs) -> Result<ExitCode> {
     let path_of = |i: u64| dir.join(format!("{}_s{seed}{d}_{i}.json", kind.name()));
     // Scenes are cheap to draw (µs): a first pass finds the files that would be replaced
     // by other content, so that a refusal writes nothing.
+    if let Some(p) = (index..index + count).map(path_of).find(|p| p.is_dir()) {
+        anyhow::bail!("{} is a folder: nothing written", p.display());
+    }
     if !overwrite {
         let mut clash: Vec<PathBuf> = Vec::new();
         for i in index..index + count {
             let path = path_of(i);
             match std::fs::read_to_string(&path) {
-                Ok(old) if old != generate_spread(kind, &robot, seed, i, &spread)?.to_json() => {
-                    clash.push(path);
-                }
-                _ => {}
+                Ok(old) if old == generate_spread(kind, &robot, seed, i, &spread)?.to_json() => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                // Other content, or a file that cannot be read as a scene's text.
+                _ => clash.push(path),
             }
         }
         if let Some(first) = clash.first() {

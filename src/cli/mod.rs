@@ -276,11 +276,16 @@ pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedS
         polygons = grown.polygons;
         // A start or target within the clearance of an obstacle: say so, not only that it
         // overlaps an obstacle of a radius the user never gave.
-        for t in &targets {
+        for (i, t) in targets.iter().enumerate() {
             footstepnet::scene::validate_parts(&robot, (start, *t), &obstacles, &polygons, false)
                 .with_context(|| {
+                let which = if targets.len() > 1 {
+                    format!(" (candidate {i}, --target number {})", i + 1)
+                } else {
+                    String::new()
+                };
                 format!(
-                    "with --clearance {} every obstacle is grown by {} m",
+                    "with --clearance {} every obstacle is grown by {} m{which}",
                     a.clearance, a.clearance
                 )
             })?;

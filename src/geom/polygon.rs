@@ -350,9 +350,22 @@ impl Serialize for ConvexPolygon {
 
 impl<'de> Deserialize<'de> for ConvexPolygon {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let pts: Vec<[Real; 2]> = Vec::deserialize(d)?;
-        ConvexPolygon::new(pts.into_iter().map(|[x, y]| Vec2::new(x, y)).collect())
-            .map_err(|e| serde::de::Error::custom(e.detail()))
+        // Vertices as lists, so that one of the wrong length is named (serde's own
+        // message for `[Real; 2]` says "trailing characters").
+        let pts: Vec<Vec<Real>> = Vec::deserialize(d)?;
+        let mut v = Vec::with_capacity(pts.len());
+        for (i, p) in pts.iter().enumerate() {
+            match p[..] {
+                [x, y] => v.push(Vec2::new(x, y)),
+                _ => {
+                    return Err(serde::de::Error::custom(format!(
+                        "polygon vertex {i}: expected 2 numbers (x, y), got {}",
+                        p.len()
+                    )))
+                }
+            }
+        }
+        ConvexPolygon::new(v).map_err(|e| serde::de::Error::custom(e.detail()))
     }
 }
 
@@ -495,6 +508,13 @@ mod tests {
         let json: std::result::Result<ConvexPolygon, _> =
             serde_json::from_str("[[0,0],[1,0],[0.5,-0.2],[0.5,1]]");
         assert!(json.unwrap_err().to_string().contains("not convex"));
+        let json: std::result::Result<ConvexPolygon, _> =
+            serde_json::from_str("[[0,0],[1,0,0],[0,1]]");
+        let e = json.unwrap_err().to_string();
+        assert!(
+            e.contains("polygon vertex 1: expected 2 numbers (x, y), got 3"),
+            "{e}"
+        );
     }
 
     #[test]

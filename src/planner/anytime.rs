@@ -702,9 +702,9 @@ impl Planner {
         } else if source == "none" {
             // Where the guide found no way at all, say so: a larger budget rarely helps.
             let enclosed = if scene.obstacle_count() > 0 && guide_path.is_none() {
-                "; the target looks walled in: no way as wide as a foot leads to it between \
-                 the obstacles (feet step over only what is narrower than a step), so a larger \
-                 budget is unlikely to find one"
+                "; the start and the target look walled off from each other: no way as wide \
+                 as a foot leads from one to the other between the obstacles (feet step over \
+                 only what is narrower than a step), so a larger budget is unlikely to find one"
             } else {
                 ""
             };
@@ -960,7 +960,7 @@ mod tests {
         // No way between the circles: the budget message says a larger one won't help.
         for m in &a.plan.problems {
             assert!(
-                !m.contains("within the budget") || m.contains("walled in"),
+                !m.contains("within the budget") || m.contains("walled off"),
                 "{m}"
             );
         }

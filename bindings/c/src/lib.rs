@@ -1346,13 +1346,12 @@ pub unsafe extern "C" fn fsn_forecast_targets(
         }
         // SAFETY: the caller's array.
         let ts = unsafe { slice("targets", targets, n_targets, MAX_TARGETS) }?;
-        let mut scenes = Vec::with_capacity(ts.len());
-        for (i, t) in ts.iter().enumerate() {
-            let mut s = sc.inner.clone();
-            s.target = footstep(&format!("targets[{i}]"), *t)?;
-            scenes.push(s);
-        }
-        let (f, b) = p.inner.forecast_scenes(&scenes)?;
+        let ts = ts
+            .iter()
+            .enumerate()
+            .map(|(i, t)| footstep(&format!("targets[{i}]"), *t))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (f, b) = p.inner.forecast_targets(&sc.inner, &ts)?;
         let c = f
             .iter()
             .map(c_scene_forecast)

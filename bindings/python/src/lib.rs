@@ -71,7 +71,7 @@ fn invalid(msg: impl Into<String>) -> PyErr {
 
 fn parse_foot(what: &str, s: &str) -> PyResult<Foot> {
     s.parse::<Foot>()
-        .map_err(|e| invalid(format!("{what}: {e}")))
+        .map_err(|e| invalid(format!("{what}: {}", e.detail())))
 }
 
 fn parse_collision(s: &str) -> PyResult<CollisionModel> {
@@ -1172,23 +1172,19 @@ impl PyPlanner {
         clearance: f64,
     ) -> PyResult<(Vec<(f64, &'static str, bool)>, Option<usize>)> {
         guard(|| {
-            let mut scenes = Vec::with_capacity(targets.len());
-            for t in &targets {
-                scenes.push(
-                    scene_of(
-                        start,
-                        *t,
-                        obstacles.clone(),
-                        polygons.clone(),
-                        start_foot,
-                        target_foot,
-                    )?
-                    .inflated(clearance)
-                    .py()?,
-                );
-            }
+            // The shared start and obstacles (the scene's target stands on the start),
+            // then each candidate, named.
+            let tf = parse_foot("target_foot", target_foot)?;
+            let ts = targets
+                .iter()
+                .enumerate()
+                .map(|(i, t)| Ok((tf, pose(&format!("candidate {i}: target"), *t)?)))
+                .collect::<PyResult<Vec<_>>>()?;
+            let scene = scene_of(start, start, obstacles, polygons, start_foot, target_foot)?
+                .inflated(clearance)
+                .py()?;
             let planner = &mut self.inner;
-            let (f, best) = py.detach(|| planner.forecast_scenes(&scenes)).py()?;
+            let (f, best) = py.detach(|| planner.forecast_targets(&scene, &ts)).py()?;
             Ok((
                 f.iter()
                     .map(|f| (f.steps, f.method, f.in_training_range))

@@ -384,3 +384,9 @@ def test_forecast_scenes_plans_kick_spots_beside_the_ball():
     # A bad candidate names itself.
     with pytest.raises(ValueError, match="candidate 1"):
         p.forecast_scenes((0.0, 0.0, 0.0), [(1.0, 0.6, 0.0), (1.0, 0.0, 0.0)], [(1.0, 0.0, 0.2)])
+    with pytest.raises(ValueError, match="candidate 1: target pose must be finite"):
+        p.forecast_scenes((0.0, 0.0, 0.0), [(1.0, 0.6, 0.0), (1.0, math.nan, 0.0)], ball)
+    # A bad obstacle is no candidate's.
+    with pytest.raises(ValueError, match="circle 0") as e:
+        p.forecast_scenes((0.0, 0.0, 0.0), [(1.0, 0.6, 0.0)], [(1.0, 0.0, -0.2)])
+    assert "candidate" not in str(e.value)
