@@ -212,7 +212,7 @@ pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedS
         } else if demo {
             targets.push(parse_foot_pose("--target", DEMO_TARGET, Foot::Right)?);
         } else {
-            anyhow::bail!("--target X,Y,DEG[,left|right] is required");
+            anyhow::bail!("--target X,Y,DEG[,left|right] (or --scene FILE) is required");
         }
     }
     let mut obstacles = Vec::new();
