@@ -389,20 +389,7 @@ pub fn planning_bounds(
             let r = Vec2::new(c.radius, c.radius);
             (c.center - r, c.center + r)
         })
-        .chain(polygons.iter().map(|p| {
-            p.vertices().iter().fold(
-                (
-                    Vec2::new(Real::INFINITY, Real::INFINITY),
-                    Vec2::new(Real::NEG_INFINITY, Real::NEG_INFINITY),
-                ),
-                |(a, b), v| {
-                    (
-                        Vec2::new(a.x.min(v.x), a.y.min(v.y)),
-                        Vec2::new(b.x.max(v.x), b.y.max(v.y)),
-                    )
-                },
-            )
-        }))
+        .chain(polygons.iter().map(ConvexPolygon::bounding_box))
         .collect();
     loop {
         let before = boxes.len();

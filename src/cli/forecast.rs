@@ -44,8 +44,8 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
         methods = vec![("critic", true); fcs.len()];
     } else {
         // Each as forecast_scene does; critic numbers are planned too where they would
-        // stand beside plans (Planner::forecast_scenes).
-        let (f, b) = planner.forecast_targets(&scenes[0], &sc.targets)?;
+        // stand beside plans. (The start, obstacles and candidates are checked above.)
+        let (f, b) = planner.forecast_scenes(&scenes)?;
         best = b;
         // A critic forecast keeps its critic value; the other methods have none.
         fcs = f

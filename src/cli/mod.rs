@@ -176,15 +176,15 @@ pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedS
         Some(s) => Some(parse_foot_pose("--start", s, Foot::Left)?),
         None => None,
     };
-    let flag_target = match a.target.first() {
-        Some(t) => Some(parse_foot_pose("--target", t, Foot::Right)?),
-        None => None,
-    };
+    let mut targets = Vec::new();
+    for t in &a.target {
+        targets.push(parse_foot_pose("--target", t, Foot::Right)?);
+    }
     let file = match &a.scene {
         Some(p) => Some(footstepnet::scene::Scene::load_with(
             p,
             flag_start,
-            flag_target,
+            targets.first().copied(),
         )?),
         None => None,
     };
@@ -202,10 +202,6 @@ pub fn parse_scene(a: &SceneArgs, demo: bool, any_robot: bool) -> Result<ParsedS
             anyhow::bail!("--start X,Y,DEG[,left|right] (or --scene FILE) is required")
         }
     };
-    let mut targets = Vec::new();
-    for t in &a.target {
-        targets.push(parse_foot_pose("--target", t, Foot::Right)?);
-    }
     if targets.is_empty() {
         if let Some(f) = &file {
             targets.push(f.target);

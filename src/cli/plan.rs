@@ -131,6 +131,8 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
     };
     // Where the forecast would be a plan, the full plan just made is the better one:
     // no second, shorter-budget plan is made for it.
+    // (Otherwise a "planner" forecast comes only beside a plan that is not valid or is
+    // cut at --horizon, and then it is the forecast's own.)
     let fc = if !planner.critic_sees(&scene_def) && plan.valid && plan.reached && horizon.is_none()
     {
         footstepnet::forecast::SceneForecast {
@@ -140,11 +142,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             q: f64::NAN,
         }
     } else {
-        let mut fc = planner.forecast_scene_within(&scene_def, max_steps)?;
-        if fc.method == "planner" && plan.valid && plan.reached && horizon.is_none() {
-            fc.steps = plan.steps as f64;
-        }
-        fc
+        planner.forecast_scene_within(&scene_def, max_steps)?
     };
     if let Some(path) = &svg {
         let text = footstepnet::render::plan_svg(

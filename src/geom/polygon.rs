@@ -186,6 +186,23 @@ impl ConvexPolygon {
         &self.vertices
     }
 
+    /// The axis-aligned box of the vertices: `(min, max)` corners.
+    #[must_use]
+    pub fn bounding_box(&self) -> (Vec2, Vec2) {
+        self.vertices.iter().fold(
+            (
+                Vec2::new(Real::INFINITY, Real::INFINITY),
+                Vec2::new(Real::NEG_INFINITY, Real::NEG_INFINITY),
+            ),
+            |(a, b), v| {
+                (
+                    Vec2::new(a.x.min(v.x), a.y.min(v.y)),
+                    Vec2::new(b.x.max(v.x), b.y.max(v.y)),
+                )
+            },
+        )
+    }
+
     /// The smallest disc around the vertices' centroid holding the polygon.
     #[must_use]
     pub fn bounding_circle(&self) -> Circle {

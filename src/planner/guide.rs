@@ -132,11 +132,7 @@ impl Guide {
             mark(c.center - r, c.center + r, &|p| (p - c.center).norm() < rr);
         }
         for p in polygons {
-            let (mut lo, mut hi) = (p.vertices()[0], p.vertices()[0]);
-            for v in p.vertices() {
-                lo = Vec2::new(lo.x.min(v.x), lo.y.min(v.y));
-                hi = Vec2::new(hi.x.max(v.x), hi.y.max(v.y));
-            }
+            let (lo, hi) = p.bounding_box();
             let grow = Vec2::new(inflate + h, inflate + h);
             mark(lo - grow, hi + grow, &|q| p.signed_distance(q) < inflate);
         }
