@@ -74,7 +74,7 @@
 
 use super::certify::{self, Proof};
 use super::funnel::Funnel;
-use super::guide::{carrot, path_length, Field, Guide};
+use super::guide::{path_length, segment_clear, Carrot, Field, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
 use super::optimize::{cut_for_completion, steps_left, Shortener};
 use super::{check_footsteps, Footstep, Plan, PlanRequest, Planner};
@@ -103,6 +103,18 @@ pub enum Budget {
 /// (`Shortener::complete`), the most promising first (a completion that converges takes
 /// well under a millisecond; one that fails, up to three solves).
 pub const COMPLETE_TRIES: usize = 2;
+
+/// A roll-out whose way left (along its guide path, then straight to the target) has
+/// not shrunk by [`STALL_PROGRESS`] metres in this many steps is stopped: it is trapped
+/// (pacing at the mouth of a cup, against a wall's end), and every further step is a
+/// guarded one, the dearest kind. Measured on U-shaped traps (`scripts/u-traps.py`,
+/// docs/results.md, session 17): such roll-outs took the whole step cap (125 steps, a
+/// third of the time before the lattice search); a free one shrinks its way by a
+/// stride a step, and a turn on the spot (180° in 9 Sigmaban steps) is far shorter.
+pub const STALL_STEPS: usize = 30;
+
+/// See [`STALL_STEPS`], m.
+pub const STALL_PROGRESS: Real = 0.02;
 
 /// The default time budget of [`AnytimeOptions`], ms.
 pub const DEFAULT_BUDGET_MS: u64 = 6;
@@ -793,6 +805,12 @@ impl Planner {
         let mut reached =
             self.is_reached(&self.observe_all(cur, req.target, &req.obstacles, &req.polygons));
         let mut final_leg = path.is_none();
+        let mut carrot = Carrot::default();
+        // What is left of the way (the path beyond the carrot's progress, then the
+        // distance to the target): a roll-out that does not shorten it by STALL_PROGRESS
+        // in STALL_STEPS steps is stopped.
+        let path_len = path.map(path_length);
+        let (mut least, mut since) = (Real::INFINITY, 0);
         // The clock is read every 16 steps (a step costs a few µs), every step in a
         // crowded scene (each guarded step tests every obstacle: a 16-step chunk among
         // 4 096 pebbles took tens of ms, and overran the first-plan cap several times).
@@ -807,12 +825,25 @@ impl Planner {
             }
             let goal = if final_leg {
                 req.target
-            } else if let Some((c, th)) = path.and_then(|p| carrot(p, cur.1.position(), ahead)) {
+            } else if let Some((c, th)) = path.and_then(|p| {
+                carrot.next_visible(p, cur.1.position(), ahead, |a, b| {
+                    every == 1 || segment_clear(&req.obstacles, &req.polygons, 1e-3, a, b)
+                })
+            }) {
                 (req.target.0, Pose2::new(c.x, c.y, th))
             } else {
                 final_leg = true;
                 req.target
             };
+            let left = match (final_leg, path_len) {
+                (false, Some(l)) => l - carrot.progress(),
+                _ => (req.target.1.position() - cur.1.position()).norm(),
+            };
+            if left < least - STALL_PROGRESS {
+                (least, since) = (left, footsteps.len());
+            } else if footsteps.len() - since > STALL_STEPS {
+                break;
+            }
             let obs = self.observe_all(cur, goal, &req.obstacles, &req.polygons);
             let mut a = self.act(&obs);
             if let Some(rng) = noise.as_deref_mut() {
@@ -989,6 +1020,57 @@ mod tests {
         assert!(Planner::new(&Model::embedded().unwrap())
             .with_assistant(&other)
             .is_err());
+    }
+
+    /// From inside a cup of three thin boxes (`scripts/u-traps.py`, kind "inside",
+    /// seed 2, scene 10), the way out is back through its mouth and round its side: a
+    /// path that folds back along the side. The carrot used to jump to the far leg
+    /// through the wall and every roll-out paced at the mouth until its step cap; the
+    /// lattice search then found a 118-step plan after 90 ms. Now a guided roll-out
+    /// walks out, and the plan is far shorter.
+    #[test]
+    fn a_start_inside_a_cup_walks_out_of_its_mouth() {
+        let mut p = Planner::embedded().unwrap();
+        let b = |v: [[Real; 2]; 4]| {
+            ConvexPolygon::new(
+                v.iter()
+                    .map(|&[x, y]| crate::geom::Vec2::new(x, y))
+                    .collect(),
+            )
+            .unwrap()
+        };
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(0.1575, -0.1899, 2.699)),
+            (Foot::Left, Pose2::new(-2.6073, 0.5857, 3.6708)),
+        );
+        s.polygons = vec![
+            b([
+                [0.8958, 0.0105],
+                [0.1126, 0.3668],
+                [0.1383, 0.4232],
+                [0.9214, 0.067],
+            ]),
+            b([
+                [0.479, -0.9056],
+                [-0.3041, -0.5493],
+                [-0.2784, -0.4929],
+                [0.5047, -0.8492],
+            ]),
+            b([
+                [0.1947, 0.3975],
+                [-0.2477, -0.575],
+                [-0.3041, -0.5493],
+                [0.1383, 0.4232],
+            ]),
+        ];
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(2),
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        assert!(a.plan.valid, "{:?}", a.plan.problems);
+        assert!(a.source.contains("guided-rollout"), "{}", a.source);
+        assert!(a.plan.steps <= 80, "{} steps", a.plan.steps);
     }
 
     #[test]

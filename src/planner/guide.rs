@@ -313,38 +313,96 @@ impl Guide {
     }
 }
 
-/// The point at arc length `ahead` beyond the point of `path` nearest to `p`, and the
-/// path's direction there; `None` when less than `ahead` remains.
-pub(crate) fn carrot(path: &[Vec2], p: Vec2, ahead: Real) -> Option<(Vec2, Real)> {
-    let mut best = (Real::INFINITY, 0usize, 0.0);
-    for k in 0..path.len() - 1 {
-        let (a, b) = (path[k], path[k + 1]);
-        let ab = b - a;
-        let l2 = ab.norm_squared().max(1e-18);
-        let t = (((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / l2).clamp(0.0, 1.0);
-        let q = a + ab.scale(t);
-        let d = (q - p).norm();
-        if d < best.0 {
-            best = (d, k, t);
-        }
+/// A carrot that runs along a path: the point `ahead` metres (of arc length) beyond
+/// the walker's progress on it, and the path's direction there.
+///
+/// The progress is the arc length of the path's point nearest to the walker, searched
+/// only from the progress so far to `ahead` beyond it, and it never goes back. A path
+/// that folds back along a thin wall (out of a cup's mouth and round its side) runs on
+/// the wall's other side a few centimetres from the walker: the nearest point of the
+/// whole path would be there, and the carrot beyond it pulls the walker through the wall
+/// (measured: every guided roll-out from inside a cup ended against its side). Within
+/// the window the nearest point is the one the walker is passing.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Carrot {
+    progress: Real,
+}
+
+impl Carrot {
+    /// The walker's progress along the path so far (arc length, m).
+    pub(crate) fn progress(self) -> Real {
+        self.progress
     }
-    let (_, mut k, t) = best;
-    let mut left = ahead;
-    let mut from = path[k] + (path[k + 1] - path[k]).scale(t);
-    loop {
-        let seg = path[k + 1] - from;
-        let l = seg.norm();
-        if l >= left {
-            let dir = path[k + 1] - path[k];
-            return Some((from + seg.scale(left / l.max(1e-18)), dir.y.atan2(dir.x)));
+
+    /// The carrot for a walker at `p`, `None` when less than `ahead` of the path remains
+    /// beyond its progress.
+    pub(crate) fn next(&mut self, path: &[Vec2], p: Vec2, ahead: Real) -> Option<(Vec2, Real)> {
+        let window = self.progress + ahead.max(1e-9);
+        let mut best = (Real::INFINITY, self.progress);
+        let mut s0 = 0.0;
+        for w in path.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let ab = b - a;
+            let l = ab.norm();
+            let s1 = s0 + l;
+            if s1 >= self.progress && l > 0.0 {
+                // The segment's part within [progress, window], as parameters of a–b.
+                // (Rounding may put `progress` a hair past the segment's end.)
+                let hi = ((window - s0) / l).min(1.0);
+                let lo = ((self.progress - s0) / l).clamp(0.0, hi);
+                let t = (((p.x - a.x) * ab.x + (p.y - a.y) * ab.y) / (l * l)).clamp(lo, hi);
+                let d = (a + ab.scale(t) - p).norm();
+                if d < best.0 {
+                    best = (d, s0 + t * l);
+                }
+            }
+            if s1 >= window {
+                break;
+            }
+            s0 = s1;
+        }
+        self.progress = best.1.max(self.progress);
+        point_at(path, self.progress + ahead)
+    }
+
+    /// [`Carrot::next`], drawn back along the path (by eighths of `ahead`) to the
+    /// farthest point the walker sees (`clear(p, carrot)`): round the end of a thin wall
+    /// the point `ahead` lies on the wall's far side, and the walker, pulled straight
+    /// at it, presses against the wall instead of rounding its end.
+    pub(crate) fn next_visible(
+        &mut self,
+        path: &[Vec2],
+        p: Vec2,
+        ahead: Real,
+        clear: impl Fn(Vec2, Vec2) -> bool,
+    ) -> Option<(Vec2, Real)> {
+        let c = self.next(path, p, ahead)?;
+        if clear(p, c.0) {
+            return Some(c);
+        }
+        for k in (1..8).rev() {
+            let q = point_at(path, self.progress + ahead * Real::from(k) / 8.0)?;
+            if clear(p, q.0) {
+                return Some(q);
+            }
+        }
+        Some(c)
+    }
+}
+
+/// The point of `path` at arc length `s`, and the path's direction there; `None` past
+/// its end.
+fn point_at(path: &[Vec2], s: Real) -> Option<(Vec2, Real)> {
+    let mut left = s;
+    for w in path.windows(2) {
+        let ab = w[1] - w[0];
+        let l = ab.norm();
+        if l >= left && l > 0.0 {
+            return Some((w[0] + ab.scale(left / l), ab.y.atan2(ab.x)));
         }
         left -= l;
-        k += 1;
-        if k + 1 >= path.len() {
-            return None;
-        }
-        from = path[k];
     }
+    None
 }
 
 /// Length of a polyline.
@@ -353,7 +411,7 @@ pub(crate) fn path_length(path: &[Vec2]) -> Real {
 }
 
 /// Is the straight segment `a`–`b` clear of every obstacle grown by `inflate`?
-fn segment_clear(
+pub(crate) fn segment_clear(
     circles: &[Circle],
     polygons: &[ConvexPolygon],
     inflate: Real,
@@ -411,6 +469,101 @@ impl Ord for Ord64 {
 mod tests {
     use super::*;
 
+    /// A path that folds back along a thin wall (out of a cup's mouth and up its
+    /// outside): the carrot follows the leg the walker is on, not the far leg a few
+    /// centimetres away through the wall, and its progress never goes back.
+    #[test]
+    fn the_carrot_follows_a_folded_path_leg_by_leg() {
+        // Down x = 0 from y = 1 to 0, round the wall's end, up x = -0.1 to y = 1.
+        let path = [
+            Vec2::new(0.0, 1.0),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(-0.1, 0.0),
+            Vec2::new(-0.1, 1.0),
+        ];
+        let mut c = Carrot::default();
+        // The walker at the first leg's top: its carrot runs down that leg (the whole
+        // path's nearest point would be on the far leg only when nearer to it).
+        for k in 0..8 {
+            let y = 1.0 - 0.1 * Real::from(k);
+            let p = Vec2::new(0.04, y);
+            let (q, dir) = c.next(&path, p, 0.3).unwrap();
+            let expected = y - 0.3;
+            if expected >= 0.0 {
+                assert!(
+                    (q.x).abs() < 1e-12 && (q.y - expected).abs() < 1e-9,
+                    "{k}: {q:?}"
+                );
+                assert!((dir + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+            }
+        }
+        // A walker pushed next to the far leg early on does not jump to it: the window
+        // holds only `ahead` beyond the progress.
+        let mut c = Carrot::default();
+        let (q, _) = c.next(&path, Vec2::new(-0.08, 0.9), 0.3).unwrap();
+        assert!(q.x.abs() < 1e-12 && (q.y - 0.6).abs() < 1e-9, "{q:?}");
+        // The progress never goes back: a walker back at the top keeps its carrot.
+        let (r, _) = c.next(&path, Vec2::new(0.0, 1.0), 0.3).unwrap();
+        assert!((r - q).norm() < 1e-12, "{r:?} vs {q:?}");
+        // Past the end, none.
+        assert!(Carrot::default()
+            .next(&path, Vec2::new(0.0, 1.0), 5.0)
+            .is_none());
+    }
+
+    /// Round a wall's end the visible carrot is drawn back to a point the walker sees.
+    #[test]
+    fn the_visible_carrot_is_drawn_back_round_a_corner() {
+        let wall = ConvexPolygon::from_box(-0.08, 0.05, -0.02, 2.0).unwrap();
+        let path = [
+            Vec2::new(0.0, 1.0),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(-0.1, 0.0),
+            Vec2::new(-0.1, 1.0),
+        ];
+        let clear = |a: Vec2, b: Vec2| segment_clear(&[], std::slice::from_ref(&wall), 1e-3, a, b);
+        let mut c = Carrot::default();
+        let p = Vec2::new(0.0, 0.3);
+        // `ahead` = 0.6 puts the plain carrot at (-0.1, 0.1), behind the wall.
+        let mut plain = c;
+        let (far, _) = plain.next(&path, p, 0.6).unwrap();
+        assert!(!clear(p, far), "{far:?}");
+        let (q, _) = c.next_visible(&path, p, 0.6, clear).unwrap();
+        assert!(clear(p, q), "{q:?}");
+        assert!(q.y < 0.3 && q.x > -0.1, "{q:?}");
+        // Nothing in the way: the plain carrot.
+        let mut c = Carrot::default();
+        let (q, _) = c
+            .next_visible(&path, Vec2::new(0.0, 1.0), 0.4, |_, _| true)
+            .unwrap();
+        assert!((q - Vec2::new(0.0, 0.6)).norm() < 1e-9, "{q:?}");
+    }
+
+    proptest::proptest! {
+        /// Any path, walker and distance: no panic (a progress a rounding error past a
+        /// segment's end once made `clamp` panic), the carrot on the path, the progress
+        /// never going back.
+        #[test]
+        fn the_carrot_never_panics_and_never_goes_back(
+            pts in proptest::collection::vec((-3.0..3.0f64, -3.0..3.0f64), 2..8),
+            walk in proptest::collection::vec((-3.0..3.0f64, -3.0..3.0f64), 1..20),
+            ahead in 0.0..2.0f64,
+        ) {
+            let path: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+            let mut c = Carrot::default();
+            let mut last = 0.0;
+            for &(x, y) in &walk {
+                let got = c.next(&path, Vec2::new(x, y), ahead);
+                proptest::prop_assert!(c.progress >= last);
+                last = c.progress;
+                if let Some((q, _)) = got {
+                    let on = path.windows(2).any(|w| segment_distance(q, w[0], w[1]) < 1e-9);
+                    proptest::prop_assert!(on, "{:?}", q);
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_path_goes_round_a_wall() {
         // A wall across x = 0 from y = -0.6 to 0.6.
@@ -439,9 +592,9 @@ mod tests {
         let d = g.distance(s);
         assert!(d >= l - 0.05 && d < l * 1.1, "{d} vs {l}");
         // The carrot runs along the path.
-        let (c, _) = carrot(&p, s, 0.5).unwrap();
+        let (c, _) = Carrot::default().next(&p, s, 0.5).unwrap();
         assert!((c - s).norm() > 0.45);
-        assert!(carrot(&p, s, 10.0).is_none());
+        assert!(Carrot::default().next(&p, s, 10.0).is_none());
         // Closed in: no path.
         let ring: Vec<Circle> = (0..24)
             .map(|k| {
