@@ -511,6 +511,26 @@ pub fn validate_parts(
     Ok(())
 }
 
+/// The first obstacle a foot at `pose` overlaps, named as the problems and errors name
+/// it ("circle 2", "polygon 0"); `None` when it is clear.
+#[must_use]
+pub fn foot_hit(
+    robot: &RobotConfig,
+    pose: Pose2,
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+) -> Option<String> {
+    let one =
+        |c: &Circle| foot_collides_in::<ConvexPolygon>(robot, pose, std::slice::from_ref(c), &[]);
+    if let Some(i) = circles.iter().position(one) {
+        return Some(format!("circle {i}"));
+    }
+    polygons
+        .iter()
+        .position(|p| foot_collides_in(robot, pose, &[], std::slice::from_ref(p)))
+        .map(|i| format!("polygon {i}"))
+}
+
 /// Does a foot at `pose` overlap any of these obstacles (exact tests)?
 #[must_use]
 pub fn foot_collides_any(

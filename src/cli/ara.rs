@@ -128,6 +128,7 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
             "problems": problems,
             "eps_bound": plan.as_ref().and_then(|p| p.eps_bound),
             "time_s": plan.as_ref().map(|p| p.elapsed.as_secs_f64()),
+            "goal_moved_m": plan.as_ref().map(|p| p.goal_moved),
         });
         println!("{v}");
     } else {
@@ -141,6 +142,14 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
                 if valid { "valid" } else { "INVALID" }
             ),
             None => println!("{failure}"),
+        }
+        if let Some(p) = plan.as_ref().filter(|p| p.goal_moved > 0.0) {
+            println!(
+                "the target overlaps {}: the plan ends {:.0} mm behind it, within the distance tolerance",
+                footstepnet::scene::foot_hit(&robot, target.1, &scene.circles, &scene.polygons)
+                    .unwrap_or_else(|| "an obstacle".into()),
+                p.goal_moved * 1000.0
+            );
         }
         for p in &problems {
             println!("problem: {p}");

@@ -184,15 +184,8 @@ pub fn lower_bound(robot: &RobotConfig, scene: &Scene) -> usize {
 /// tolerance). `None`: no such pose.
 #[must_use]
 pub fn goal_pose(robot: &RobotConfig, scene: &Scene) -> Option<Pose2> {
-    let max_mm = (robot.distance_tolerance * 1000.0) as i32 - 1;
-    (0..=max_mm)
-        .map(|mm| {
-            scene
-                .target
-                .1
-                .compose(Pose2::new(-f64::from(mm) / 1000.0, 0.0, 0.0))
-        })
-        .find(|p| !scene.foot_collides(robot, *p))
+    crate::search::lattice::ara_goal(robot, scene.target.1, &scene.circles, &scene.polygons)
+        .map(|(p, _)| p)
 }
 
 /// The 2-D distance grid and its path directions.

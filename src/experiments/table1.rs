@@ -151,12 +151,7 @@ pub const PAPER: [[Real; 6]; 6] = [
 /// staying within the distance tolerance (as FootstepNet must stop short too).
 #[must_use]
 pub fn ara_goal(target: Pose2, obstacles: &[Circle], robot: &RobotConfig) -> Option<Pose2> {
-    let mut s = Scene::new(
-        (crate::geom::Foot::Left, target),
-        (crate::geom::Foot::Right, target),
-    );
-    s.circles = obstacles.to_vec();
-    super::reference::goal_pose(robot, &s)
+    crate::search::lattice::ara_goal(robot, target, obstacles, &[]).map(|(p, _)| p)
 }
 
 /// ARA*'s time limit per plan and the clock it counts.

@@ -421,7 +421,8 @@ pub struct AraImprovement {
 #[derive(Debug, Clone, PartialEq)]
 pub struct AraPlan {
     /// First: the start support foot (as given); last: the target foot on the target pose
-    /// (exactly); sides alternate. Steps = `footsteps.len() − 1`.
+    /// exactly, or — where that overlaps an obstacle — [`AraPlan::goal_moved`] behind it;
+    /// sides alternate. Steps = `footsteps.len() − 1`.
     pub footsteps: Vec<(Foot, Pose2)>,
     /// Plan cost (mm, per [`CostModel`]).
     pub cost: u64,
@@ -440,6 +441,9 @@ pub struct AraPlan {
     pub setup: Duration,
     /// Every completed round with a solution, in order (first = first solution).
     pub history: Vec<AraImprovement>,
+    /// How far the goal foot stands behind the target, m: 0 unless the target itself
+    /// overlaps an obstacle ([`ara_goal`]).
+    pub goal_moved: Real,
 }
 
 impl AraPlan {
@@ -1150,6 +1154,24 @@ impl HeuristicGrid {
 // ---------------------------------------------------------------------------------------
 // Planner
 
+/// ARA*'s goal for a target: the target itself when clear, else the nearest clear pose
+/// straight behind it (whole millimetres, up to 1 mm short of the distance tolerance),
+/// and how far it moved (m); `None` when none is clear.
+#[must_use]
+pub fn ara_goal(
+    robot: &RobotConfig,
+    target: Pose2,
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+) -> Option<(Pose2, Real)> {
+    let max_mm = (robot.distance_tolerance * 1000.0) as i32 - 1;
+    (0..=max_mm).find_map(|mm| {
+        let back = f64::from(mm) / 1000.0;
+        let p = target.compose(Pose2::new(-back, 0.0, 0.0));
+        (!crate::scene::foot_collides_any(robot, p, circles, polygons)).then_some((p, back))
+    })
+}
+
 fn check_pose(what: &str, p: Pose2) -> Result<()> {
     if p.is_finite() {
         Ok(())
@@ -1328,13 +1350,35 @@ fn plan_ara_polygons(
     for o in obstacles {
         o.validate()?;
     }
+    // The planners' own checks first (the start clear, the target not buried), with
+    // their messages naming the obstacle.
+    crate::scene::validate_parts(robot, (start, target), obstacles, polygons, false)?;
+    // ARA* ends on one exact goal foot: where the target itself overlaps an obstacle
+    // (a kick spot beside the ball), the nearest clear pose behind it within the
+    // distance tolerance, as Table I has always done (`experiments::table1::ara_goal`).
+    let (goal, goal_moved) = ara_goal(robot, target.1, obstacles, polygons).ok_or_else(|| {
+        Error::InvalidInput(format!(
+            "the target foot at ({:.3}, {:.3}) overlaps {}, and no pose up to {} mm behind it              (the distance tolerance) is clear: ARA* needs one clear goal foot",
+            target.1.x,
+            target.1.y,
+            crate::scene::foot_hit(robot, target.1, obstacles, polygons)
+                .unwrap_or_else(|| "an obstacle".into()),
+            (robot.distance_tolerance * 1000.0) as i32 - 1
+        ))
+    })?;
+    let target = (target.0, goal);
     let (start_side, start_pose) = start;
     let (target_side, target_pose) = target;
-    for (what, p) in [("start", start_pose), ("target", target_pose)] {
+    {
+        let p = start_pose;
         let (s, c) = p.theta.sin_cos();
         if collides(p, s, c, obstacles, polygons, robot) {
             return Err(Error::InvalidInput(format!(
-                "{what} foot {p:?} collides with an obstacle"
+                "the start foot at ({:.3}, {:.3}) overlaps {}",
+                p.x,
+                p.y,
+                crate::scene::foot_hit(robot, p, obstacles, polygons)
+                    .unwrap_or_else(|| "an obstacle".into())
             )));
         }
     }
@@ -1354,6 +1398,7 @@ fn plan_ara_polygons(
                 elapsed,
                 clock_elapsed: on_clock,
                 setup: on_clock,
+                goal_moved,
                 history: vec![AraImprovement {
                     eps: 1.0,
                     cost: 0,
@@ -1535,6 +1580,7 @@ fn plan_ara_polygons(
         clock_elapsed: clock.elapsed(),
         setup,
         history,
+        goal_moved,
     }))
 }
 
@@ -1761,6 +1807,42 @@ mod tests {
 
     fn rect_hits(q: Pose2, o: &Circle) -> bool {
         crate::geom::foot_collides(q, 0.14, 0.08, o, CollisionModel::Exact)
+    }
+
+    /// A target whose foot cuts the ball in front of it (a kick spot) is planned to the
+    /// nearest clear pose straight behind it, within the tolerance, as Table I does;
+    /// before, the call failed with the pose's `Debug` dump.
+    #[test]
+    fn a_target_that_cuts_a_ball_ends_just_behind_it() {
+        let r = robot();
+        let start = (Foot::Left, Pose2::new(0.0, 0.0, 0.0));
+        let target = (Foot::Right, Pose2::new(0.6, -0.075, 0.0));
+        // The ball's edge 2 cm inside the foot's front edge.
+        let ball = [Circle::new(0.6 + 0.07 + 0.05 - 0.02, -0.075, 0.05)];
+        let mut c = config(FootstepSet::A, Heuristic::default(), Some(200_000));
+        c.ara.time_limit = None;
+        let p = plan_ara(start, target, &ball, &r, &c).unwrap().unwrap();
+        check_plan(&p.footsteps, &ball, &r).unwrap();
+        assert!(
+            p.goal_moved >= 0.02 && p.goal_moved < 0.021 + 1e-9,
+            "{}",
+            p.goal_moved
+        );
+        let (foot, last) = *p.footsteps.last().unwrap();
+        assert_eq!(foot, Foot::Right);
+        assert!((last.x - (0.6 - p.goal_moved)).abs() < 1e-9 && last.y == -0.075);
+        assert!((last.position() - target.1.position()).norm() < r.distance_tolerance);
+        // A clear target is its own goal.
+        let p = plan_ara(start, target, &[], &r, &c).unwrap().unwrap();
+        assert_eq!(p.goal_moved, 0.0);
+        assert_eq!(*p.footsteps.last().unwrap(), target);
+        // A start on an obstacle is named.
+        let Err(Error::InvalidInput(e)) =
+            plan_ara(start, target, &[Circle::new(0.0, 0.0, 0.03)], &r, &c)
+        else {
+            panic!("a start on a ball must be refused")
+        };
+        assert!(e.contains("start foot") && e.contains("obstacle 0"), "{e}");
     }
 
     #[test]
