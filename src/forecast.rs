@@ -140,7 +140,11 @@ pub const CRITIC_TARGET_CLEARANCE: Real = 0.4;
 /// saying which method it is.
 pub const MIXED_PLAN_LIMIT: usize = 16;
 
-/// Budget of the planner behind a [`SceneForecast`] the critic cannot make, ms.
+/// Budget of the planner behind a [`SceneForecast`] the critic cannot make, ms. As any
+/// anytime plan's, it is the budget once a first valid plan exists: until then the
+/// planner may take up to [`crate::planner::FIRST_PLAN_BUDGET_FACTOR`] budgets and its
+/// last-resort search (a target walled in by 8 robots: 91 ms measured, and the forecast
+/// is ∞), so a forecast of many such candidates takes that for each.
 pub const SCENE_FORECAST_BUDGET_MS: u64 = 3;
 
 impl Planner {

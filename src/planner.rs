@@ -24,7 +24,10 @@ mod guide;
 mod lattice_search;
 mod optimize;
 
-pub use anytime::{AnytimeOptions, AnytimePlan, Budget, DEFAULT_BUDGET_MS};
+pub use anytime::{
+    AnytimeOptions, AnytimePlan, Budget, DEFAULT_BUDGET_MS, FIRST_PLAN_BUDGET_FACTOR,
+    MAX_TIME_BUDGET,
+};
 pub use bound::StepBound;
 pub use lattice_search::{has_clear_first_step, has_clear_stance};
 pub use optimize::CLEARANCE;
@@ -451,6 +454,10 @@ impl Planner {
 
     /// The actor's raw action for an observation of the model's width (physical units,
     /// mirrored frame).
+    ///
+    /// # Panics
+    /// If `obs` is not the model's observation width (8 for the paper's model; the
+    /// observations of [`Planner::observe`] and [`Planner::observe_all`] always are).
     #[inline]
     pub fn act(&mut self, obs: &[f32]) -> [Real; 3] {
         let mut a = [0.0f32; 3];
@@ -463,6 +470,10 @@ impl Planner {
     }
 
     /// Is the target reached from this observation?
+    ///
+    /// # Panics
+    /// If `obs` is shorter than the paper's 8 floats (an observation of
+    /// [`Planner::observe`] or [`Planner::observe_all`] never is).
     #[inline]
     #[must_use]
     pub fn is_reached(&self, obs: &[f32]) -> bool {
@@ -771,7 +782,10 @@ pub fn check_footsteps(
 }
 
 /// Checks a scene's plan: [`check_footsteps`] with the scene's obstacles, and that the
-/// plan starts on the scene's start foot.
+/// plan starts on the scene's start foot. Whether it reaches the target is not judged
+/// here (a plan cut at a horizon is sound without): the end-to-end check, the last
+/// footstep the target foot within the tolerances too, is
+/// [`crate::experiments::reference::check_scene_plan`].
 #[must_use]
 pub fn check_scene_plan(robot: &RobotConfig, footsteps: &[Footstep], scene: &Scene) -> Vec<String> {
     let mut p = check_footsteps(robot, footsteps, &scene.circles, &scene.polygons);
@@ -789,14 +803,20 @@ pub fn check_scene_plan(robot: &RobotConfig, footsteps: &[Footstep], scene: &Sce
 /// feasible step set (its gauge ≤ 1 + 1e-9, [`crate::stepset::StepGeometry::contains`];
 /// the ellipsoid norm of Eq. (1) for the paper's set), no footstep overlaps the support
 /// foot it is taken from (self-collision, with the robot's `feet_clearance`) and none
-/// overlaps an obstacle (exact). Returns the problems found (empty: the plan is sound).
-/// Any planner's output can be checked with it.
+/// overlaps an obstacle (exact). Returns the problems found (empty: the plan is sound;
+/// an invalid `robot` is one problem, naming its field). Any planner's output can be
+/// checked with it.
 #[must_use]
 pub fn check_plan(
     robot: &RobotConfig,
     footsteps: &[Footstep],
     obstacles: &[Circle],
 ) -> Vec<String> {
+    // A robot that is not one (a negative foot width, a NaN spacing) cannot judge a
+    // plan: every answer would be wrong.
+    if let Err(e) = robot.validate() {
+        return vec![format!("the robot is invalid: {}", e.detail())];
+    }
     check_plan_with(&sim::StepClip::new(robot), robot, footsteps, obstacles)
 }
 
@@ -863,6 +883,27 @@ pub(crate) fn check_plan_with(
 mod tests {
     use super::*;
     use crate::model::Model;
+
+    /// An invalid robot cannot judge a plan: one problem naming its field, not an answer.
+    #[test]
+    fn check_plan_refuses_an_invalid_robot() {
+        let mut r = RobotConfig::default();
+        r.foot_width = -1.0;
+        let f = [
+            Footstep {
+                foot: Foot::Left,
+                pose: Pose2::new(0.0, 0.0, 0.0),
+            },
+            Footstep {
+                foot: Foot::Right,
+                pose: Pose2::new(0.0, -0.15, 0.0),
+            },
+        ];
+        let p = check_plan(&r, &f, &[Circle::new(0.0, -0.15, 0.1)]);
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert!(p[0].contains("robot.foot_width"), "{p:?}");
+        assert!(check_plan(&RobotConfig::default(), &f, &[]).is_empty());
+    }
 
     /// The pruned `nearest` picks the circle a plain `min_by` over every distance picks,
     /// ties (copies of one circle, concentric ones) and overlapped feet included.

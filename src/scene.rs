@@ -99,8 +99,9 @@ struct SceneFile {
     target: Option<FootFile>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     circles: Vec<CircleFile>,
+    // Raw vertex lists, checked one by one so that an error names its polygon.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    polygons: Vec<ConvexPolygon>,
+    polygons: Vec<Vec<Vec<Real>>>,
 }
 
 impl Scene {
@@ -236,7 +237,12 @@ impl Scene {
                 .iter()
                 .map(|c| Circle::new(c.center[0], c.center[1], c.radius))
                 .collect(),
-            polygons: f.polygons,
+            polygons: f
+                .polygons
+                .iter()
+                .enumerate()
+                .map(|(i, p)| polygon_from_file(i, p))
+                .collect::<Result<_>>()?,
         };
         s.check_numbers()?;
         Ok(s)
@@ -260,7 +266,11 @@ impl Scene {
                     radius: c.radius,
                 })
                 .collect(),
-            polygons: self.polygons.clone(),
+            polygons: self
+                .polygons
+                .iter()
+                .map(|p| p.vertices().iter().map(|v| vec![v.x, v.y]).collect())
+                .collect(),
         };
         serde_json::to_string_pretty(&f).expect("scene serializes")
     }
@@ -447,6 +457,24 @@ fn check_circle(i: usize, c: &Circle) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// Polygon `i` of a scene file from its vertex lists, errors naming it.
+fn polygon_from_file(i: usize, p: &[Vec<Real>]) -> Result<ConvexPolygon> {
+    let mut v = Vec::with_capacity(p.len());
+    for (k, q) in p.iter().enumerate() {
+        match q[..] {
+            [x, y] => v.push(Vec2::new(x, y)),
+            _ => {
+                return Err(Error::InvalidInput(format!(
+                    "scene: polygon {i}: vertex {k}: expected 2 numbers (x, y), got {}",
+                    q.len()
+                )))
+            }
+        }
+    }
+    ConvexPolygon::new(v)
+        .map_err(|e| Error::InvalidInput(format!("scene: polygon {i}: {}", e.detail())))
 }
 
 /// Polygon `i` of a scene (valid by construction): within range.
@@ -844,6 +872,26 @@ mod tests {
         ))
         .contains("circle 0"));
         assert!(err(&format!("{{{ok}, \"polygons\": [[[0, 0], [1, 1]]]}}")).contains("at least 3"));
+        // A bad polygon is named by its index, as a bad circle is.
+        let tri = "[[2, 2], [3, 2], [3, 3]]";
+        let e = err(&format!(
+            "{{{ok}, \"polygons\": [{tri}, [[0, 0], [1, 1], [1, 0], [0, 1]]]}}"
+        ));
+        assert!(e.contains("polygon 1: polygon is not convex"), "{e}");
+        let e = err(&format!(
+            "{{{ok}, \"polygons\": [{tri}, [[0, 0], [1, 0, 2], [1, 1]]]}}"
+        ));
+        assert!(
+            e.contains("polygon 1: vertex 1: expected 2 numbers (x, y), got 3"),
+            "{e}"
+        );
+        let e = err(&format!(
+            "{{{ok}, \"polygons\": [[[0, 0], [1e200, 0], [0, 1e200]]]}}"
+        ));
+        assert!(
+            e.contains("polygon 0: polygon vertex 1") && e.contains("out of range"),
+            "{e}"
+        );
         assert!(err(r#"{"start": {"foot": "left", "pose": [1e300, 0, 0]}, "target": {"foot": "right", "pose": [1, 0, 0]}}"#)
             .contains("out of range"));
         assert!(err(r#"{"start": {"foot": "middle", "pose": [0, 0, 0]}, "target": {"foot": "right", "pose": [1, 0, 0]}}"#)

@@ -185,6 +185,18 @@ fn out_of_range_counts_and_paths_are_exit_code_2() {
             vec!["generate", "--kind", "WALL", "--count", "2"],
             "more than one scene needs --out DIR",
         ),
+        // The anytime planner refuses a horizon past the step cap, as the roll-outs do.
+        (
+            vec!["plan", "--start", "0,0,0", "--target", "1,0,0", "--horizon", "500"],
+            "horizon must be in 1..=max_steps (200), got 500",
+        ),
+        (
+            vec![
+                "plan", "--start", "0,0,0", "--target", "1,0,0", "--polygon",
+                "0,0,1e200,0,0,1e200",
+            ],
+            "polygon vertex 1 (1.000e200, 0) is out of range",
+        ),
         (
             vec!["generate", "--kind", "FO", "--distance", "2,3"],
             "--distance: FO is the paper's situation",

@@ -91,8 +91,9 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         if budget_rounds == Some(0) {
             anyhow::bail!("--budget-rounds must be >= 1");
         }
-        if horizon == Some(0) {
-            anyhow::bail!("--horizon must be >= 1");
+        if let Some(h) = horizon.filter(|&h| h == 0 || h > max_steps) {
+            // As the roll-out planner's own check says it.
+            anyhow::bail!("invalid input: horizon must be in 1..=max_steps ({max_steps}), got {h}");
         }
         let opts = footstepnet::planner::AnytimeOptions {
             budget: match budget_rounds {

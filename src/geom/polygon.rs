@@ -75,6 +75,16 @@ impl ConvexPolygon {
                     v.x, v.y
                 )));
             }
+            // Checked before any product: 1e200 squared is infinite, and the convexity
+            // tests then misjudged such a vertex "collinear".
+            if v.x.abs() > super::MAX_COORDINATE || v.y.abs() > super::MAX_COORDINATE {
+                return Err(Error::InvalidInput(format!(
+                    "polygon vertex {i} ({}, {}) is out of range: coordinates must be within ±{} m",
+                    crate::error::short_number(v.x),
+                    crate::error::short_number(v.y),
+                    super::MAX_COORDINATE
+                )));
+            }
         }
         for i in 0..n {
             let (a, b) = (vertices[i], vertices[(i + 1) % n]);

@@ -96,6 +96,8 @@ pub enum Budget {
     /// (4 M boxes, 400 000 expansions: seconds; 24.6 s were measured in a scene without
     /// a way through before the body-width guide — a target past the step cap is
     /// refused up front by [`super::StepBound`]).
+    /// `Rounds(0)`: no improvement rounds at all — the first roll-outs, their
+    /// shortening, the funnel and the lattice search only.
     Rounds(u32),
 }
 
@@ -111,10 +113,15 @@ pub const COMPLETE_TRIES: usize = 2;
 /// docs/results.md, session 17): such roll-outs took the whole step cap (125 steps, a
 /// third of the time before the lattice search); a free one shrinks its way by a
 /// stride a step, and a turn on the spot (180° in 9 Sigmaban steps) is far shorter.
-pub const STALL_STEPS: usize = 30;
+pub(crate) const STALL_STEPS: usize = 30;
 
 /// See [`STALL_STEPS`], m.
-pub const STALL_PROGRESS: Real = 0.02;
+pub(crate) const STALL_PROGRESS: Real = 0.02;
+
+/// The longest time budget: a longer one (up to `Duration::MAX`, as "no limit") is
+/// taken as this, a day, within which the planner stops anyway once its rounds stop
+/// improving the plan ([`AnytimeOptions::patience`]).
+pub const MAX_TIME_BUDGET: Duration = Duration::from_secs(86_400);
 
 /// The default time budget of [`AnytimeOptions`], ms.
 pub const DEFAULT_BUDGET_MS: u64 = 6;
@@ -240,6 +247,15 @@ impl Planner {
     pub fn plan_anytime(&mut self, scene: &Scene, opts: &AnytimeOptions) -> Result<AnytimePlan> {
         use rand::SeedableRng;
         let t0 = Instant::now();
+        // A budget past MAX_TIME_BUDGET is that (`Duration::MAX`, "no limit", would
+        // overflow the deadlines).
+        let opts = &AnytimeOptions {
+            budget: match opts.budget {
+                Budget::Time(d) => Budget::Time(d.min(MAX_TIME_BUDGET)),
+                b @ Budget::Rounds(_) => b,
+            },
+            ..opts.clone()
+        };
         let mut req = PlanRequest::from_scene(scene);
         req.max_steps = opts.max_steps;
         req.allow_start_in_obstacle = opts.allow_start_in_obstacle;
@@ -1020,6 +1036,22 @@ mod tests {
         assert!(Planner::new(&Model::embedded().unwrap())
             .with_assistant(&other)
             .is_err());
+    }
+
+    /// `Duration::MAX` ("no limit") is a budget of a day, not an overflow panic; and
+    /// `Rounds(0)` plans with the first candidates alone.
+    #[test]
+    fn budgets_at_the_extremes_plan() {
+        let mut p = Planner::embedded().unwrap();
+        let s = wall_scene();
+        for budget in [Budget::Time(Duration::MAX), Budget::Rounds(0)] {
+            let opts = AnytimeOptions {
+                budget,
+                ..AnytimeOptions::default()
+            };
+            let a = p.plan_anytime(&s, &opts).unwrap();
+            assert!(a.plan.valid, "{budget:?}: {:?}", a.plan.problems);
+        }
     }
 
     /// From inside a cup of three thin boxes (`scripts/u-traps.py`, kind "inside",

@@ -369,8 +369,15 @@ fn already_there(robot: &RobotConfig, scene: &Scene) -> bool {
 /// start is not already on the target, so no plan exists. "Feasible" is what the plan
 /// checker accepts ([`crate::planner::check_plan`]: gauge ≤ 1 + 1e-9, clear of the
 /// support foot), a superset of the steps the environment's clip executes.
+/// [`Proof::Unknown`] for a scene whose numbers are not finite or out of range
+/// ([`Scene::check_numbers`]).
 #[must_use]
 pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Scene) -> Proof {
+    if scene.check_numbers().is_err() {
+        // NaN, infinities, numbers out of range: nothing to prove (the planners refuse
+        // such a scene with an error naming the number).
+        return Proof::Unknown;
+    }
     let (foot, start) = scene.start;
     if already_there(robot, scene) {
         // The empty plan needs no step.
@@ -415,9 +422,13 @@ pub fn prove_first_step(robot: &RobotConfig, geometry: &StepGeometry, scene: &Sc
 /// from which one feasible step lands the target foot within the tolerances of the
 /// target (distance and angle, as a plan is judged reached) meets an obstacle, and the
 /// start is no such footstep, so no plan exists. The boxes span the stance and the
-/// landing together (six dimensions).
+/// landing together (six dimensions). [`Proof::Unknown`] for a scene whose numbers are
+/// not finite or out of range ([`Scene::check_numbers`]).
 #[must_use]
 pub fn prove_stance(robot: &RobotConfig, geometry: &StepGeometry, scene: &Scene) -> Proof {
+    if scene.check_numbers().is_err() {
+        return Proof::Unknown;
+    }
     let mut search = StanceSearch::new(robot, geometry, scene);
     let proof = search.run(&mut Vec::new(), (1, STANCE_BOXES), None);
     let (start_foot, start) = scene.start;
@@ -646,6 +657,26 @@ mod tests {
             }
         }
         false
+    }
+
+    /// A scene with a NaN or an infinity proves nothing (it once panicked in `clamp`).
+    #[test]
+    fn scenes_with_bad_numbers_prove_nothing() {
+        let r = RobotConfig::default();
+        let g = StepGeometry::try_new(&r).unwrap();
+        for bad in [f64::NAN, f64::INFINITY, 1e300] {
+            let mut s = Scene::new(
+                (Foot::Left, Pose2::new(bad, 0.0, 0.0)),
+                (Foot::Right, Pose2::new(1.0, 0.0, 0.0)),
+            );
+            s.circles.push(crate::geom::Circle::new(0.3, 0.0, 0.1));
+            assert_eq!(prove_first_step(&r, &g, &s), Proof::Unknown, "{bad}");
+            assert_eq!(prove_stance(&r, &g, &s), Proof::Unknown, "{bad}");
+            std::mem::swap(&mut s.start, &mut s.target);
+            s.target.1.y = bad;
+            assert_eq!(prove_first_step(&r, &g, &s), Proof::Unknown, "{bad}");
+            assert_eq!(prove_stance(&r, &g, &s), Proof::Unknown, "{bad}");
+        }
     }
 
     /// The paper's ellipsoid with backward steps longer than forward ones: its checker
