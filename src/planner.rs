@@ -887,8 +887,10 @@ mod tests {
     /// An invalid robot cannot judge a plan: one problem naming its field, not an answer.
     #[test]
     fn check_plan_refuses_an_invalid_robot() {
-        let mut r = RobotConfig::default();
-        r.foot_width = -1.0;
+        let r = RobotConfig {
+            foot_width: -1.0,
+            ..RobotConfig::default()
+        };
         let f = [
             Footstep {
                 foot: Foot::Left,
