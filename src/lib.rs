@@ -67,6 +67,12 @@ pub mod search;
 pub mod stepset;
 pub mod tensors;
 
+/// The `rand` the environment's `reset` and the training take a generator from (re-exported
+/// so that a user's generator is of the same version).
+pub use rand;
+/// The generator the environment and the experiments use (`Xoshiro256PlusPlus`).
+pub use rand_xoshiro;
+
 pub use error::{Error, Result};
 pub use geom::{Circle, CollisionModel, ConvexPolygon, Foot, Pose2, Real, Vec2};
 pub use robot::RobotConfig;

@@ -39,7 +39,8 @@
 //!    (`Shortener::shorten_extended` in [`optimize`](super::optimize)): until the budget's end in a
 //!    scene with obstacles, for [`POLISH_SHARE`] of it without (NO: there the roll-outs
 //!    are near their shortest, and the latency target is 2 ms). A first valid plan found
-//!    late still gets [`LATE_PLAN_GRACE`] budgets.
+//!    late still gets [`LATE_PLAN_GRACE`] budgets (or [`LATE_PLAN_SHARE`] of the time it
+//!    took, when longer).
 //! 6. **Keyholes.** If no roll-out gave a valid plan, the target's *funnel*
 //!    ([`funnel`](super::funnel)): footsteps a few feasible steps before the target,
 //!    searched backwards from it; a roll-out's valid prefix that is one feasible step from
@@ -136,6 +137,15 @@ pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 30;
 /// milliseconds of shortening recover most of it. A plan found before the end keeps
 /// the end (extending it too put the WALL p95 at 12 ms when the CPU ran 2.5× slower).
 pub const LATE_PLAN_GRACE: f64 = 0.5;
+
+/// A first valid plan found after the budget's end gets this share of the time it took
+/// as its shortening, when that is longer than [`LATE_PLAN_GRACE`] budgets: a plan found after
+/// tens of milliseconds (a target inside a cup, reached through the funnel) is often
+/// twice the length of the shortest, and 3 ms of shortening left it so. Measured on
+/// U-shaped traps (`scripts/u-traps.py`, seed 2, 90 scenes, two runs each): from inside
+/// a cup 62.7–63.1 → 60.8 mean steps; one target inside a cup (scene 44, best known 55)
+/// 73–123 → 57 steps, for 35 → 51–80 ms. Plans found within the budget are unchanged.
+pub const LATE_PLAN_SHARE: f64 = 0.5;
 
 /// In a scene without obstacles (NO) the planner stops at this share of the time
 /// budget (1.8 ms of the default 6 ms): there the first roll-outs and a few shortenings
@@ -354,7 +364,10 @@ impl Planner {
                 if let (Budget::Time(d), Some(end)) = (opts.budget, deadline.get()) {
                     let now = Instant::now();
                     if now >= end {
-                        deadline.set(Some(now + d.mul_f64(LATE_PLAN_GRACE)));
+                        let grace = d
+                            .mul_f64(LATE_PLAN_GRACE)
+                            .max(t0.elapsed().mul_f64(LATE_PLAN_SHARE));
+                        deadline.set(Some(now + grace));
                     }
                 }
             }
