@@ -1,27 +1,30 @@
 #!/usr/bin/env python3
 """U-shaped traps ("a U", issue 9) as scene files, and `footstepnet plan` / `ara` over them.
 
-A cup of three walls, drawn either as thin boxes (a goal net, benches) or as a chain of
-overlapping circles (robots standing side by side), inner width 0.5-1.2 m, depth 0.4-1.2 m,
-on a walk of 2-4 m in a random direction. Three kinds, a third each:
+A cup of three walls, drawn either as thin boxes (a goal net, benches; 3-10 cm thick) or
+as a chain of overlapping circles (robots standing side by side; radius 8-15 cm), 0.5-1.2 m
+between its sides' centre lines, 0.4-1.2 m deep, in a random direction. Kinds, in turn:
 
-  cup     the cup stands across the way at 35-65 % of it, its mouth towards the start:
-          walking straight at the target leads into it;
-  inside  the start stands in the cup facing its bottom, the target beyond the bottom:
-          the way out is back through the mouth;
-  behind  the target stands in the cup, its mouth away from the start: the way in is
-          round the cup.
+  cup     a walk of 2-4 m; the cup stands across the way at 35-65 % of it, its mouth
+          towards the start: walking straight at the target leads into it;
+  inside  the start stands in the cup 0.2-0.35 m from its bottom, facing it, the target
+          1-3 m beyond the bottom: the way out is back through the mouth;
+  behind  a walk of 2-4 m to a target 0.2-0.35 m inside the cup's mouth, facing in, the
+          mouth away from the start: the way in is round the cup;
+  deep    as behind, the target 0.2-0.35 m from the cup's bottom (a ball deep in the
+          goal). Not among the default kinds: KINDS=cup,inside,behind,deep to add it.
 
     python3 scripts/u-traps.py write DIR SEED COUNT
     python3 scripts/u-traps.py plan BINARY DIR COUNT [ARA_SECONDS]
-        # taskset -c 1; with ARA_SECONDS, ARA* sets A and B too (better of the two);
+        # taskset -c 1 (CORE=0 for another); with ARA_SECONDS, ARA* sets A and B too (better of the two);
         # PLAN_ARGS="--budget-rounds 3" adds options to `plan`
 """
 import json, math, os, random, statistics, subprocess, sys
 
-KINDS = ("cup", "inside", "behind")
+KINDS = tuple(os.environ.get("KINDS", "cup,inside,behind").split(","))
 # More `plan` options, e.g. PLAN_ARGS="--budget-rounds 3" (the same plans on any machine).
 EXTRA = os.environ.get("PLAN_ARGS", "").split()
+CORE = os.environ.get("CORE", "1")  # the core every command is pinned to
 
 
 def rot(p, a, o):
@@ -54,8 +57,10 @@ def one(rng, kind):
         cx, flip = 0.0, 1
         start = (d - rng.uniform(0.2, 0.35), rng.uniform(-w / 2 + 0.2, w / 2 - 0.2), rng.uniform(-20, 20))
         target = (d + dist - 1.0, rng.uniform(-0.5, 0.5), rng.uniform(-90, 90))
-    else:  # behind: the target inside the cup, the mouth pointing away from the start
-        cx, flip = dist - d + rng.uniform(0.2, 0.35), -1
+    else:  # behind, deep: the target inside the cup, the mouth pointing away from the start
+        # (flipped, the cup's bottom is at cx and its mouth at cx + d)
+        u = rng.uniform(0.2, 0.35)
+        cx, flip = (dist - d + u, -1) if kind == "behind" else (dist - u, -1)
         start = (0.0, 0.0, rng.uniform(-45, 45))
         target = (dist, rng.uniform(-w / 2 + 0.2, w / 2 - 0.2), rng.uniform(150, 210))
     walls = []
@@ -100,7 +105,7 @@ def one(rng, kind):
 def write(out, seed, n):
     rng = random.Random(seed)
     for k in range(n):
-        kind = KINDS[k % 3]
+        kind = KINDS[k % len(KINDS)]
         sc = None
         while sc is None:
             sc = one(rng, kind)
@@ -109,7 +114,7 @@ def write(out, seed, n):
 
 
 def run(cmd):
-    p = subprocess.run(["taskset", "-c", "1"] + cmd, capture_output=True, text=True)
+    p = subprocess.run(["taskset", "-c", CORE] + cmd, capture_output=True, text=True)
     try:
         return json.loads(p.stdout)
     except ValueError:
@@ -119,7 +124,7 @@ def run(cmd):
 def plan(b, d, n, ara=None):
     q = lambda a, x: sorted(a)[min(len(a) - 1, round(x * (len(a) - 1)))] if a else float("nan")
     for kind in KINDS:
-        ks = [k for k in range(n) if k % 3 == KINDS.index(kind)]
+        ks = [k for k in range(n) if k % len(KINDS) == KINDS.index(kind)]
         steps, el, fv, valid, bad, ours_b, ara_b, ara_fail = [], [], [], 0, [], [], [], 0
         for k in ks:
             f = f"{d}/u{k}.json"

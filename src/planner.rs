@@ -764,7 +764,10 @@ pub fn check_footsteps(
     circles: &[Circle],
     polygons: &[ConvexPolygon],
 ) -> Vec<String> {
-    let mut problems = check_plan(robot, footsteps, circles);
+    if let Some(bad) = invalid_robot(robot) {
+        return vec![bad];
+    }
+    let mut problems = check_plan_with(&sim::StepClip::new(robot), robot, footsteps, circles);
     for (i, f) in footsteps.iter().enumerate().skip(1) {
         if !f.pose.is_finite() {
             continue;
@@ -812,12 +815,19 @@ pub fn check_plan(
     footsteps: &[Footstep],
     obstacles: &[Circle],
 ) -> Vec<String> {
-    // A robot that is not one (a negative foot width, a NaN spacing) cannot judge a
-    // plan: every answer would be wrong.
-    if let Err(e) = robot.validate() {
-        return vec![format!("the robot is invalid: {}", e.detail())];
+    if let Some(bad) = invalid_robot(robot) {
+        return vec![bad];
     }
     check_plan_with(&sim::StepClip::new(robot), robot, footsteps, obstacles)
+}
+
+/// A robot that is not one (a negative foot width, a NaN spacing) cannot judge a plan:
+/// every answer would be wrong. The one problem the checkers then return.
+fn invalid_robot(robot: &RobotConfig) -> Option<String> {
+    robot
+        .validate()
+        .err()
+        .map(|e| format!("the robot is invalid: {}", e.detail()))
 }
 
 /// [`check_plan`] with the step set compiled.
@@ -904,6 +914,9 @@ mod tests {
         let p = check_plan(&r, &f, &[Circle::new(0.0, -0.15, 0.1)]);
         assert_eq!(p.len(), 1, "{p:?}");
         assert!(p[0].contains("robot.foot_width"), "{p:?}");
+        let wall = ConvexPolygon::from_box(-0.1, -0.3, 0.1, 0.0).unwrap();
+        let p = check_footsteps(&r, &f, &[], std::slice::from_ref(&wall));
+        assert_eq!(p.len(), 1, "{p:?}");
         assert!(check_plan(&RobotConfig::default(), &f, &[]).is_empty());
     }
 

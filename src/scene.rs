@@ -540,7 +540,7 @@ pub fn validate_parts(
 }
 
 /// The first obstacle a foot at `pose` overlaps, named as the problems and errors name
-/// it ("circle 2", "polygon 0"); `None` when it is clear.
+/// it ("obstacle 2" for a circle, "polygon 0"); `None` when it is clear.
 #[must_use]
 pub fn foot_hit(
     robot: &RobotConfig,
@@ -551,7 +551,7 @@ pub fn foot_hit(
     let one =
         |c: &Circle| foot_collides_in::<ConvexPolygon>(robot, pose, std::slice::from_ref(c), &[]);
     if let Some(i) = circles.iter().position(one) {
-        return Some(format!("circle {i}"));
+        return Some(format!("obstacle {i}"));
     }
     polygons
         .iter()

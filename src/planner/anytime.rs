@@ -107,8 +107,9 @@ pub enum Budget {
 /// well under a millisecond; one that fails, up to three solves).
 pub const COMPLETE_TRIES: usize = 2;
 
-/// A roll-out whose way left (along its guide path, then straight to the target) has
-/// not shrunk by [`STALL_PROGRESS`] metres in this many steps is stopped: it is trapped
+/// A roll-out whose way left (along its guide path, then straight to the target; for a
+/// roll-out without a path, the straight distance all along) has not shrunk by
+/// [`STALL_PROGRESS`] metres in this many steps is stopped: it is trapped
 /// (pacing at the mouth of a cup, against a wall's end), and every further step is a
 /// guarded one, the dearest kind. Measured on U-shaped traps (`scripts/u-traps.py`,
 /// docs/results.md, session 17): such roll-outs took the whole step cap (125 steps, a
@@ -297,7 +298,8 @@ impl Planner {
             });
         }
         // The deadline moves once: a first valid plan found after it gets
-        // LATE_PLAN_GRACE budgets of shortening (below, in `offer`).
+        // LATE_PLAN_GRACE budgets of shortening, or LATE_PLAN_SHARE of the time it took
+        // when longer (below, in `offer`).
         // A scene without obstacles stops at CLEAR_SCENE_SHARE of the budget.
         let deadline = std::cell::Cell::new(match opts.budget {
             Budget::Time(d) if scene.obstacle_count() == 0 => {
@@ -855,6 +857,10 @@ impl Planner {
             let goal = if final_leg {
                 req.target
             } else if let Some((c, th)) = path.and_then(|p| {
+                // The sight test, from the support foot's centre against the obstacles
+                // themselves, is skipped in a crowded scene (past 16 obstacles: a chain
+                // of robots, a field of pebbles), where each test would cost a pass over
+                // them all; measured on U traps, testing up to 64 changed nothing.
                 carrot.next_visible(p, cur.1.position(), ahead, |a, b| {
                     every == 1 || segment_clear(&req.obstacles, &req.polygons, 1e-3, a, b)
                 })

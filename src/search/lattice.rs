@@ -1290,15 +1290,20 @@ fn reachable(
 }
 
 /// Plans footsteps with ARA* from the support foot `start` (the other foot moves first)
-/// until the `target` foot stands exactly on its pose.
+/// until the `target` foot stands exactly on its goal: the target's pose, or where that
+/// overlaps an obstacle the nearest clear pose straight behind it within the distance
+/// tolerance ([`ara_goal`], [`AraPlan::goal_moved`]).
 ///
-/// If the start foot is already the target foot within the robot's goal tolerances
-/// (`distance_tolerance`, `angle_tolerance_deg`, as the RL environment), the plan has no
-/// step. `obstacles` are circles (exact foot test).
+/// If the start foot is already the target foot within the robot's goal tolerances of
+/// the target (`distance_tolerance`, `angle_tolerance_deg`, as the RL environment), the
+/// plan has no step. `obstacles` are circles (exact foot test).
 ///
 /// # Errors
-/// [`Error::InvalidInput`] for a non-finite pose, an invalid obstacle, a start or target
-/// foot that collides, or a scene too large for the heuristic grid;
+/// [`Error::InvalidInput`] for a non-finite pose, an invalid obstacle, a start foot that
+/// collides, a target every planner refuses ([`crate::scene::validate_parts`]: its foot
+/// shrunk by half the tolerance still overlaps an obstacle) or whose poses straight
+/// behind it within the tolerance all collide, or a scene too large for the heuristic
+/// grid;
 /// [`Error::InvalidConfig`] for an invalid `robot` or `config`. `Ok(None)`: no plan within
 /// the time / expansion budget (or none exists inside the planning area).
 pub fn plan_ara(
@@ -1356,9 +1361,13 @@ fn plan_ara_polygons(
     // ARA* ends on one exact goal foot: where the target itself overlaps an obstacle
     // (a kick spot beside the ball), the nearest clear pose behind it within the
     // distance tolerance, as Table I has always done (`experiments::table1::ara_goal`).
+    // (`validate_parts` has refused a target whose foot shrunk by half the tolerance
+    // meets an obstacle, as every planner does: so the goal moves by at most about half
+    // the tolerance here.)
     let (goal, goal_moved) = ara_goal(robot, target.1, obstacles, polygons).ok_or_else(|| {
         Error::InvalidInput(format!(
-            "the target foot at ({:.3}, {:.3}) overlaps {}, and no pose up to {} mm behind it              (the distance tolerance) is clear: ARA* needs one clear goal foot",
+            "the target foot at ({:.3}, {:.3}) overlaps {}, and no pose up to {} mm behind it \
+             (the distance tolerance) is clear: ARA* needs one clear goal foot",
             target.1.x,
             target.1.y,
             crate::scene::foot_hit(robot, target.1, obstacles, polygons)
@@ -1366,22 +1375,10 @@ fn plan_ara_polygons(
             (robot.distance_tolerance * 1000.0) as i32 - 1
         ))
     })?;
-    let target = (target.0, goal);
     let (start_side, start_pose) = start;
+    // "Already there" is judged against the target itself, not the moved goal.
     let (target_side, target_pose) = target;
-    {
-        let p = start_pose;
-        let (s, c) = p.theta.sin_cos();
-        if collides(p, s, c, obstacles, polygons, robot) {
-            return Err(Error::InvalidInput(format!(
-                "the start foot at ({:.3}, {:.3}) overlaps {}",
-                p.x,
-                p.y,
-                crate::scene::foot_hit(robot, p, obstacles, polygons)
-                    .unwrap_or_else(|| "an obstacle".into())
-            )));
-        }
-    }
+    let target = (target.0, goal);
     // Already there.
     if start_side == target_side {
         let d = (start_pose.position() - target_pose.position()).norm();
@@ -1408,6 +1405,8 @@ fn plan_ara_polygons(
             }));
         }
     }
+    // From here on the search aims at the goal.
+    let target_pose = target.1;
 
     let lattice = Lattice::new(robot, config);
     let w_max = lattice
@@ -1836,6 +1835,26 @@ mod tests {
         let p = plan_ara(start, target, &[], &r, &c).unwrap().unwrap();
         assert_eq!(p.goal_moved, 0.0);
         assert_eq!(*p.footsteps.last().unwrap(), target);
+        // A start within the tolerance of the moved goal but not of the target is not
+        // "already there" (review: 70 mm from the target, 0 steps, "reached").
+        let start_near = (Foot::Right, Pose2::new(0.53, -0.075, 0.0));
+        let target_r = (Foot::Right, Pose2::new(0.6, -0.075, 0.0));
+        let ball_r = [Circle::new(0.696, -0.075, 0.05)];
+        let p = plan_ara(start_near, target_r, &ball_r, &r, &c)
+            .unwrap()
+            .unwrap();
+        assert!(p.steps() > 0, "{:?}", p.footsteps);
+        let (_, last) = *p.footsteps.last().unwrap();
+        assert!((last.position() - target_r.1.position()).norm() < r.distance_tolerance);
+        // A ball at the heel: nothing clear behind the target (ARA* looks only there).
+        let heel = [Circle::new(0.49, -0.075, 0.05)];
+        let Err(Error::InvalidInput(e)) = plan_ara(start, target, &heel, &r, &c) else {
+            panic!("a target with its heel on a ball has no goal behind it")
+        };
+        assert!(
+            e.contains("overlaps obstacle 0, and no pose up to 49 mm behind it (the distance tolerance) is clear"),
+            "{e}"
+        );
         // A start on an obstacle is named.
         let Err(Error::InvalidInput(e)) =
             plan_ara(start, target, &[Circle::new(0.0, 0.0, 0.03)], &r, &c)
