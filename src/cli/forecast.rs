@@ -74,12 +74,8 @@ pub fn run(args: ForecastArgs) -> Result<ExitCode> {
         for (i, ((t, f), m)) in sc.targets.iter().zip(&fcs).zip(&methods).enumerate() {
             let what = if f.steps.is_finite() {
                 format!("{:.1} steps", f.steps)
-            } else if m.0 == "proof" {
-                "no plan exists (the start is trapped)".to_string()
-            } else if m.0 == "bound" {
-                "out of reach: no plan of at most 200 steps can reach it".to_string()
             } else {
-                "no plan found within the budget".to_string()
+                super::no_steps_words(m.0).to_string()
             };
             println!(
                 "{}{i}: {} foot at ({:.3}, {:.3}, {:.1}°): {what} ({}{})",

@@ -45,9 +45,9 @@ pub enum Command {
     Train(train::TrainArgs),
     /// Evaluate a model: success, collision and truncation rates, steps.
     Eval(eval::EvalArgs),
-    /// Plan footsteps with the actor (no arguments: a demo scene).
+    /// Plan footsteps: the anytime planner, or the actor's roll-outs (no arguments: a demo scene).
     Plan(plan::PlanArgs),
-    /// Forecast the steps to one or several candidate targets with the critic.
+    /// Forecast the steps to one or several candidate targets (the critic, or a plan where it cannot see).
     Forecast(forecast::ForecastArgs),
     /// Plan with the ARA* footstep planner baseline (sets A' or B').
     Ara(ara::AraArgs),
@@ -63,12 +63,21 @@ pub enum Command {
     Bench(bench::BenchArgs),
 }
 
+/// What a forecast without finite steps says, by its method (`plan` and `forecast`).
+fn no_steps_words(method: &str) -> &'static str {
+    match method {
+        "proof" => "no plan exists (the start is trapped)",
+        "bound" => "out of reach: no plan within the step cap can reach it",
+        _ => "no plan found within the budget",
+    }
+}
+
 #[derive(clap::Args)]
 pub struct SceneArgs {
     /// Start support foot: X,Y,DEG[,left|right] (m, m, degrees; default foot left).
     #[arg(long, allow_hyphen_values = true)]
     pub start: Option<String>,
-    /// Target foot: X,Y,DEG[,left|right] (default foot right). Repeat for candidates.
+    /// Target foot: X,Y,DEG[,left|right] (default foot right). `forecast` takes several (candidates).
     #[arg(long, allow_hyphen_values = true)]
     pub target: Vec<String>,
     /// Obstacle circle X,Y,R (m). Repeatable.

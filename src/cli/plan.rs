@@ -189,7 +189,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             if fc.steps.is_finite() {
                 format!("{:.1} steps", fc.steps)
             } else {
-                "none: no plan found within the forecast's budget".to_string()
+                format!("none: {}", super::no_steps_words(fc.method))
             },
             fc.method
         );
