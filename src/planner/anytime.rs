@@ -117,6 +117,21 @@ pub const COMPLETE_TRIES: usize = 2;
 /// stride a step, and a turn on the spot (180° in 9 Sigmaban steps) is far shorter.
 pub(crate) const STALL_STEPS: usize = 30;
 
+/// A roll-out takes at most this many times the strides of its way (the guide's path,
+/// or the straight line), plus [`ROLLOUT_CAP_TURNS`] steps. It was twice plus 40, when a
+/// trapped roll-out ran to its cap: from inside a thin-walled cup (a 3.4 m way) the
+/// roll-out along the body-wide path walked out, round the cup's side and was 1.5 m from
+/// the target at its 127th step, and the plan came from the lattice search after 80 ms
+/// (70 steps). With [`STALL_STEPS`] stopping trapped roll-outs a longer cap costs only
+/// the ones making progress: that scene now plans in 7 ms (62–64 steps), first plans on
+/// U traps come sooner (p95 41.7 → 10.4 ms for a target inside a cup, seed 2), and the
+/// generated kinds' plans are the same scene for scene (`ROUNDS=3`, both robots, their
+/// distances, 2–4 m and 4–8 m).
+pub(crate) const ROLLOUT_CAP_STRIDES: Real = 3.0;
+
+/// See [`ROLLOUT_CAP_STRIDES`].
+pub(crate) const ROLLOUT_CAP_TURNS: usize = 60;
+
 /// See [`STALL_STEPS`], m.
 pub(crate) const STALL_PROGRESS: Real = 0.02;
 
@@ -427,9 +442,12 @@ impl Planner {
                 guide_path = Some(p);
             }
         }
-        // No roll-out needs more than about twice the way's strides (plus turning).
-        let way_cap =
-            |w: Real| ((2.0 * w / robot.max_forward.max(1e-3)) as usize + 40).min(req.max_steps);
+        // A roll-out's step cap: three times the way's strides, plus 60 steps of turning
+        // (ROLLOUT_CAP_STRIDES, ROLLOUT_CAP_TURNS).
+        let way_cap = |w: Real| {
+            ((ROLLOUT_CAP_STRIDES * w / robot.max_forward.max(1e-3)) as usize + ROLLOUT_CAP_TURNS)
+                .min(req.max_steps)
+        };
         let cap0 = way_cap(way);
         let cap = |best: &Option<(Vec<Footstep>, String)>| {
             best.as_ref().map_or(cap0, |b| cap0.min(b.0.len() - 1))
@@ -1122,6 +1140,38 @@ mod tests {
         assert!(a.plan.valid, "{:?}", a.plan.problems);
         assert!(a.source.contains("guided-rollout"), "{}", a.source);
         assert!(a.plan.steps <= 80, "{} steps", a.plan.steps);
+        // A thinner cup (seed 1, scene 4), the start facing its bottom: the body-wide
+        // roll-out walks out and round the side, and needed more than the old step cap
+        // of twice the way's strides plus 40 (the plan came from the lattice search, 70
+        // steps after 80 ms; now 56).
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-0.7998, 1.2715, 2.2403)),
+            (Foot::Left, Pose2::new(-1.7146, 2.7099, 2.9216)),
+        );
+        s.polygons = vec![
+            b([
+                [-0.0695, 0.8522],
+                [-0.4433, 1.695],
+                [-0.4141, 1.7079],
+                [-0.0403, 0.8652],
+            ]),
+            b([
+                [-0.9256, 0.4726],
+                [-1.2993, 1.3153],
+                [-1.2701, 1.3283],
+                [-0.8963, 0.4855],
+            ]),
+            b([
+                [-0.4011, 1.6787],
+                [-1.2864, 1.2861],
+                [-1.2993, 1.3153],
+                [-0.4141, 1.7079],
+            ]),
+        ];
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        assert!(a.plan.valid, "{:?}", a.plan.problems);
+        assert!(a.source.starts_with("body-guided-rollout"), "{}", a.source);
+        assert!(a.plan.steps <= 64, "{} steps", a.plan.steps);
     }
 
     #[test]
