@@ -117,16 +117,17 @@ pub const COMPLETE_TRIES: usize = 2;
 /// stride a step, and a turn on the spot (180° in 9 Sigmaban steps) is far shorter.
 pub(crate) const STALL_STEPS: usize = 30;
 
-/// A roll-out takes at most this many times the strides of its way (the guide's path,
-/// or the straight line), plus [`ROLLOUT_CAP_TURNS`] steps. It was twice plus 40, when a
-/// trapped roll-out ran to its cap: from inside a thin-walled cup (a 3.4 m way) the
-/// roll-out along the body-wide path walked out, round the cup's side and was 1.5 m from
-/// the target at its 127th step, and the plan came from the lattice search after 80 ms
-/// (70 steps). With [`STALL_STEPS`] stopping trapped roll-outs a longer cap costs only
-/// the ones making progress: that scene now plans in 7 ms (62–64 steps), first plans on
-/// U traps come sooner (p95 41.7 → 10.4 ms for a target inside a cup, seed 2), and the
-/// generated kinds' plans are the same scene for scene (`ROUNDS=3`, both robots, their
-/// distances, 2–4 m and 4–8 m).
+/// The body-wide roll-outs (stage 2b and its rounds: tried only when no other roll-out
+/// gave a valid plan) take at most this many times the strides of their way, plus
+/// [`ROLLOUT_CAP_TURNS`] steps; the other roll-outs twice plus 40. From inside a
+/// thin-walled cup (a 3.4 m way) the body-wide roll-out walked out, round the cup's side
+/// and was 1.5 m from the target at its 127th step, and the plan came from the lattice
+/// search after 80 ms (70 steps); now in 7 ms (62–64 steps). With [`STALL_STEPS`]
+/// stopping trapped roll-outs the longer cap costs only the ones making progress. Given
+/// to every roll-out, it made first plans sooner but plans from inside a cup 8 % longer
+/// at the default budget (58.4 → 63.1 steps, seed 3: a long raw roll-out valid just
+/// before the budget's end is hardly shortened, where a later first plan gets
+/// [`LATE_PLAN_SHARE`] of its time).
 pub(crate) const ROLLOUT_CAP_STRIDES: Real = 3.0;
 
 /// See [`ROLLOUT_CAP_STRIDES`].
@@ -148,10 +149,15 @@ pub const DEFAULT_BUDGET_MS: u64 = 6;
 pub const FIRST_PLAN_BUDGET_FACTOR: u32 = 30;
 
 /// A first valid plan found after the budget's end (a hard scene: the roll-outs or the
-/// lattice search needed longer) still gets this many budgets of shortening: such a
+/// lattice search needed longer), or in a scene with obstacles within this many budgets
+/// of its end, still gets this many budgets of shortening: such a
 /// first plan is often far from the shortest (a detour of twice the steps), and a few
-/// milliseconds of shortening recover most of it. A plan found before the end keeps
-/// the end (extending it too put the WALL p95 at 12 ms when the CPU ran 2.5× slower).
+/// milliseconds of shortening recover most of it. A plan found earlier keeps the end
+/// (extending every first plan put the WALL p95 at 12 ms when the CPU ran 2.5× slower;
+/// this extension ends within 1.5 budgets). Measured (session 17): a raw roll-out of
+/// 100+ steps valid at 5.4 ms was left nearly unshortened; from inside a cup (U traps,
+/// seed 3, two runs each) 60.4–62.0 → 57.2–57.6 mean steps; the generated kinds' means
+/// and p95 unchanged on seeds 1300–1307 (p95 6.03–6.04 ms, p99 ≤ 7.1 ms).
 pub const LATE_PLAN_GRACE: f64 = 0.5;
 
 /// A first valid plan found after the budget's end gets this share of the time it took
@@ -385,6 +391,11 @@ impl Planner {
                             .mul_f64(LATE_PLAN_GRACE)
                             .max(t0.elapsed().mul_f64(LATE_PLAN_SHARE));
                         deadline.set(Some(now + grace));
+                    } else if scene.obstacle_count() > 0 && now + d.mul_f64(LATE_PLAN_GRACE) > end {
+                        // Found in the budget's last half: it still gets half a budget
+                        // (so at most 1.5 budgets in all, 9 ms by default, whatever the
+                        // CPU's speed).
+                        deadline.set(Some(now + d.mul_f64(LATE_PLAN_GRACE)));
                     }
                 }
             }
@@ -442,13 +453,13 @@ impl Planner {
                 guide_path = Some(p);
             }
         }
-        // A roll-out's step cap: three times the way's strides, plus 60 steps of turning
-        // (ROLLOUT_CAP_STRIDES, ROLLOUT_CAP_TURNS).
-        let way_cap = |w: Real| {
-            ((ROLLOUT_CAP_STRIDES * w / robot.max_forward.max(1e-3)) as usize + ROLLOUT_CAP_TURNS)
-                .min(req.max_steps)
+        // A roll-out's step cap: twice the way's strides plus 40 steps of turning; the
+        // body-wide roll-outs, tried only when nothing else gave a valid plan, three times
+        // plus 60 (ROLLOUT_CAP_STRIDES, ROLLOUT_CAP_TURNS).
+        let way_cap = |w: Real, (k, turns): (Real, usize)| {
+            ((k * w / robot.max_forward.max(1e-3)) as usize + turns).min(req.max_steps)
         };
-        let cap0 = way_cap(way);
+        let cap0 = way_cap(way, (2.0, 40));
         let cap = |best: &Option<(Vec<Footstep>, String)>| {
             best.as_ref().map_or(cap0, |b| cap0.min(b.0.len() - 1))
         };
@@ -538,7 +549,7 @@ impl Planner {
         let mut body_path: Option<(Vec<crate::geom::Vec2>, usize)> = None;
         if best.is_none() && scene.obstacle_count() > 0 {
             if let Some(p) = guide_round(super::guide::body_half_width(&robot, clip.geometry())) {
-                let c = way_cap(path_length(&p));
+                let c = way_cap(path_length(&p), (ROLLOUT_CAP_STRIDES, ROLLOUT_CAP_TURNS));
                 let mut cands = Vec::with_capacity(2);
                 for &l in &carrots[..2] {
                     let (f, r) = self.guided_rollout(&req, Some(&p), l, c, first_deadline, None);
