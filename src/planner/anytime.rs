@@ -1111,42 +1111,52 @@ mod tests {
     #[test]
     fn a_start_inside_a_cup_walks_out_of_its_mouth() {
         let mut p = Planner::embedded().unwrap();
-        let b = |v: [[Real; 2]; 4]| {
-            ConvexPolygon::new(
-                v.iter()
-                    .map(|&[x, y]| crate::geom::Vec2::new(x, y))
-                    .collect(),
-            )
-            .unwrap()
+        // A cup of three boxes (their corners), the start foot and the target (x, y, θ).
+        let cup = |start: [Real; 3], target: [Real; 3], walls: [[[Real; 2]; 4]; 3]| {
+            let mut s = Scene::new(
+                (Foot::Left, Pose2::new(start[0], start[1], start[2])),
+                (Foot::Left, Pose2::new(target[0], target[1], target[2])),
+            );
+            s.polygons = walls
+                .iter()
+                .map(|w| {
+                    let v = w
+                        .iter()
+                        .map(|&[x, y]| crate::geom::Vec2::new(x, y))
+                        .collect();
+                    ConvexPolygon::new(v).unwrap()
+                })
+                .collect();
+            s
         };
-        let mut s = Scene::new(
-            (Foot::Left, Pose2::new(0.1575, -0.1899, 2.699)),
-            (Foot::Left, Pose2::new(-2.6073, 0.5857, 3.6708)),
-        );
-        s.polygons = vec![
-            b([
-                [0.8958, 0.0105],
-                [0.1126, 0.3668],
-                [0.1383, 0.4232],
-                [0.9214, 0.067],
-            ]),
-            b([
-                [0.479, -0.9056],
-                [-0.3041, -0.5493],
-                [-0.2784, -0.4929],
-                [0.5047, -0.8492],
-            ]),
-            b([
-                [0.1947, 0.3975],
-                [-0.2477, -0.575],
-                [-0.3041, -0.5493],
-                [0.1383, 0.4232],
-            ]),
-        ];
         let opts = AnytimeOptions {
             budget: Budget::Rounds(2),
             ..AnytimeOptions::default()
         };
+        let s = cup(
+            [0.1575, -0.1899, 2.699],
+            [-2.6073, 0.5857, 3.6708],
+            [
+                [
+                    [0.8958, 0.0105],
+                    [0.1126, 0.3668],
+                    [0.1383, 0.4232],
+                    [0.9214, 0.067],
+                ],
+                [
+                    [0.479, -0.9056],
+                    [-0.3041, -0.5493],
+                    [-0.2784, -0.4929],
+                    [0.5047, -0.8492],
+                ],
+                [
+                    [0.1947, 0.3975],
+                    [-0.2477, -0.575],
+                    [-0.3041, -0.5493],
+                    [0.1383, 0.4232],
+                ],
+            ],
+        );
         let a = p.plan_anytime(&s, &opts).unwrap();
         assert!(a.plan.valid, "{:?}", a.plan.problems);
         assert!(a.source.contains("guided-rollout"), "{}", a.source);
@@ -1154,31 +1164,31 @@ mod tests {
         // A thinner cup (seed 1, scene 4), the start facing its bottom: the body-wide
         // roll-out walks out and round the side, and needed more than the old step cap
         // of twice the way's strides plus 40 (the plan came from the lattice search, 70
-        // steps after 80 ms; now 56).
-        let mut s = Scene::new(
-            (Foot::Left, Pose2::new(-0.7998, 1.2715, 2.2403)),
-            (Foot::Left, Pose2::new(-1.7146, 2.7099, 2.9216)),
+        // steps after 80 ms).
+        let s = cup(
+            [-0.7998, 1.2715, 2.2403],
+            [-1.7146, 2.7099, 2.9216],
+            [
+                [
+                    [-0.0695, 0.8522],
+                    [-0.4433, 1.695],
+                    [-0.4141, 1.7079],
+                    [-0.0403, 0.8652],
+                ],
+                [
+                    [-0.9256, 0.4726],
+                    [-1.2993, 1.3153],
+                    [-1.2701, 1.3283],
+                    [-0.8963, 0.4855],
+                ],
+                [
+                    [-0.4011, 1.6787],
+                    [-1.2864, 1.2861],
+                    [-1.2993, 1.3153],
+                    [-0.4141, 1.7079],
+                ],
+            ],
         );
-        s.polygons = vec![
-            b([
-                [-0.0695, 0.8522],
-                [-0.4433, 1.695],
-                [-0.4141, 1.7079],
-                [-0.0403, 0.8652],
-            ]),
-            b([
-                [-0.9256, 0.4726],
-                [-1.2993, 1.3153],
-                [-1.2701, 1.3283],
-                [-0.8963, 0.4855],
-            ]),
-            b([
-                [-0.4011, 1.6787],
-                [-1.2864, 1.2861],
-                [-1.2993, 1.3153],
-                [-0.4141, 1.7079],
-            ]),
-        ];
         let a = p.plan_anytime(&s, &opts).unwrap();
         assert!(a.plan.valid, "{:?}", a.plan.problems);
         assert!(a.source.starts_with("body-guided-rollout"), "{}", a.source);
