@@ -537,12 +537,25 @@ impl Planner {
         if full {
             let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(req.seed);
             let mut best_ok = reached
-                && check_footsteps(&self.robot, &footsteps, &req.obstacles, &req.polygons)
-                    .is_empty();
+                && check_footsteps_with(
+                    &self.clip,
+                    &self.robot,
+                    &footsteps,
+                    &req.obstacles,
+                    &req.polygons,
+                )
+                .is_empty();
             for _ in 1..req.rollouts {
                 let (f, r) = self.rollout(req, cap, Some(&mut rng));
-                let ok =
-                    r && check_footsteps(&self.robot, &f, &req.obstacles, &req.polygons).is_empty();
+                let ok = r
+                    && check_footsteps_with(
+                        &self.clip,
+                        &self.robot,
+                        &f,
+                        &req.obstacles,
+                        &req.polygons,
+                    )
+                    .is_empty();
                 if ok && (!best_ok || f.len() < footsteps.len()) {
                     footsteps = f;
                     reached = r;
@@ -556,7 +569,13 @@ impl Planner {
                 }
             }
         }
-        let mut problems = check_footsteps(&self.robot, &footsteps, &req.obstacles, &req.polygons);
+        let mut problems = check_footsteps_with(
+            &self.clip,
+            &self.robot,
+            &footsteps,
+            &req.obstacles,
+            &req.polygons,
+        );
         if !reached && req.horizon.is_none() {
             problems.push(format!("target not reached within {} steps", req.max_steps));
         }
@@ -767,7 +786,26 @@ pub fn check_footsteps(
     if let Some(bad) = invalid_robot(robot) {
         return vec![bad];
     }
-    let mut problems = check_plan_with(&sim::StepClip::new(robot), robot, footsteps, circles);
+    check_footsteps_with(
+        &sim::StepClip::new(robot),
+        robot,
+        footsteps,
+        circles,
+        polygons,
+    )
+}
+
+/// [`check_footsteps`] with the step set compiled, for a robot already validated (the
+/// planners' own, checked when their model was loaded: their hot loops check every
+/// candidate plan, and neither the validation nor the compiled set needs redoing).
+pub(crate) fn check_footsteps_with(
+    clip: &sim::StepClip,
+    robot: &RobotConfig,
+    footsteps: &[Footstep],
+    circles: &[Circle],
+    polygons: &[ConvexPolygon],
+) -> Vec<String> {
+    let mut problems = check_plan_with(clip, robot, footsteps, circles);
     for (i, f) in footsteps.iter().enumerate().skip(1) {
         if !f.pose.is_finite() {
             continue;

@@ -78,7 +78,7 @@ use super::funnel::Funnel;
 use super::guide::{path_length, segment_clear, Carrot, Field, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
 use super::optimize::{cut_for_completion, steps_left, Shortener};
-use super::{check_footsteps, Footstep, Plan, PlanRequest, Planner};
+use super::{check_footsteps_with, Footstep, Plan, PlanRequest, Planner};
 use crate::error::Result;
 use crate::geom::{Pose2, Real};
 use crate::robot::RobotConfig;
@@ -358,7 +358,9 @@ impl Planner {
         let capped = std::cell::Cell::new(false);
         let mut fallback: Option<Vec<Footstep>> = None;
         let ok = |f: &[Footstep], reached: bool| {
-            reached && check_footsteps(&robot, f, &scene.circles, &scene.polygons).is_empty()
+            reached
+                && check_footsteps_with(&clip, &robot, f, &scene.circles, &scene.polygons)
+                    .is_empty()
         };
         // Offer a candidate (`valid`: it reached the target and passed `ok`): keep it if
         // valid and shorter, then shorten it.
@@ -766,7 +768,8 @@ impl Planner {
                 (f, "none".to_string(), reached)
             }
         };
-        let mut problems = check_footsteps(&robot, &footsteps, &scene.circles, &scene.polygons);
+        let mut problems =
+            check_footsteps_with(&clip, &robot, &footsteps, &scene.circles, &scene.polygons);
         // No valid plan: say why, as far as known (the attempt returned may still reach the
         // target through an obstacle).
         if let Some(p) = proved {

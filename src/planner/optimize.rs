@@ -25,7 +25,7 @@
 //! and the target is reached within 95 % of the tolerances, so the optimizer can never
 //! return a worse or an invalid plan; it only ever *shortens* a valid one.
 
-use super::{check_footsteps, Footstep};
+use super::{check_footsteps_with, Footstep};
 use crate::env::sim::{self, StepClip};
 use crate::geom::{wrap_angle, Circle, ConvexPolygon, Foot, Pose2, Real};
 use crate::robot::RobotConfig;
@@ -299,7 +299,7 @@ impl Shortener<'_> {
             .iter()
             .map(|&(foot, pose)| Footstep { foot, pose })
             .collect();
-        check_footsteps(self.robot, &f, self.circles, self.polygons)
+        check_footsteps_with(&self.clip, self.robot, &f, self.circles, self.polygons)
             .is_empty()
             .then_some(f)
     }
@@ -818,7 +818,8 @@ impl Shortener<'_> {
         );
         let last = f[f.len() - 1];
         (self.reaches(&[(last.foot, last.pose)])
-            && check_footsteps(self.robot, &f, self.circles, self.polygons).is_empty())
+            && check_footsteps_with(&self.clip, self.robot, &f, self.circles, self.polygons)
+                .is_empty())
         .then_some(f)
     }
 }
@@ -897,6 +898,7 @@ fn solve_spd(a: &mut [Real], b: &[Real], m: usize) -> Option<Vec<Real>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::planner::check_footsteps;
 
     /// A planner's shortener among circles, 30 iterations, no deadline.
     fn planner_shortener<'a>(
@@ -1201,7 +1203,7 @@ mod tests {
 mod window_tests {
     use super::*;
     use crate::experiments::scenes::{generate_spread, SceneKind, Spread};
-    use crate::planner::{PlanRequest, Planner};
+    use crate::planner::{check_footsteps, PlanRequest, Planner};
 
     /// A long plan's cuts solved over their windows: every plan returned is valid, two
     /// steps shorter, reaches the target, and keeps the footsteps before its window;
