@@ -140,7 +140,6 @@ impl Scene {
         let i = self.polygons.len();
         let p = ConvexPolygon::new(vertices)
             .map_err(|e| Error::InvalidInput(format!("polygon {i}: {}", e.detail())))?;
-        check_polygon(i, &p)?;
         self.polygons.push(p);
         Ok(())
     }
@@ -438,9 +437,8 @@ fn check_numbers(
     for (i, c) in circles.iter().enumerate() {
         check_circle(i, c)?;
     }
-    for (i, p) in polygons.iter().enumerate() {
-        check_polygon(i, p)?;
-    }
+    // Polygons are within range by construction (`ConvexPolygon::new` refuses a vertex
+    // past ±MAX_COORDINATE).
     Ok(())
 }
 
@@ -461,33 +459,13 @@ fn check_circle(i: usize, c: &Circle) -> Result<()> {
 
 /// Polygon `i` of a scene file from its vertex lists, errors naming it.
 fn polygon_from_file(i: usize, p: &[Vec<Real>]) -> Result<ConvexPolygon> {
-    let mut v = Vec::with_capacity(p.len());
-    for (k, q) in p.iter().enumerate() {
-        match q[..] {
-            [x, y] => v.push(Vec2::new(x, y)),
-            _ => {
-                return Err(Error::InvalidInput(format!(
-                    "scene: polygon {i}: vertex {k}: expected 2 numbers (x, y), got {}",
-                    q.len()
-                )))
-            }
-        }
-    }
+    let v = crate::geom::polygon::vertices_from_lists(p).map_err(|(k, n)| {
+        Error::InvalidInput(format!(
+            "scene: polygon {i}: vertex {k}: expected 2 numbers (x, y), got {n}"
+        ))
+    })?;
     ConvexPolygon::new(v)
         .map_err(|e| Error::InvalidInput(format!("scene: polygon {i}: {}", e.detail())))
-}
-
-/// Polygon `i` of a scene (valid by construction): within range.
-fn check_polygon(i: usize, p: &ConvexPolygon) -> Result<()> {
-    if p.vertices()
-        .iter()
-        .any(|v| v.x.abs() > MAX_COORDINATE || v.y.abs() > MAX_COORDINATE)
-    {
-        return Err(Error::InvalidInput(format!(
-            "polygon {i}: vertices must be within ±{MAX_COORDINATE} m"
-        )));
-    }
-    Ok(())
 }
 
 /// [`Scene::validate`] on a scene's parts (`(start, target)` and the obstacles), for

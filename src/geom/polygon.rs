@@ -380,20 +380,27 @@ impl<'de> Deserialize<'de> for ConvexPolygon {
         // Vertices as lists, so that one of the wrong length is named (serde's own
         // message for `[Real; 2]` says "trailing characters").
         let pts: Vec<Vec<Real>> = Vec::deserialize(d)?;
-        let mut v = Vec::with_capacity(pts.len());
-        for (i, p) in pts.iter().enumerate() {
-            match p[..] {
-                [x, y] => v.push(Vec2::new(x, y)),
-                _ => {
-                    return Err(serde::de::Error::custom(format!(
-                        "polygon vertex {i}: expected 2 numbers (x, y), got {}",
-                        p.len()
-                    )))
-                }
-            }
-        }
+        let v = vertices_from_lists(&pts).map_err(|(i, n)| {
+            serde::de::Error::custom(format!(
+                "polygon vertex {i}: expected 2 numbers (x, y), got {n}"
+            ))
+        })?;
         ConvexPolygon::new(v).map_err(|e| serde::de::Error::custom(e.detail()))
     }
+}
+
+/// Vertices given as lists of numbers (JSON's `[[x, y], ...]`); `Err((i, n))`: vertex
+/// `i` has `n` numbers, not 2.
+pub(crate) fn vertices_from_lists(
+    pts: &[Vec<Real>],
+) -> std::result::Result<Vec<Vec2>, (usize, usize)> {
+    pts.iter()
+        .enumerate()
+        .map(|(i, p)| match p[..] {
+            [x, y] => Ok(Vec2::new(x, y)),
+            _ => Err((i, p.len())),
+        })
+        .collect()
 }
 
 #[inline]

@@ -1164,12 +1164,17 @@ pub fn ara_goal(
     circles: &[Circle],
     polygons: &[ConvexPolygon],
 ) -> Option<(Pose2, Real)> {
-    let max_mm = (robot.distance_tolerance * 1000.0) as i32 - 1;
-    (0..=max_mm).find_map(|mm| {
+    (0..=ara_goal_max_mm(robot)).find_map(|mm| {
         let back = f64::from(mm) / 1000.0;
         let p = target.compose(Pose2::new(-back, 0.0, 0.0));
         (!crate::scene::foot_collides_any(robot, p, circles, polygons)).then_some((p, back))
     })
+}
+
+/// The farthest [`ara_goal`] looks behind the target, whole mm: 1 mm short of the
+/// distance tolerance.
+fn ara_goal_max_mm(robot: &RobotConfig) -> i32 {
+    (robot.distance_tolerance * 1000.0) as i32 - 1
 }
 
 fn check_pose(what: &str, p: Pose2) -> Result<()> {
@@ -1372,7 +1377,7 @@ fn plan_ara_polygons(
             target.1.y,
             crate::scene::foot_hit(robot, target.1, obstacles, polygons)
                 .unwrap_or_else(|| "an obstacle".into()),
-            (robot.distance_tolerance * 1000.0) as i32 - 1
+            ara_goal_max_mm(robot)
         ))
     })?;
     let (start_side, start_pose) = start;
