@@ -40,14 +40,17 @@ use crate::model::Model;
 use crate::nn::infer::{InferScratch, InferenceMlp};
 use crate::robot::RobotConfig;
 use crate::scene::{foot_collides_any, Scene};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// A footstep: which foot, where.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// A footstep: which foot, where. Serialized as the CLI's JSON writes one,
+/// `{"foot": "left", "pose": [x, y, θ]}` (metres, radians).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Footstep {
     /// The foot.
     pub foot: Foot,
     /// Its world pose.
+    #[serde(with = "crate::scene::pose_array")]
     pub pose: Pose2,
 }
 
@@ -212,7 +215,14 @@ impl PlanRequest {
 }
 
 /// A planned footstep sequence and its check.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+///
+/// Serialized with the keys of `footstepnet plan --json` (`footsteps`, `reached`,
+/// `steps`, `valid`, `problems`); deserializing reads that output back, ignoring its
+/// other keys (`forecast_steps`, `source`, ...), and refuses a plan without footsteps or
+/// whose `steps` is not their number less one, or one `valid` with problems. It does
+/// not re-check the plan: [`check_scene_plan`] does.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "PlanFile")]
 pub struct Plan {
     /// The footsteps; the first is the start support foot.
     pub footsteps: Vec<Footstep>,
@@ -225,6 +235,46 @@ pub struct Plan {
     pub valid: bool,
     /// What failed the check, if anything.
     pub problems: Vec<String>,
+}
+
+/// [`Plan`] as read, before its consistency checks.
+#[derive(Deserialize)]
+struct PlanFile {
+    footsteps: Vec<Footstep>,
+    reached: bool,
+    steps: usize,
+    valid: bool,
+    problems: Vec<String>,
+}
+
+impl TryFrom<PlanFile> for Plan {
+    type Error = String;
+    fn try_from(f: PlanFile) -> std::result::Result<Self, String> {
+        if f.footsteps.is_empty() {
+            return Err("a plan holds at least its start footstep".into());
+        }
+        if f.steps != f.footsteps.len() - 1 {
+            return Err(format!(
+                "`steps` is {} but the plan has {} footsteps ({} steps)",
+                f.steps,
+                f.footsteps.len(),
+                f.footsteps.len() - 1
+            ));
+        }
+        if f.valid && !f.problems.is_empty() {
+            return Err(format!(
+                "the plan says it is valid but lists {} problem(s)",
+                f.problems.len()
+            ));
+        }
+        Ok(Plan {
+            footsteps: f.footsteps,
+            reached: f.reached,
+            steps: f.steps,
+            valid: f.valid,
+            problems: f.problems,
+        })
+    }
 }
 
 /// The actor (and critic) ready for on-line use; reuse one per thread.
@@ -1027,6 +1077,53 @@ mod tests {
         let e = Planner::load(&tmp).unwrap_err().to_string();
         assert!(e.contains("assistant"), "{e}");
         std::fs::remove_dir_all(&tmp).unwrap();
+    }
+
+    /// A plan serializes in the CLI's shape and reads back from it, extra keys and all;
+    /// a plan whose parts disagree is refused.
+    #[test]
+    fn a_plan_reads_back_from_the_cli_json() {
+        let mut p = Planner::embedded().unwrap();
+        let mut s = Scene::new(
+            (Foot::Left, Pose2::new(-0.8, 0.1, 0.0)),
+            (Foot::Right, Pose2::new(0.3, 0.0, 0.2)),
+        );
+        s.circles.push(Circle::new(-0.2, 0.0, 0.12));
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(1),
+            ..AnytimeOptions::default()
+        };
+        let plan = p.plan_anytime(&s, &opts).unwrap().plan;
+        assert!(plan.valid && plan.steps > 3);
+        let mut v = serde_json::to_value(&plan).unwrap();
+        let pose = &v["footsteps"][0]["pose"];
+        assert_eq!(pose, &serde_json::json!([-0.8, 0.1, 0.0]), "{v}");
+        assert_eq!(v["footsteps"][0]["foot"], "left");
+        v["forecast_steps"] = 12.5.into();
+        v["source"] = "guided-rollout".into();
+        let back: Plan = serde_json::from_value(v.clone()).unwrap();
+        assert_eq!(back, plan);
+        let mut wrong = v.clone();
+        wrong["steps"] = (plan.steps + 1).into();
+        let e = serde_json::from_value::<Plan>(wrong)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&format!("`steps` is {}", plan.steps + 1)), "{e}");
+        let mut wrong = v.clone();
+        wrong["problems"] = serde_json::json!(["footstep 3 collides"]);
+        assert!(serde_json::from_value::<Plan>(wrong).is_err());
+        let mut wrong = v.clone();
+        wrong["footsteps"][1]["pose"] = serde_json::json!([0.1, 0.2]);
+        let e = serde_json::from_value::<Plan>(wrong)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("expected an array of 3 numbers (x, y, theta), got 2"),
+            "{e}"
+        );
+        let mut wrong = v;
+        wrong["footsteps"] = serde_json::json!([]);
+        assert!(serde_json::from_value::<Plan>(wrong).is_err());
     }
 
     /// A horizon past the step cap (a C caller's `SIZE_MAX` for "no limit") is an error,

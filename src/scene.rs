@@ -62,8 +62,24 @@ pub struct Scene {
 #[serde(deny_unknown_fields)]
 struct FootFile {
     foot: Foot,
-    #[serde(deserialize_with = "numbers::<_, 3>")]
-    pose: [Real; 3],
+    #[serde(with = "pose_array")]
+    pose: Pose2,
+}
+
+/// A pose as the files write it, `[x, y, θ]` (serde `with` module: scene files and the
+/// footsteps of plans).
+pub(crate) mod pose_array {
+    use crate::geom::{Pose2, Real};
+    use serde::{Deserializer, Serialize, Serializer};
+
+    pub(crate) fn serialize<S: Serializer>(p: &Pose2, s: S) -> Result<S::Ok, S::Error> {
+        [p.x, p.y, p.theta].serialize(s)
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Pose2, D::Error> {
+        let [x, y, theta]: [Real; 3] = super::numbers::<_, 3>(d)?;
+        Ok(Pose2::new(x, y, theta))
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -102,6 +118,88 @@ struct SceneFile {
     // Raw vertex lists, checked one by one so that an error names its polygon.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     polygons: Vec<Vec<Vec<Real>>>,
+}
+
+impl SceneFile {
+    /// The scene, its numbers checked; `start` and `target` replace the file's.
+    fn into_scene(
+        self,
+        start: Option<(Foot, Pose2)>,
+        target: Option<(Foot, Pose2)>,
+    ) -> Result<Scene> {
+        let pose = |name: &str, given: Option<(Foot, Pose2)>, file: Option<FootFile>| match (
+            given, file,
+        ) {
+            (Some(g), _) => Ok(g),
+            (None, Some(f)) => Ok((f.foot, f.pose)),
+            (None, None) => Err(Error::InvalidInput(format!(
+                "scene: missing field `{name}` (none given beside the file either)"
+            ))),
+        };
+        let s = Scene {
+            start: pose("start", start, self.start)?,
+            target: pose("target", target, self.target)?,
+            circles: self
+                .circles
+                .iter()
+                .map(|c| Circle::new(c.center[0], c.center[1], c.radius))
+                .collect(),
+            polygons: self
+                .polygons
+                .iter()
+                .enumerate()
+                .map(|(i, p)| polygon_from_file(i, p))
+                .collect::<Result<_>>()?,
+        };
+        s.check_numbers()?;
+        Ok(s)
+    }
+}
+
+impl From<&Scene> for SceneFile {
+    fn from(s: &Scene) -> Self {
+        let ff = |(foot, pose): (Foot, Pose2)| FootFile { foot, pose };
+        SceneFile {
+            start: Some(ff(s.start)),
+            target: Some(ff(s.target)),
+            circles: s
+                .circles
+                .iter()
+                .map(|c| CircleFile {
+                    center: [c.center.x, c.center.y],
+                    radius: c.radius,
+                })
+                .collect(),
+            polygons: s
+                .polygons
+                .iter()
+                .map(|p| p.vertices().iter().map(|v| vec![v.x, v.y]).collect())
+                .collect(),
+        }
+    }
+}
+
+/// The scene file's shape (module docs), so that a scene can sit inside a caller's own
+/// serde document. Deserializing checks what [`Scene::from_json`] checks, except that
+/// it takes any serde form of an object (a JSON array of the fields too).
+impl Serialize for Scene {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        SceneFile::from(self).serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Scene {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let f = SceneFile::deserialize(d)?;
+        if f.start.is_none() {
+            return Err(serde::de::Error::missing_field("start"));
+        }
+        if f.target.is_none() {
+            return Err(serde::de::Error::missing_field("target"));
+        }
+        f.into_scene(None, None)
+            .map_err(|e| serde::de::Error::custom(e.detail()))
+    }
 }
 
 impl Scene {
@@ -219,59 +317,13 @@ impl Scene {
         }
         let f: SceneFile =
             serde_json::from_str(text).map_err(|e| Error::InvalidInput(format!("scene: {e}")))?;
-        let pose = |name: &str, given: Option<(Foot, Pose2)>, file: Option<FootFile>| match (
-            given, file,
-        ) {
-            (Some(g), _) => Ok(g),
-            (None, Some(f)) => Ok((f.foot, Pose2::new(f.pose[0], f.pose[1], f.pose[2]))),
-            (None, None) => Err(Error::InvalidInput(format!(
-                "scene: missing field `{name}` (none given beside the file either)"
-            ))),
-        };
-        let s = Scene {
-            start: pose("start", start, f.start)?,
-            target: pose("target", target, f.target)?,
-            circles: f
-                .circles
-                .iter()
-                .map(|c| Circle::new(c.center[0], c.center[1], c.radius))
-                .collect(),
-            polygons: f
-                .polygons
-                .iter()
-                .enumerate()
-                .map(|(i, p)| polygon_from_file(i, p))
-                .collect::<Result<_>>()?,
-        };
-        s.check_numbers()?;
-        Ok(s)
+        f.into_scene(start, target)
     }
 
     /// The scene file's text (pretty JSON).
     #[must_use]
     pub fn to_json(&self) -> String {
-        let ff = |(foot, p): (Foot, Pose2)| FootFile {
-            foot,
-            pose: [p.x, p.y, p.theta],
-        };
-        let f = SceneFile {
-            start: Some(ff(self.start)),
-            target: Some(ff(self.target)),
-            circles: self
-                .circles
-                .iter()
-                .map(|c| CircleFile {
-                    center: [c.center.x, c.center.y],
-                    radius: c.radius,
-                })
-                .collect(),
-            polygons: self
-                .polygons
-                .iter()
-                .map(|p| p.vertices().iter().map(|v| vec![v.x, v.y]).collect())
-                .collect(),
-        };
-        serde_json::to_string_pretty(&f).expect("scene serializes")
+        serde_json::to_string_pretty(&SceneFile::from(self)).expect("scene serializes")
     }
 
     /// Reads a scene file.
@@ -650,6 +702,51 @@ mod tests {
     /// A file of obstacles only takes its start and target from beside it; one given
     /// beside a full file replaces the file's; one in neither is named; a pose of the
     /// wrong length says how many numbers it had.
+    /// A scene inside a caller's own serde document: the file's shape, the file's checks.
+    #[test]
+    fn a_scene_serializes_inside_another_document() {
+        #[derive(Serialize, Deserialize, PartialEq, Debug)]
+        struct Job {
+            name: String,
+            scene: Scene,
+        }
+        let mut scene = Scene::new(
+            (Foot::Left, Pose2::new(-1.0, 0.4, 0.0)),
+            (Foot::Right, Pose2::new(0.0, 0.0, 0.5)),
+        );
+        scene.add_circle(Circle::new(-0.5, 0.2, 0.1)).unwrap();
+        scene
+            .add_polygon(vec![
+                Vec2::new(0.3, -0.6),
+                Vec2::new(0.4, -0.6),
+                Vec2::new(0.4, 0.6),
+            ])
+            .unwrap();
+        let job = Job {
+            name: "kick-off".into(),
+            scene,
+        };
+        let v = serde_json::to_value(&job).unwrap();
+        assert_eq!(
+            v["scene"]["start"]["pose"],
+            serde_json::json!([-1.0, 0.4, 0.0])
+        );
+        let as_file: serde_json::Value = serde_json::from_str(&job.scene.to_json()).unwrap();
+        assert_eq!(v["scene"], as_file);
+        assert_eq!(serde_json::from_value::<Job>(v.clone()).unwrap(), job);
+        let mut bad = v.clone();
+        bad["scene"]["polygons"][0] = serde_json::json!([[0, 0], [1, 0], [2, 0]]);
+        let e = serde_json::from_value::<Job>(bad).unwrap_err().to_string();
+        assert!(e.starts_with("scene: polygon 0:"), "{e}");
+        let mut bad = v.clone();
+        bad["scene"]["circles"][0]["radius"] = (-0.1).into();
+        assert!(serde_json::from_value::<Job>(bad).is_err());
+        let mut bad = v;
+        bad["scene"].as_object_mut().unwrap().remove("start");
+        let e = serde_json::from_value::<Job>(bad).unwrap_err().to_string();
+        assert!(e.contains("missing field `start`"), "{e}");
+    }
+
     #[test]
     fn start_and_target_beside_the_file() {
         let obstacles = r#"{"circles": [{"center": [0.5, 0.0], "radius": 0.1}]}"#;

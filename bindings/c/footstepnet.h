@@ -181,6 +181,10 @@ typedef struct {
   // polygons' edges, their corners to points), as the CLI's `--clearance`. A non-zero
   // clearance copies the scene's obstacles once per call.
   double clearance;
+  // Return only the plan's first `horizon` steps (the on-line horizon), at most
+  // `max_steps`; 0 (default): the whole plan. The planner still plans to the target
+  // and cuts its best plan; the first steps of a failed attempt are never valid.
+  size_t horizon;
 } FsnAnytimeOptions;
 
 // The outcome of fsn_plan_anytime().

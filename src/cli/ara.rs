@@ -1,6 +1,6 @@
 //! `footstepnet ara`: plan with the ARA* footstep planner baseline (sets A' or B').
 
-use super::{parse_scene, pose_json, print_footsteps, SceneArgs};
+use super::{parse_scene, print_footsteps, SceneArgs};
 use anyhow::Result;
 use footstepnet::render::PlanSvg;
 use footstepnet::search::lattice::{plan_ara_scene, AraPlannerConfig, FootstepSet};
@@ -123,7 +123,7 @@ pub fn run(args: AraArgs) -> Result<ExitCode> {
             "reached": reached,
             "steps": footsteps.len() - 1,
             "forecast_steps": serde_json::Value::Null,
-            "footsteps": footsteps.iter().map(|f| serde_json::json!({"foot": f.foot, "pose": pose_json(f.pose)})).collect::<Vec<_>>(),
+            "footsteps": serde_json::to_value(&footsteps)?,
             "valid": valid,
             "problems": problems,
             "eps_bound": plan.as_ref().and_then(|p| p.eps_bound),

@@ -1,6 +1,6 @@
 //! `footstepnet plan`: plan footsteps with the actor (no arguments: a demo scene).
 
-use super::{parse_scene, pose_json, print_footsteps, SceneArgs};
+use super::{parse_scene, print_footsteps, SceneArgs};
 use anyhow::Result;
 use footstepnet::render::PlanSvg;
 use std::path::PathBuf;
@@ -91,10 +91,6 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         if budget_rounds == Some(0) {
             anyhow::bail!("--budget-rounds must be >= 1");
         }
-        if let Some(h) = horizon.filter(|&h| h == 0 || h > max_steps) {
-            // As the roll-out planner's own check says it.
-            anyhow::bail!("invalid input: horizon must be in 1..=max_steps ({max_steps}), got {h}");
-        }
         let opts = footstepnet::planner::AnytimeOptions {
             budget: match budget_rounds {
                 Some(n) => footstepnet::planner::Budget::Rounds(n),
@@ -103,6 +99,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
                 )),
             },
             max_steps,
+            horizon,
             ..footstepnet::planner::AnytimeOptions::default()
         };
         let a = planner.plan_anytime(&scene_def, &opts)?;
@@ -114,21 +111,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             a.first_valid
                 .map_or(serde_json::Value::Null, |d| (d.as_secs_f64() * 1e3).into()),
         );
-        let mut p = a.plan;
-        if let Some(h) = horizon {
-            if p.footsteps.len() > h + 1 {
-                p.footsteps.truncate(h + 1);
-                p.steps = h;
-                p.reached = false;
-                // The first H footsteps of a valid plan are a valid horizon; those of
-                // a failed attempt are not, whatever their own check says.
-                if a.source != "none" {
-                    p.problems.retain(|m| !m.contains("not reached"));
-                }
-                p.valid = p.problems.is_empty();
-            }
-        }
-        p
+        a.plan
     };
     // Where the forecast would be a plan, the full plan just made is the better one:
     // no second, shorter-budget plan is made for it.
@@ -167,7 +150,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             "steps": plan.steps,
             "forecast_steps": if fc.steps.is_finite() { serde_json::json!(fc.steps) } else { serde_json::Value::Null },
             "forecast_method": fc.method,
-            "footsteps": plan.footsteps.iter().map(|f| serde_json::json!({"foot": f.foot, "pose": pose_json(f.pose)})).collect::<Vec<_>>(),
+            "footsteps": serde_json::to_value(&plan.footsteps)?,
             "valid": plan.valid,
             "problems": plan.problems,
         });

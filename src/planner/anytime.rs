@@ -79,6 +79,7 @@ use super::guide::{path_length, segment_clear, Carrot, Field, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
 use super::optimize::{cut_for_completion, steps_left, Shortener};
 use super::{check_footsteps_with, Footstep, Plan, PlanRequest, Planner};
+use crate::env::sim;
 use crate::error::Result;
 use crate::geom::{Pose2, Real};
 use crate::robot::RobotConfig;
@@ -216,6 +217,14 @@ pub struct AnytimeOptions {
     pub max_steps: usize,
     /// Accept a start foot inside an obstacle (see [`PlanRequest::allow_start_in_obstacle`]).
     pub allow_start_in_obstacle: bool,
+    /// Return only the plan's first `H` steps (the paper's on-line horizon), in
+    /// `1..=max_steps`; `None` (default): the whole plan. The planner still plans to the
+    /// target (a horizon does not shorten the search) and cuts the best plan it found:
+    /// the cut plan is not `reached` (unless it has at most `H` steps), and is `valid`
+    /// when the whole plan was (its first `H` footsteps are then feasible and clear). The
+    /// first `H` steps of a failed attempt are never valid: their problems are those
+    /// found within them, and one saying that no valid plan was found.
+    pub horizon: Option<usize>,
 }
 
 impl Default for AnytimeOptions {
@@ -226,6 +235,7 @@ impl Default for AnytimeOptions {
             seed: 0,
             max_steps: 200,
             allow_start_in_obstacle: false,
+            horizon: None,
         }
     }
 }
@@ -260,6 +270,37 @@ fn stopped_short(robot: &RobotConfig, f: &[Footstep], target: Pose2) -> Option<R
     Some(k as Real + steps_left(robot, f[k].pose, target))
 }
 
+/// Keeps a plan's first `h` steps ([`AnytimeOptions::horizon`]). The first footsteps of
+/// a valid plan are a valid horizon. Those of a failed attempt are not, whatever their
+/// own check says (they may lead into a trap): they keep the problems found within them
+/// and one more saying so.
+fn cut_to_horizon(
+    clip: &sim::StepClip,
+    robot: &RobotConfig,
+    scene: &Scene,
+    plan: &mut Plan,
+    h: usize,
+) {
+    if plan.footsteps.len() <= h + 1 {
+        return;
+    }
+    plan.footsteps.truncate(h + 1);
+    plan.steps = h;
+    plan.reached = false;
+    if !plan.valid {
+        plan.problems = check_footsteps_with(
+            clip,
+            robot,
+            &plan.footsteps,
+            &scene.circles,
+            &scene.polygons,
+        );
+        plan.problems.push(format!(
+            "no valid plan to the target was found: these are the first {h} steps of a failed attempt"
+        ));
+    }
+}
+
 /// The problem reported for a start proved trapped ([`certify::prove_first_step`]).
 fn trapped_start(scene: &Scene) -> String {
     format!(
@@ -275,8 +316,24 @@ impl Planner {
     ///
     /// # Errors
     /// [`crate::Error::InvalidInput`] for a bad scene (non-finite or out-of-range
-    /// numbers, start or target inside an obstacle, target beyond `max_steps`).
+    /// numbers, start or target inside an obstacle, target beyond `max_steps`, a
+    /// horizon outside `1..=max_steps`).
     pub fn plan_anytime(&mut self, scene: &Scene, opts: &AnytimeOptions) -> Result<AnytimePlan> {
+        if let Some(h) = opts.horizon.filter(|&h| h == 0 || h > opts.max_steps) {
+            return Err(crate::Error::InvalidInput(format!(
+                "horizon must be in 1..=max_steps ({}), got {h}",
+                opts.max_steps
+            )));
+        }
+        let mut a = self.plan_anytime_whole(scene, opts)?;
+        if let Some(h) = opts.horizon {
+            cut_to_horizon(&self.clip, &self.robot, scene, &mut a.plan, h);
+        }
+        Ok(a)
+    }
+
+    /// [`Planner::plan_anytime`] without the horizon.
+    fn plan_anytime_whole(&mut self, scene: &Scene, opts: &AnytimeOptions) -> Result<AnytimePlan> {
         use rand::SeedableRng;
         let t0 = Instant::now();
         // A budget past MAX_TIME_BUDGET is that (`Duration::MAX`, "no limit", would
@@ -1103,6 +1160,100 @@ mod tests {
             let a = p.plan_anytime(&s, &opts).unwrap();
             assert!(a.plan.valid, "{budget:?}: {:?}", a.plan.problems);
         }
+    }
+
+    #[test]
+    fn a_horizon_keeps_the_first_steps_of_the_plan() {
+        let mut p = Planner::embedded().unwrap();
+        let s = wall_scene();
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(3),
+            ..AnytimeOptions::default()
+        };
+        let whole = p.plan_anytime(&s, &opts).unwrap().plan;
+        assert!(whole.valid && whole.steps > 8, "{whole:?}");
+        let cut = p
+            .plan_anytime(
+                &s,
+                &AnytimeOptions {
+                    horizon: Some(7),
+                    ..opts.clone()
+                },
+            )
+            .unwrap()
+            .plan;
+        assert_eq!(cut.footsteps[..], whole.footsteps[..8]);
+        assert_eq!(cut.steps, 7);
+        assert!(
+            cut.valid && !cut.reached && cut.problems.is_empty(),
+            "{cut:?}"
+        );
+        // A horizon past the plan's end keeps it whole.
+        let long = AnytimeOptions {
+            horizon: Some(whole.steps),
+            ..opts.clone()
+        };
+        assert_eq!(p.plan_anytime(&s, &long).unwrap().plan, whole);
+        for h in [0, opts.max_steps + 1] {
+            let bad = AnytimeOptions {
+                horizon: Some(h),
+                ..opts.clone()
+            };
+            let e = p.plan_anytime(&s, &bad).unwrap_err().to_string();
+            assert!(e.contains("horizon must be in 1..=max_steps (200)"), "{e}");
+        }
+    }
+
+    #[test]
+    fn the_first_steps_of_a_failed_attempt_are_not_valid() {
+        let robot = RobotConfig::default();
+        let clip = sim::StepClip::new(&robot);
+        let s = wall_scene();
+        // A straight walk into the wall: its first two steps are clear, a later one is
+        // not (every footstep is checked below, so the test sees what it cuts).
+        let mut footsteps = vec![Footstep {
+            foot: s.start.0,
+            pose: s.start.1,
+        }];
+        for k in 1..=12 {
+            let foot = footsteps[k - 1].foot.other();
+            let y = if foot == Foot::Left { 0.1 } else { -0.05 };
+            footsteps.push(Footstep {
+                foot,
+                pose: Pose2::new(-1.2 + 0.06 * k as Real, y, 0.0),
+            });
+        }
+        let problems = check_footsteps_with(&clip, &robot, &footsteps, &s.circles, &s.polygons);
+        let index = |m: &str| -> Option<usize> {
+            m.strip_prefix("footstep ")?
+                .split(|c: char| !c.is_ascii_digit())
+                .next()?
+                .parse()
+                .ok()
+        };
+        let first_bad = problems
+            .iter()
+            .filter_map(|m| index(m))
+            .min()
+            .expect("the walk meets the wall");
+        assert!(first_bad > 2, "{problems:?}");
+        let attempt = Plan {
+            steps: footsteps.len() - 1,
+            footsteps,
+            reached: false,
+            valid: false,
+            problems,
+        };
+        let mut cut = attempt.clone();
+        cut_to_horizon(&clip, &robot, &s, &mut cut, 2);
+        assert_eq!(cut.footsteps[..], attempt.footsteps[..3]);
+        assert!(!cut.valid && !cut.reached);
+        assert_eq!(cut.problems.len(), 1, "{:?}", cut.problems);
+        assert!(cut.problems[0].contains("first 2 steps of a failed attempt"));
+        // Cut past the first bad footstep, its problem stays.
+        let mut cut = attempt.clone();
+        cut_to_horizon(&clip, &robot, &s, &mut cut, first_bad);
+        assert!(cut.problems.iter().any(|m| index(m) == Some(first_bad)));
     }
 
     /// From inside a cup of three thin boxes (`scripts/u-traps.py`, kind "inside",

@@ -191,6 +191,10 @@ pub struct FsnAnytimeOptions {
     /// polygons' edges, their corners to points), as the CLI's `--clearance`. A non-zero
     /// clearance copies the scene's obstacles once per call.
     pub clearance: f64,
+    /// Return only the plan's first `horizon` steps (the on-line horizon), at most
+    /// `max_steps`; 0 (default): the whole plan. The planner still plans to the target
+    /// and cuts its best plan; the first steps of a failed attempt are never valid.
+    pub horizon: usize,
 }
 
 /// The outcome of [`fsn_plan_anytime`].
@@ -1160,6 +1164,7 @@ const DEFAULT_ANYTIME_OPTIONS: FsnAnytimeOptions = FsnAnytimeOptions {
     max_steps: 200,
     allow_start_in_obstacle: false,
     clearance: 0.0,
+    horizon: 0,
 };
 
 /// The CLI's anytime options: a 6 ms time budget (or, with `budget_kind` set to
@@ -1193,6 +1198,7 @@ fn anytime_options(o: &FsnAnytimeOptions) -> Result<AnytimeOptions, Failure> {
         seed: o.seed,
         max_steps: o.max_steps,
         allow_start_in_obstacle: o.allow_start_in_obstacle,
+        horizon: (o.horizon > 0).then_some(o.horizon),
     })
 }
 

@@ -882,6 +882,39 @@ fn scene_and_anytime_statuses() {
                 last_error()
             );
         }
+        // A horizon: the first steps of the library's plan with the same horizon.
+        let cut = FsnAnytimeOptions { horizon: 5, ..o };
+        assert_eq!(
+            anytime_into(planner, scene, &cut, &mut buf, &mut r),
+            FsnStatus::Ok
+        );
+        let lib_cut = lib
+            .plan_anytime(
+                &lib_scene,
+                &footstepnet::planner::AnytimeOptions {
+                    horizon: Some(5),
+                    ..rounds(4)
+                },
+            )
+            .unwrap();
+        assert!(r.valid && !r.reached && r.steps == 5 && r.n_footsteps == 6);
+        assert!(buf[..6]
+            .iter()
+            .zip(&lib_cut.plan.footsteps)
+            .all(|(c, f)| c.x == f.pose.x && c.y == f.pose.y && c.theta == f.pose.theta));
+        let too_far = FsnAnytimeOptions {
+            horizon: o.max_steps + 1,
+            ..o
+        };
+        assert_eq!(
+            anytime_into(planner, scene, &too_far, &mut buf, &mut r),
+            FsnStatus::InvalidInput
+        );
+        assert!(
+            last_error().contains("horizon must be in"),
+            "{}",
+            last_error()
+        );
         // Bad options and handles.
         for (kind, ms, what) in [
             (7, 6.0, "budget_kind must be"),

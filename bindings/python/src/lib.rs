@@ -1063,8 +1063,9 @@ impl PyPlanner {
     /// The anytime planner (what `footstepnet plan` runs without `--rollouts`): a valid
     /// plan whenever its search space holds one, then shorter ones until the budget —
     /// `budget_ms` of wall time (default: the CLI's `--budget-ms`), or `budget_rounds`
-    /// improvement rounds (the same plan on every machine).
-    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false, clearance = 0.0))]
+    /// improvement rounds (the same plan on every machine). `horizon`: return only the
+    /// plan's first H steps (the library's `AnytimeOptions::horizon`).
+    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false, clearance = 0.0, horizon = None))]
     #[allow(clippy::too_many_arguments)]
     fn plan_anytime(
         &mut self,
@@ -1081,6 +1082,7 @@ impl PyPlanner {
         seed: u64,
         allow_start_in_obstacle: bool,
         clearance: f64,
+        horizon: Option<usize>,
     ) -> PyResult<PyPlan> {
         guard(|| {
             let budget = match (budget_ms, budget_rounds) {
@@ -1106,6 +1108,7 @@ impl PyPlanner {
                 seed,
                 max_steps,
                 allow_start_in_obstacle,
+                horizon,
                 ..footstepnet::planner::AnytimeOptions::default()
             };
             let planner = &mut self.inner;

@@ -40,6 +40,16 @@ def test_plan_anytime_equals_the_cli_and_polygons_are_avoided(cli):
     assert plan.source == ref["source"] and plan.steps == ref["steps"] and plan.valid == ref["valid"]
     assert np.array_equal(plan.footsteps, np.array([f["pose"] for f in ref["footsteps"]]))
     assert plan.feet == [f["foot"] for f in ref["footsteps"]]
+    # to_json is the CLI's plan, key for key where both have them.
+    mine = json.loads(plan.to_json())
+    assert mine["footsteps"] == ref["footsteps"]
+    assert all(mine[k] == ref[k] for k in ("steps", "reached", "valid", "problems"))
+    # A horizon keeps the first steps of the same plan, as `plan --horizon`.
+    cut = p.plan_anytime(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, budget_rounds=3, horizon=4)
+    assert cut.steps == 4 and cut.valid and not cut.reached
+    assert np.array_equal(cut.footsteps, plan.footsteps[:5])
+    with pytest.raises(ValueError, match="horizon must be in"):
+        p.plan_anytime(DEMO_START, DEMO_TARGET, horizon=0)
     assert p.plan_anytime(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, budget_ms=2.0).valid
     # A wall between start and target: every footstep stays clear of it.
     wall = [[(-0.6, -0.1), (-0.5, -0.1), (-0.5, 0.9), (-0.6, 0.9)]]

@@ -136,8 +136,9 @@ class Planner:
         seed: int = 0,
         allow_start_in_obstacle: bool = False,
         clearance: float = 0.0,
+        horizon: Optional[int] = None,
     ) -> Plan:
-        """The anytime planner, as `footstepnet plan` (the CLI's default budget; budget_rounds for a reproducible plan); clearance (m, 0-1) grows every obstacle first, as `--clearance`."""
+        """The anytime planner, as `footstepnet plan` (the CLI's default budget; budget_rounds for a reproducible plan); clearance (m, 0-1) grows every obstacle first, as `--clearance`; horizon keeps the plan's first H steps, as `--horizon`."""
     def forecast_scene(
         self,
         start: _Pose,
