@@ -1177,16 +1177,6 @@ fn ara_goal_max_mm(robot: &RobotConfig) -> i32 {
     (robot.distance_tolerance * 1000.0) as i32 - 1
 }
 
-fn check_pose(what: &str, p: Pose2) -> Result<()> {
-    if p.is_finite() {
-        Ok(())
-    } else {
-        Err(Error::InvalidInput(format!(
-            "{what} pose must be finite, got {p:?}"
-        )))
-    }
-}
-
 fn collides(
     pose: Pose2,
     sin: Real,
@@ -1355,13 +1345,8 @@ fn plan_ara_polygons(
     let clock = super::ara::Stopwatch::start(config.ara.clock);
     robot.validate()?;
     config.validate()?;
-    check_pose("start", start.1)?;
-    check_pose("target", target.1)?;
-    for o in obstacles {
-        o.validate()?;
-    }
-    // The planners' own checks first (the start clear, the target not buried), with
-    // their messages naming the obstacle.
+    // The planners' own checks (numbers finite and in range, circles valid, the start
+    // clear, the target not buried), with their messages naming the obstacle.
     crate::scene::validate_parts(robot, (start, target), obstacles, polygons, false)?;
     // ARA* ends on one exact goal foot: where the target itself overlaps an obstacle
     // (a kick spot beside the ball), the nearest clear pose behind it within the
@@ -1882,8 +1867,16 @@ mod tests {
         let on_start = [Circle::new(0.05, 0.0, 0.03)];
         assert!(plan_ara(start, target, &on_start, &r, &c).is_err());
         let nan = (Foot::Left, Pose2::new(f64::NAN, 0.0, 0.0));
-        assert!(plan_ara(start, nan, &[], &r, &c).is_err());
-        assert!(plan_ara(start, target, &[Circle::new(3.0, 3.0, -1.0)], &r, &c).is_err());
+        let e = plan_ara(start, nan, &[], &r, &c).unwrap_err().to_string();
+        assert!(e.contains("target pose must be finite"), "{e}");
+        let far = (Foot::Left, Pose2::new(2e4, 0.0, 0.0));
+        let e = plan_ara(far, target, &[], &r, &c).unwrap_err().to_string();
+        assert!(e.contains("start pose (20000, 0) is out of range"), "{e}");
+        let bad_circle = [Circle::new(0.5, 3.0, 0.1), Circle::new(3.0, 3.0, -1.0)];
+        let e = plan_ara(start, target, &bad_circle, &r, &c)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("circle 1:"), "{e}");
         for bad in [
             AraPlannerConfig {
                 cell_size: 0.0,
