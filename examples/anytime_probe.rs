@@ -17,6 +17,13 @@
 //! cargo run --release --example anytime_probe -- gaps FO 0 results/compare_s0/reference_FO_s0_b2000.json
 //! # per scene: the default plan's steps (compare two builds scene by scene)
 //! cargo run --release --example anytime_probe -- steps FO 4 0 100
+//! # closed loop: plan, take the plan's first step, plan again from there, until the
+//! # target; each scene walked afresh every time and from the last plan
+//! # (`AnytimeOptions::previous`), side by side (SCENES=DIR: DIR/u0.json.. instead;
+//! # NOISE=M: each step lands up to M metres and 5·M rad off, uniformly, but a plan's
+//! # last step, which lands exactly unless NOISY_END=1; VERBOSE=1 says why a walk failed,
+//! # TRACE=1 prints every plan)
+//! cargo run --release --example anytime_probe -- replan WALL 0 0 30
 //! ```
 //!
 //! `gaps` and `steps` take `BUDGET_MS=N` (with `PATIENCE=P`) for another time budget,
@@ -73,8 +80,14 @@ fn main() -> Result<()> {
             num(2, "seed")?,
             num(3, "first scene")?..num(4, "end scene")?,
         ),
+        Some("replan") => replan(
+            &mut planner,
+            kind,
+            num(2, "seed")?,
+            num(3, "first scene")?..num(4, "end scene")?,
+        ),
         Some("detail") => detail(&mut planner, kind, num(2, "seed")?, num(3, "scene")?),
-        _ => bail!("usage: anytime_probe validity SITUATION SEEDS SCENES | budget SITUATION LO HI LONG_MS SEED | detail SITUATION SEED SCENE | gaps SITUATION SEED CACHE.json | scene SITUATION SEED SCENE | steps SITUATION SEED LO HI"),
+        _ => bail!("usage: anytime_probe validity SITUATION SEEDS SCENES | budget SITUATION LO HI LONG_MS SEED | detail SITUATION SEED SCENE | gaps SITUATION SEED CACHE.json | scene SITUATION SEED SCENE | steps SITUATION SEED LO HI | replan SITUATION SEED LO HI"),
     }
 }
 
@@ -321,6 +334,145 @@ fn gaps(planner: &mut Planner, kind: SceneKind, seed: u64, cache: &str) -> Resul
 }
 
 /// Scene `i` of seed `seed`, with `DISTANCE=MIN,MAX` if set.
+/// Walks scene `s` in closed loop: plans at the default budget, takes the plan's first
+/// step (landing up to `noise` off), plans again from there, until the target foot is on
+/// the target. With `warm`, each plan starts from the last (`AnytimeOptions::previous`).
+/// Returns the steps taken (None: a plan failed or 400 steps passed), the first plan's
+/// steps and the latencies (ms).
+fn walk(
+    planner: &mut Planner,
+    s: &footstepnet::scene::Scene,
+    warm: bool,
+    noise: f64,
+    rng: &mut impl footstepnet::rand::Rng,
+) -> (Option<usize>, usize, Vec<f64>) {
+    let mut s = s.clone();
+    let mut last: Option<Vec<footstepnet::planner::Footstep>> = None;
+    let (mut taken, mut first, mut lat) = (0, 0, Vec::new());
+    while taken < 400 {
+        let opts = AnytimeOptions {
+            previous: if warm { last.clone() } else { None },
+            // A step that landed off may touch what the plan passed by a hair: the robot
+            // stands there all the same.
+            allow_start_in_obstacle: noise > 0.0,
+            ..AnytimeOptions::default()
+        };
+        let t = Instant::now();
+        let a = match planner.plan_anytime(&s, &opts) {
+            Ok(a) => a,
+            Err(e) => {
+                if std::env::var("VERBOSE").is_ok() {
+                    println!("  warm {warm} step {taken}: {e}");
+                }
+                return (None, first, lat);
+            }
+        };
+        lat.push(t.elapsed().as_secs_f64() * 1e3);
+        if std::env::var("TRACE").is_ok() {
+            println!(
+                "  warm {warm} taken {taken}: {} steps, {}",
+                a.plan.steps, a.source
+            );
+        }
+        if taken == 0 {
+            first = a.plan.steps;
+        }
+        if !a.plan.valid {
+            if std::env::var("VERBOSE").is_ok() {
+                println!("  warm {warm} step {taken}: {:?}", a.plan.problems);
+            }
+            return (None, first, lat);
+        }
+        if a.plan.steps == 0 {
+            return (Some(taken), first, lat);
+        }
+        let mut next = a.plan.footsteps[1];
+        if noise > 0.0 && (a.plan.steps > 1 || std::env::var("NOISY_END").is_ok()) {
+            next.pose.x += rng.random_range(-noise..=noise);
+            next.pose.y += rng.random_range(-noise..=noise);
+            next.pose.theta += rng.random_range(-5.0 * noise..=5.0 * noise);
+        }
+        taken += 1;
+        if a.plan.steps == 1 && noise == 0.0 {
+            return (Some(taken), first, lat);
+        }
+        s.start = (next.foot, next.pose);
+        last = Some(a.plan.footsteps);
+    }
+    if std::env::var("VERBOSE").is_ok() {
+        println!("  warm {warm}: 400 steps");
+    }
+    (None, first, lat)
+}
+
+fn replan(
+    planner: &mut Planner,
+    kind: SceneKind,
+    seed: u64,
+    range: std::ops::Range<u64>,
+) -> Result<()> {
+    use footstepnet::rand::SeedableRng;
+    let noise: f64 = std::env::var("NOISE").map_or(Ok(0.0), |v| v.parse())?;
+    let dir = std::env::var("SCENES").ok();
+    let (mut sums, mut fails, mut lats, mut n) =
+        ([0usize; 3], [0usize; 2], [Vec::new(), Vec::new()], 0usize);
+    for i in range {
+        let s = match &dir {
+            Some(d) => {
+                footstepnet::scene::Scene::load(std::path::Path::new(&format!("{d}/u{i}.json")))?
+            }
+            None => scene(kind, planner.robot(), seed, i)?,
+        };
+        let mut out = Vec::new();
+        for warm in [false, true] {
+            let mut rng = footstepnet::rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(i);
+            out.push(walk(planner, &s, warm, noise, &mut rng));
+        }
+        let (cold, warm) = (&out[0], &out[1]);
+        println!(
+            "scene {i}: first plan {} steps; walked {} cold, {} warm",
+            cold.1,
+            cold.0.map_or("FAILED".into(), |v| v.to_string()),
+            warm.0.map_or("FAILED".into(), |v| v.to_string())
+        );
+        for (k, o) in out.iter().enumerate() {
+            lats[k].extend_from_slice(&o.2);
+        }
+        match (cold.0, warm.0) {
+            (Some(c), Some(w)) => {
+                sums[0] += cold.1;
+                sums[1] += c;
+                sums[2] += w;
+                n += 1;
+            }
+            (c, w) => {
+                fails[0] += usize::from(c.is_none());
+                fails[1] += usize::from(w.is_none());
+            }
+        }
+    }
+    let m = |v: usize| v as f64 / n.max(1) as f64;
+    println!(
+        "{n} scenes walked both ways: first plan {:.2} steps; walked {:.2} afresh, {:.2} from the last plan; failed {} / {}",
+        m(sums[0]),
+        m(sums[1]),
+        m(sums[2]),
+        fails[0],
+        fails[1]
+    );
+    for (k, name) in ["afresh", "from the last plan"].iter().enumerate() {
+        let l = &mut lats[k];
+        println!(
+            "latency {name}: p50 {:.2} p95 {:.2} max {:.2} ms over {} plans",
+            percentile(l, 0.5),
+            percentile(l, 0.95),
+            percentile(l, 1.0),
+            l.len()
+        );
+    }
+    Ok(())
+}
+
 fn scene(
     kind: SceneKind,
     robot: &footstepnet::robot::RobotConfig,

@@ -809,3 +809,61 @@ fn forecast_plans_kick_spots_beside_the_ball() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("candidate 1 (--target number 2)"), "{err}");
 }
+
+/// `plan --previous FILE` reads a `plan --json` output back and walks on from it: from
+/// its fourth footstep the plan is never longer than the rest; a file that is not a plan
+/// is exit 2 naming the file.
+#[test]
+fn plan_walks_on_from_a_previous_plan() {
+    let dir = std::env::temp_dir().join(format!("fsn-previous-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let first = json_of(bin().args(["plan", "--budget-rounds", "3", "--json"]));
+    assert_eq!(first["valid"], true, "{first}");
+    let path = dir.join("plan.json");
+    std::fs::write(&path, first.to_string()).unwrap();
+    let at = &first["footsteps"][3];
+    let pose: Vec<f64> = serde_json::from_value(at["pose"].clone()).unwrap();
+    let start = format!(
+        "{},{},{},{}",
+        pose[0],
+        pose[1],
+        pose[2].to_degrees(),
+        at["foot"].as_str().unwrap()
+    );
+    let demo = json_of(bin().args(["plan", "--json", "--budget-rounds", "1"]));
+    let target: Vec<f64> = serde_json::from_value(
+        demo["footsteps"].as_array().unwrap().last().unwrap()["pose"].clone(),
+    )
+    .unwrap();
+    let next = json_of(bin().args([
+        "plan",
+        "--start",
+        &start,
+        "--target",
+        &format!("{},{},{}", target[0], target[1], target[2].to_degrees()),
+        "--previous",
+        path.to_str().unwrap(),
+        "--budget-rounds",
+        "1",
+        "--json",
+    ]));
+    assert_eq!(next["valid"], true, "{next}");
+    let rest = first["steps"].as_u64().unwrap() - 3;
+    assert!(next["steps"].as_u64().unwrap() <= rest, "{next}");
+    std::fs::write(
+        &path,
+        r#"{"footsteps": [{"foot": "left", "pose": [0, 0]}]}"#,
+    )
+    .unwrap();
+    let out = bin()
+        .args(["plan", "--previous", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("plan.json") && err.contains("expected an array of 3 numbers"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

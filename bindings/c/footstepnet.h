@@ -185,6 +185,16 @@ typedef struct {
   // `max_steps`; 0 (default): the whole plan. The planner still plans to the target
   // and cuts its best plan; the first steps of a failed attempt are never valid.
   size_t horizon;
+  // The plan the robot is walking (the last call's footsteps), to start from;
+  // `n_previous` footsteps at `previous`, NULL and 0 (default) for none. The rest of
+  // it from the footstep nearest the start (within 0.1 m and 20 deg, the start's side)
+  // is offered first: as it is when still valid, else re-optimized onto the target
+  // (source `previous-plan`, `+repaired`, `+completed`); the roll-outs follow as
+  // without it. Re-planning every step, the planner then spends its budget shortening
+  // the plan instead of finding one again. Read during the call only.
+  const FsnFootstep *previous;
+  // Footsteps at `previous`, at most 100000.
+  size_t n_previous;
 } FsnAnytimeOptions;
 
 // The outcome of fsn_plan_anytime().

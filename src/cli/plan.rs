@@ -37,6 +37,12 @@ pub struct PlanArgs {
     /// critic values most.
     #[arg(long)]
     pub no_guard: bool,
+    /// The plan the robot is walking: a `plan --json` output (or any JSON object with
+    /// its `footsteps`) to start from. Its rest from the footstep nearest the start
+    /// (within 0.1 m and 20°, the start's side) is kept when no shorter plan is found,
+    /// re-optimized when the target or the obstacles moved (anytime planner only).
+    #[arg(long, conflicts_with = "rollouts")]
+    pub previous: Option<PathBuf>,
     /// Write an SVG picture of the plan.
     #[arg(long)]
     pub svg: Option<PathBuf>,
@@ -58,6 +64,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         budget_ms,
         budget_rounds,
         no_guard,
+        previous,
         svg,
         numbers,
         json,
@@ -100,6 +107,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             },
             max_steps,
             horizon,
+            previous: previous.as_deref().map(read_previous).transpose()?,
             ..footstepnet::planner::AnytimeOptions::default()
         };
         let a = planner.plan_anytime(&scene_def, &opts)?;
@@ -188,4 +196,18 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// The footsteps of a `plan --json` output (`--previous FILE`).
+fn read_previous(path: &std::path::Path) -> Result<Vec<footstepnet::planner::Footstep>> {
+    #[derive(serde::Deserialize)]
+    struct Footsteps {
+        footsteps: Vec<footstepnet::planner::Footstep>,
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| footstepnet::Error::io(path, e))?;
+    let f: Footsteps = serde_json::from_str(&text).map_err(|e| footstepnet::Error::Format {
+        path: path.to_owned(),
+        reason: format!("--previous: expected a `plan --json` output: {e}"),
+    })?;
+    Ok(f.footsteps)
 }

@@ -77,11 +77,11 @@ use super::certify::{self, Proof};
 use super::funnel::Funnel;
 use super::guide::{path_length, segment_clear, Carrot, Field, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
-use super::optimize::{cut_for_completion, steps_left, Shortener};
+use super::optimize::{cut_for_completion, steps_left, Chain, Shortener};
 use super::{check_footsteps_with, Footstep, Plan, PlanRequest, Planner};
 use crate::env::sim;
 use crate::error::Result;
-use crate::geom::{Pose2, Real};
+use crate::geom::{Foot, Pose2, Real};
 use crate::robot::RobotConfig;
 use crate::scene::Scene;
 use std::time::{Duration, Instant};
@@ -225,7 +225,32 @@ pub struct AnytimeOptions {
     /// first `H` steps of a failed attempt are never valid: their problems are those
     /// found within them, and one saying that no valid plan was found.
     pub horizon: Option<usize>,
+    /// The plan this robot is walking (the last call's), to start from: re-planning
+    /// every step or control cycle, the rest of the last plan is usually still the best
+    /// known, and the planner then spends its budget shortening it where it would look
+    /// for a first plan again (and may pick another way round each time). The rest is
+    /// taken from the footstep of the start's side nearest the start, when within
+    /// [`PREVIOUS_PLAN_DISTANCE`] and [`PREVIOUS_PLAN_ANGLE`] of it (where the robot
+    /// stepped a little off the plan); the start replaces that footstep. The rest is
+    /// offered after the first roll-outs, as it is when still valid, else re-optimized
+    /// onto the target and clear of the obstacles (a target or obstacles that moved)
+    /// with the same steps, or completed with more (source `previous-plan`, with
+    /// `+repaired` or `+completed`): it is kept when shorter than the best of them, and
+    /// the rounds go on from the best. `None` (default), or no footstep near the start:
+    /// planned afresh. (Walking a scene step by step, re-planning after every step:
+    /// `anytime_probe replan`, docs/results.md.)
+    pub previous: Option<Vec<Footstep>>,
 }
+
+/// How far from the start the footstep of a previous plan ([`AnytimeOptions::previous`])
+/// may be to be taken as where the robot stands, m.
+pub const PREVIOUS_PLAN_DISTANCE: Real = 0.1;
+
+/// How far the start's heading may be from that footstep's, rad (20°).
+pub const PREVIOUS_PLAN_ANGLE: Real = 0.35;
+
+/// Most footsteps of a previous plan ([`AnytimeOptions::previous`]).
+pub const MAX_PREVIOUS_FOOTSTEPS: usize = 100_000;
 
 impl Default for AnytimeOptions {
     fn default() -> Self {
@@ -236,6 +261,7 @@ impl Default for AnytimeOptions {
             max_steps: 200,
             allow_start_in_obstacle: false,
             horizon: None,
+            previous: None,
         }
     }
 }
@@ -268,6 +294,51 @@ pub struct AnytimePlan {
 fn stopped_short(robot: &RobotConfig, f: &[Footstep], target: Pose2) -> Option<Real> {
     let k = cut_for_completion(robot, f, target)?;
     Some(k as Real + steps_left(robot, f[k].pose, target))
+}
+
+/// A previous plan's footsteps must be finite, within range and alternate
+/// ([`AnytimeOptions::previous`]).
+fn check_previous(f: &[Footstep]) -> Result<()> {
+    if f.len() > MAX_PREVIOUS_FOOTSTEPS {
+        return Err(crate::Error::InvalidInput(format!(
+            "previous plan: at most {MAX_PREVIOUS_FOOTSTEPS} footsteps, got {}",
+            f.len()
+        )));
+    }
+    for (i, s) in f.iter().enumerate() {
+        crate::geom::check_pose(&format!("previous plan: footstep {i}"), s.pose)?;
+        if i > 0 && f[i - 1].foot == s.foot {
+            return Err(crate::Error::InvalidInput(format!(
+                "previous plan: footsteps {} and {i} are both the {} foot (sides alternate)",
+                i - 1,
+                s.foot.as_str()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The rest of a previous plan from the start ([`AnytimeOptions::previous`]): the start,
+/// then the footsteps after the one of its side nearest it, if that one is near enough
+/// and has a footstep after it.
+fn previous_rest(previous: &[Footstep], start: (Foot, Pose2)) -> Option<Vec<Footstep>> {
+    let (foot, pose) = start;
+    let near = |f: &Footstep| {
+        let d = (f.pose.position() - pose.position()).norm();
+        let a = crate::geom::wrap_angle(f.pose.theta - pose.theta).abs();
+        (f.foot == foot && d <= PREVIOUS_PLAN_DISTANCE && a <= PREVIOUS_PLAN_ANGLE)
+            .then_some(d + 0.1 * a)
+    };
+    let k = previous[..previous.len().saturating_sub(1)]
+        .iter()
+        .enumerate()
+        .filter_map(|(k, f)| Some((k, near(f)?)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))?
+        .0;
+    let mut rest = Vec::with_capacity(previous.len() - k);
+    rest.push(Footstep { foot, pose });
+    rest.extend_from_slice(&previous[k + 1..]);
+    Some(rest)
 }
 
 /// Keeps a plan's first `h` steps ([`AnytimeOptions::horizon`]). The first footsteps of
@@ -324,6 +395,9 @@ impl Planner {
                 "horizon must be in 1..=max_steps ({}), got {h}",
                 opts.max_steps
             )));
+        }
+        if let Some(p) = &opts.previous {
+            check_previous(p)?;
         }
         let mut a = self.plan_anytime_whole(scene, opts)?;
         if let Some(h) = opts.horizon {
@@ -485,6 +559,13 @@ impl Planner {
             }
         };
 
+        // 0. The rest of the plan the robot walks (AnytimeOptions::previous), offered
+        // after the first roll-outs (below).
+        let warm_rest = opts
+            .previous
+            .as_deref()
+            .and_then(|p| previous_rest(p, scene.start));
+
         // The guide, when something may stand in the way.
         let (s_pos, t_pos) = (scene.start.1.position(), scene.target.1.position());
         let straight = (t_pos - s_pos).norm();
@@ -572,6 +653,29 @@ impl Planner {
                 attempts.push((f.clone(), tag));
             }
             offer(f, v, tag, &mut best, &mut fallback);
+        }
+        // The previous plan's rest, as it is when valid, else re-optimized with the same
+        // steps or completed with more: after the first roll-outs, so that it wins only
+        // when shorter than the best of them. (Offered first, it took the budget's
+        // shortening from them: walking with 1 cm landing errors, FO +2.4 % and CLUTTER
+        // +1.4 % more steps than planning afresh every step; offered here, ±0.1 %.)
+        if let Some(rest) = warm_rest {
+            let sh = shortener(if best.is_some() {
+                deadline.get()
+            } else {
+                first_deadline
+            });
+            let chain = Chain::of(&robot, &rest);
+            let found = match sh.accept(&chain) {
+                Some(f) => Some((f, "previous-plan")),
+                None => match sh.solve(chain, false) {
+                    Some(f) => Some((f, "previous-plan+repaired")),
+                    None => sh.complete(&rest).map(|f| (f, "previous-plan+completed")),
+                },
+            };
+            if let Some((f, tag)) = found {
+                offer(f, true, tag, &mut best, &mut fallback);
+            }
         }
         // 2. Roll-outs that stopped short of the target, completed by the solver
         // (Shortener::complete), the most promising first.
@@ -994,7 +1098,8 @@ impl Planner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geom::{Circle, ConvexPolygon, Foot};
+    use crate::experiments::scenes::SceneKind;
+    use crate::geom::{Circle, ConvexPolygon};
     use crate::model::Model;
 
     fn wall_scene() -> Scene {
@@ -1202,6 +1307,151 @@ mod tests {
             let e = p.plan_anytime(&s, &bad).unwrap_err().to_string();
             assert!(e.contains("horizon must be in 1..=max_steps (200)"), "{e}");
         }
+    }
+
+    /// Re-planning from a footstep of the last plan with that plan given: its rest is
+    /// offered, so the new plan is never longer than it, and where the planner alone
+    /// finds a longer one from there the rest is what comes back; where the target
+    /// moved a little, the rest is re-optimized onto it; a plan that is not one is bad
+    /// input.
+    #[test]
+    fn a_previous_plan_is_walked_on() {
+        let mut p = Planner::embedded().unwrap();
+        let s = wall_scene();
+        let rounds = |n| AnytimeOptions {
+            budget: Budget::Rounds(n),
+            ..AnytimeOptions::default()
+        };
+        // Re-planning from every footstep of a plan: never longer than its rest. On the
+        // first scenes where the planner alone finds a longer way somewhere, the rest
+        // is what comes back there.
+        let walk_on = |p: &mut Planner, s: &Scene| {
+            let whole = p.plan_anytime(s, &rounds(6)).unwrap().plan;
+            assert!(whole.valid, "{whole:?}");
+            let with_previous = AnytimeOptions {
+                previous: Some(whole.footsteps.clone()),
+                ..rounds(1)
+            };
+            let mut kept = 0;
+            for k in 1..whole.steps.saturating_sub(1) {
+                let mut from = s.clone();
+                from.start = (whole.footsteps[k].foot, whole.footsteps[k].pose);
+                let a = p.plan_anytime(&from, &with_previous).unwrap();
+                assert!(a.plan.valid, "{k}: {:?}", a.plan.problems);
+                assert!(
+                    a.plan.steps <= whole.steps - k,
+                    "{k}: {} steps",
+                    a.plan.steps
+                );
+                let afresh = p.plan_anytime(&from, &rounds(1)).unwrap();
+                if afresh.plan.steps > whole.steps - k {
+                    assert!(a.source.starts_with("previous-plan"), "{k}: {}", a.source);
+                    kept += 1;
+                }
+            }
+            (whole, kept)
+        };
+        let (whole, mut kept) = walk_on(&mut p, &s);
+        let robot = p.robot().clone();
+        for i in 0..12 {
+            if kept > 0 {
+                break;
+            }
+            let g = crate::experiments::scenes::generate(SceneKind::Wall, &robot, 0, i);
+            kept += walk_on(&mut p, &g).1;
+        }
+        assert!(
+            kept > 0,
+            "the planner alone always did as well: the test shows nothing"
+        );
+        let with_previous = AnytimeOptions {
+            previous: Some(whole.footsteps.clone()),
+            ..rounds(1)
+        };
+        // The target 8 cm further and 3° turned: the rest no longer reaches it; if it
+        // wins, it was pulled onto it (and every plan passes a check of its own).
+        let mut moved = s.clone();
+        let t = moved.target.1;
+        moved.target.1 = Pose2::new(t.x + 0.08, t.y, t.theta + 0.05);
+        moved.start = (whole.footsteps[4].foot, whole.footsteps[4].pose);
+        let a = p.plan_anytime(&moved, &with_previous).unwrap();
+        assert!(a.plan.valid && a.plan.reached, "{:?}", a.plan.problems);
+        assert!(a.source != "previous-plan", "{}", a.source);
+        assert_eq!(
+            super::super::check_scene_plan(&robot, &a.plan.footsteps, &moved),
+            Vec::<String>::new()
+        );
+        // A start far from every footstep of the plan: planned afresh.
+        let mut far = s.clone();
+        far.start.1 = Pose2::new(-1.2, 0.5, 0.0);
+        let a = p.plan_anytime(&far, &with_previous).unwrap();
+        assert!(!a.source.starts_with("previous-plan"), "{}", a.source);
+        // Not a plan: named.
+        let mut bad = whole.footsteps.clone();
+        bad[2].pose.x = f64::NAN;
+        let e = p
+            .plan_anytime(
+                &s,
+                &AnytimeOptions {
+                    previous: Some(bad),
+                    ..rounds(1)
+                },
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("previous plan: footstep 2 must be finite"),
+            "{e}"
+        );
+        let mut bad = whole.footsteps.clone();
+        bad[3].foot = bad[2].foot;
+        let e = p
+            .plan_anytime(
+                &s,
+                &AnytimeOptions {
+                    previous: Some(bad),
+                    ..rounds(1)
+                },
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("footsteps 2 and 3 are both"), "{e}");
+    }
+
+    #[test]
+    fn the_rest_of_a_previous_plan_starts_at_its_footstep_nearest_the_start() {
+        let step = |foot, x: Real, y: Real| Footstep {
+            foot,
+            pose: Pose2::new(x, y, 0.0),
+        };
+        let plan: Vec<Footstep> = (0..6)
+            .map(|k| {
+                let foot = if k % 2 == 0 { Foot::Left } else { Foot::Right };
+                step(
+                    foot,
+                    0.1 * Real::from(k),
+                    if k % 2 == 0 { 0.05 } else { -0.05 },
+                )
+            })
+            .collect();
+        // Landed 3 cm off footstep 2 (left): the start, then footsteps 3..
+        let start = (Foot::Left, Pose2::new(0.23, 0.05, 0.1));
+        let rest = previous_rest(&plan, start).unwrap();
+        assert_eq!(
+            rest[0],
+            Footstep {
+                foot: start.0,
+                pose: start.1
+            }
+        );
+        assert_eq!(rest[1..], plan[3..]);
+        // The right foot near footstep 2: no footstep of its side is near.
+        assert!(previous_rest(&plan, (Foot::Right, Pose2::new(0.2, 0.05, 0.0))).is_none());
+        // Too far, or turned too much.
+        assert!(previous_rest(&plan, (Foot::Left, Pose2::new(0.2, 0.16, 0.0))).is_none());
+        assert!(previous_rest(&plan, (Foot::Left, Pose2::new(0.2, 0.05, 0.4))).is_none());
+        // On the last footstep: nothing is left to walk.
+        assert!(previous_rest(&plan, (Foot::Right, plan[5].pose)).is_none());
     }
 
     #[test]

@@ -195,6 +195,16 @@ pub struct FsnAnytimeOptions {
     /// `max_steps`; 0 (default): the whole plan. The planner still plans to the target
     /// and cuts its best plan; the first steps of a failed attempt are never valid.
     pub horizon: usize,
+    /// The plan the robot is walking (the last call's footsteps), to start from;
+    /// `n_previous` footsteps at `previous`, NULL and 0 (default) for none. The rest of
+    /// it from the footstep nearest the start (within 0.1 m and 20°, the start's side)
+    /// is offered first: as it is when still valid, else re-optimized onto the target
+    /// (source `previous-plan`, `+repaired`, `+completed`); the roll-outs follow as
+    /// without it. Re-planning every step, the planner then spends its budget shortening
+    /// the plan instead of finding one again. Read during the call only.
+    pub previous: *const FsnFootstep,
+    /// Footsteps at `previous`, at most 100000.
+    pub n_previous: usize,
 }
 
 /// The outcome of [`fsn_plan_anytime`].
@@ -1165,6 +1175,8 @@ const DEFAULT_ANYTIME_OPTIONS: FsnAnytimeOptions = FsnAnytimeOptions {
     allow_start_in_obstacle: false,
     clearance: 0.0,
     horizon: 0,
+    previous: std::ptr::null(),
+    n_previous: 0,
 };
 
 /// The CLI's anytime options: a 6 ms time budget (or, with `budget_kind` set to
@@ -1174,7 +1186,9 @@ pub extern "C" fn fsn_anytime_options_default() -> FsnAnytimeOptions {
     ffi_boundary!(or DEFAULT_ANYTIME_OPTIONS; { DEFAULT_ANYTIME_OPTIONS })
 }
 
-fn anytime_options(o: &FsnAnytimeOptions) -> Result<AnytimeOptions, Failure> {
+/// # Safety
+/// `o.previous` must point to `o.n_previous` footsteps (NULL when 0).
+unsafe fn anytime_options(o: &FsnAnytimeOptions) -> Result<AnytimeOptions, Failure> {
     let budget = match o.budget_kind {
         FSN_BUDGET_TIME => {
             let ms = o.budget_ms;
@@ -1199,6 +1213,28 @@ fn anytime_options(o: &FsnAnytimeOptions) -> Result<AnytimeOptions, Failure> {
         max_steps: o.max_steps,
         allow_start_in_obstacle: o.allow_start_in_obstacle,
         horizon: (o.horizon > 0).then_some(o.horizon),
+        previous: if o.n_previous == 0 {
+            None
+        } else {
+            // SAFETY: the caller's footsteps, as documented.
+            let p = unsafe {
+                slice(
+                    "options.previous",
+                    o.previous,
+                    o.n_previous,
+                    footstepnet::planner::MAX_PREVIOUS_FOOTSTEPS,
+                )
+            }?;
+            Some(
+                p.iter()
+                    .enumerate()
+                    .map(|(i, &f)| {
+                        let (foot, pose) = footstep(&format!("options.previous[{i}]"), f)?;
+                        Ok(Footstep { foot, pose })
+                    })
+                    .collect::<Result<_, Failure>>()?,
+            )
+        },
     })
 }
 
@@ -1240,7 +1276,8 @@ pub unsafe extern "C" fn fsn_plan_anytime(
         let o = unsafe { options.as_ref() }
             .copied()
             .unwrap_or(DEFAULT_ANYTIME_OPTIONS);
-        let opts = anytime_options(&o)?;
+        // SAFETY: the caller's options, their `previous` footsteps as documented.
+        let opts = unsafe { anytime_options(&o) }?;
         let grown;
         let scene = if o.clearance == 0.0 {
             &sc.inner

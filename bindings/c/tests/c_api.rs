@@ -882,6 +882,57 @@ fn scene_and_anytime_statuses() {
                 last_error()
             );
         }
+        // The plan being walked: from its fourth footstep, never longer than its rest.
+        let walked: Vec<FsnFootstep> = a
+            .plan
+            .footsteps
+            .iter()
+            .map(|f| FsnFootstep {
+                x: f.pose.x,
+                y: f.pose.y,
+                theta: f.pose.theta,
+                foot: i32::from(f.foot == footstepnet::Foot::Right),
+            })
+            .collect();
+        assert_eq!(fsn_scene_set_start(scene, walked[3]), FsnStatus::Ok);
+        let on = FsnAnytimeOptions {
+            previous: walked.as_ptr(),
+            n_previous: walked.len(),
+            budget_rounds: 1,
+            ..o
+        };
+        let mut buf = vec![start; 256];
+        assert_eq!(
+            anytime_into(planner, scene, &on, &mut buf, &mut r),
+            FsnStatus::Ok,
+            "{}",
+            last_error()
+        );
+        assert!(r.valid && r.steps <= a.plan.steps - 3 && buf[0] == walked[3]);
+        let mut bad = walked.clone();
+        bad[2].y = f64::NAN;
+        let b = FsnAnytimeOptions {
+            previous: bad.as_ptr(),
+            ..on
+        };
+        assert_eq!(
+            anytime_into(planner, scene, &b, &mut buf, &mut r),
+            FsnStatus::InvalidInput
+        );
+        assert!(
+            last_error().contains("options.previous[2]"),
+            "{}",
+            last_error()
+        );
+        let b = FsnAnytimeOptions {
+            previous: std::ptr::null(),
+            ..on
+        };
+        assert_eq!(
+            anytime_into(planner, scene, &b, &mut buf, &mut r),
+            FsnStatus::NullArgument
+        );
+        assert_eq!(fsn_scene_set_start(scene, start), FsnStatus::Ok);
         // A horizon: the first steps of the library's plan with the same horizon.
         let cut = FsnAnytimeOptions { horizon: 5, ..o };
         assert_eq!(

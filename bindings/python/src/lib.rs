@@ -1064,8 +1064,11 @@ impl PyPlanner {
     /// plan whenever its search space holds one, then shorter ones until the budget —
     /// `budget_ms` of wall time (default: the CLI's `--budget-ms`), or `budget_rounds`
     /// improvement rounds (the same plan on every machine). `horizon`: return only the
-    /// plan's first H steps (the library's `AnytimeOptions::horizon`).
-    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false, clearance = 0.0, horizon = None))]
+    /// plan's first H steps (the library's `AnytimeOptions::horizon`). `previous`: the
+    /// `Plan` the robot is walking (the last call's), to start from: its rest from the
+    /// footstep nearest the start is kept when nothing shorter is found
+    /// (`AnytimeOptions::previous`).
+    #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false, clearance = 0.0, horizon = None, previous = None))]
     #[allow(clippy::too_many_arguments)]
     fn plan_anytime(
         &mut self,
@@ -1083,6 +1086,7 @@ impl PyPlanner {
         allow_start_in_obstacle: bool,
         clearance: f64,
         horizon: Option<usize>,
+        previous: Option<PyRef<'_, PyPlan>>,
     ) -> PyResult<PyPlan> {
         guard(|| {
             let budget = match (budget_ms, budget_rounds) {
@@ -1109,6 +1113,7 @@ impl PyPlanner {
                 max_steps,
                 allow_start_in_obstacle,
                 horizon,
+                previous: previous.map(|p| p.plan.footsteps.clone()),
                 ..footstepnet::planner::AnytimeOptions::default()
             };
             let planner = &mut self.inner;

@@ -50,6 +50,13 @@ def test_plan_anytime_equals_the_cli_and_polygons_are_avoided(cli):
     assert np.array_equal(cut.footsteps, plan.footsteps[:5])
     with pytest.raises(ValueError, match="horizon must be in"):
         p.plan_anytime(DEMO_START, DEMO_TARGET, horizon=0)
+    # Re-planning from the plan's fourth footstep with the plan given: never longer
+    # than the rest of it.
+    at = plan.footsteps[3]
+    nxt = p.plan_anytime(tuple(at), DEMO_TARGET, DEMO_OBSTACLES, start_foot=plan.feet[3],
+                         budget_rounds=1, previous=plan)
+    assert nxt.valid and nxt.steps <= plan.steps - 3
+    assert np.array_equal(nxt.footsteps[0], at)
     assert p.plan_anytime(DEMO_START, DEMO_TARGET, DEMO_OBSTACLES, budget_ms=2.0).valid
     # A wall between start and target: every footstep stays clear of it.
     wall = [[(-0.6, -0.1), (-0.5, -0.1), (-0.5, 0.9), (-0.6, 0.9)]]

@@ -137,8 +137,9 @@ class Planner:
         allow_start_in_obstacle: bool = False,
         clearance: float = 0.0,
         horizon: Optional[int] = None,
+        previous: Optional[Plan] = None,
     ) -> Plan:
-        """The anytime planner, as `footstepnet plan` (the CLI's default budget; budget_rounds for a reproducible plan); clearance (m, 0-1) grows every obstacle first, as `--clearance`; horizon keeps the plan's first H steps, as `--horizon`."""
+        """The anytime planner, as `footstepnet plan` (the CLI's default budget; budget_rounds for a reproducible plan); clearance (m, 0-1) grows every obstacle first, as `--clearance`; horizon keeps the plan's first H steps, as `--horizon`; previous is the plan being walked, to start from, as `--previous`."""
     def forecast_scene(
         self,
         start: _Pose,
