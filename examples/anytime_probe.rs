@@ -333,7 +333,6 @@ fn gaps(planner: &mut Planner, kind: SceneKind, seed: u64, cache: &str) -> Resul
     Ok(())
 }
 
-/// Scene `i` of seed `seed`, with `DISTANCE=MIN,MAX` if set.
 /// Walks scene `s` in closed loop: plans at the default budget, takes the plan's first
 /// step (landing up to `noise` off), plans again from there, until the target foot is on
 /// the target. With `warm`, each plan starts from the last (`AnytimeOptions::previous`).
@@ -473,6 +472,7 @@ fn replan(
     Ok(())
 }
 
+/// Scene `i` of seed `seed`, with `DISTANCE=MIN,MAX` if set.
 fn scene(
     kind: SceneKind,
     robot: &footstepnet::robot::RobotConfig,

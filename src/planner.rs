@@ -27,6 +27,7 @@ mod optimize;
 pub use anytime::{
     AnytimeOptions, AnytimePlan, Budget, DEFAULT_BUDGET_MS, FIRST_PLAN_BUDGET_FACTOR,
     MAX_PREVIOUS_FOOTSTEPS, MAX_TIME_BUDGET, PREVIOUS_PLAN_ANGLE, PREVIOUS_PLAN_DISTANCE,
+    REPAIR_MAX_STEPS,
 };
 pub use bound::StepBound;
 pub use lattice_search::{has_clear_first_step, has_clear_stance};

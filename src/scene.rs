@@ -699,9 +699,6 @@ impl<'a> Near<'a> {
 mod tests {
     use super::*;
 
-    /// A file of obstacles only takes its start and target from beside it; one given
-    /// beside a full file replaces the file's; one in neither is named; a pose of the
-    /// wrong length says how many numbers it had.
     /// A scene inside a caller's own serde document: the file's shape, the file's checks.
     #[test]
     fn a_scene_serializes_inside_another_document() {
@@ -747,6 +744,9 @@ mod tests {
         assert!(e.contains("missing field `start`"), "{e}");
     }
 
+    /// A file of obstacles only takes its start and target from beside it; one given
+    /// beside a full file replaces the file's; one in neither is named; a pose of the
+    /// wrong length says how many numbers it had.
     #[test]
     fn start_and_target_beside_the_file() {
         let obstacles = r#"{"circles": [{"center": [0.5, 0.0], "radius": 0.1}]}"#;

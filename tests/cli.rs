@@ -811,45 +811,67 @@ fn forecast_plans_kick_spots_beside_the_ball() {
 }
 
 /// `plan --previous FILE` reads a `plan --json` output back and walks on from it: from
-/// its fourth footstep the plan is never longer than the rest; a file that is not a plan
-/// is exit 2 naming the file.
+/// each of its footsteps the plan is never longer than the rest, and where the planner
+/// alone plans a longer way from there, the rest is what comes back; a file that is not
+/// a plan is exit 2 naming the file.
 #[test]
 fn plan_walks_on_from_a_previous_plan() {
     let dir = std::env::temp_dir().join(format!("fsn-previous-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let first = json_of(bin().args(["plan", "--budget-rounds", "3", "--json"]));
+    // Scene 0 of WALL, seed 0: a wall of robots across the way.
+    let scene = dir.join("wall.json");
+    let out = bin()
+        .args(["generate", "--kind", "WALL", "--seed", "0", "--index", "0"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    std::fs::write(&scene, &out.stdout).unwrap();
+    let scene = scene.to_str().unwrap();
+    let first = json_of(bin().args(["plan", "--scene", scene, "--budget-rounds", "6", "--json"]));
     assert_eq!(first["valid"], true, "{first}");
     let path = dir.join("plan.json");
     std::fs::write(&path, first.to_string()).unwrap();
-    let at = &first["footsteps"][3];
-    let pose: Vec<f64> = serde_json::from_value(at["pose"].clone()).unwrap();
-    let start = format!(
-        "{},{},{},{}",
-        pose[0],
-        pose[1],
-        pose[2].to_degrees(),
-        at["foot"].as_str().unwrap()
+    let steps = first["steps"].as_u64().unwrap();
+    let mut kept = 0;
+    for k in 1..steps - 1 {
+        let at = &first["footsteps"][k as usize];
+        let pose: Vec<f64> = serde_json::from_value(at["pose"].clone()).unwrap();
+        let start = format!(
+            "{},{},{},{}",
+            pose[0],
+            pose[1],
+            pose[2].to_degrees(),
+            at["foot"].as_str().unwrap()
+        );
+        // The scene from footstep k.
+        let from = [
+            "plan",
+            "--scene",
+            scene,
+            "--start",
+            &start,
+            "--budget-rounds",
+            "1",
+            "--json",
+        ];
+        let afresh = json_of(bin().args(from));
+        let next = json_of(
+            bin()
+                .args(from)
+                .args(["--previous", path.to_str().unwrap()]),
+        );
+        assert_eq!(next["valid"], true, "{next}");
+        assert!(next["steps"].as_u64().unwrap() <= steps - k, "{k}: {next}");
+        if afresh["steps"].as_u64().unwrap() > steps - k {
+            let source = next["source"].as_str().unwrap();
+            assert!(source.starts_with("previous-plan"), "{k}: {source}");
+            kept += 1;
+        }
+    }
+    assert!(
+        kept > 0,
+        "the planner alone always did as well: the test shows nothing"
     );
-    let demo = json_of(bin().args(["plan", "--json", "--budget-rounds", "1"]));
-    let target: Vec<f64> = serde_json::from_value(
-        demo["footsteps"].as_array().unwrap().last().unwrap()["pose"].clone(),
-    )
-    .unwrap();
-    let next = json_of(bin().args([
-        "plan",
-        "--start",
-        &start,
-        "--target",
-        &format!("{},{},{}", target[0], target[1], target[2].to_degrees()),
-        "--previous",
-        path.to_str().unwrap(),
-        "--budget-rounds",
-        "1",
-        "--json",
-    ]));
-    assert_eq!(next["valid"], true, "{next}");
-    let rest = first["steps"].as_u64().unwrap() - 3;
-    assert!(next["steps"].as_u64().unwrap() <= rest, "{next}");
     std::fs::write(
         &path,
         r#"{"footsteps": [{"foot": "left", "pose": [0, 0]}]}"#,

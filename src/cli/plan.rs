@@ -39,7 +39,7 @@ pub struct PlanArgs {
     pub no_guard: bool,
     /// The plan the robot is walking: a `plan --json` output (or any JSON object with
     /// its `footsteps`) to start from. Its rest from the footstep nearest the start
-    /// (within 0.1 m and 20°, the start's side) is kept when no shorter plan is found,
+    /// (within 0.1 m and 20°, the start's side) is kept when shorter than the first roll-outs' plans,
     /// re-optimized when the target or the obstacles moved (anytime planner only).
     #[arg(long, conflicts_with = "rollouts")]
     pub previous: Option<PathBuf>,
@@ -209,5 +209,12 @@ fn read_previous(path: &std::path::Path) -> Result<Vec<footstepnet::planner::Foo
         path: path.to_owned(),
         reason: format!("--previous: expected a `plan --json` output: {e}"),
     })?;
+    if f.footsteps.is_empty() {
+        return Err(footstepnet::Error::Format {
+            path: path.to_owned(),
+            reason: "--previous: the plan has no footsteps".into(),
+        }
+        .into());
+    }
     Ok(f.footsteps)
 }

@@ -79,7 +79,6 @@ use super::guide::{path_length, segment_clear, Carrot, Field, Guide};
 use super::lattice_search::{has_clear_first_step, has_clear_stance};
 use super::optimize::{cut_for_completion, steps_left, Chain, Shortener};
 use super::{check_footsteps_with, Footstep, Plan, PlanRequest, Planner};
-use crate::env::sim;
 use crate::error::Result;
 use crate::geom::{Foot, Pose2, Real};
 use crate::robot::RobotConfig;
@@ -226,19 +225,20 @@ pub struct AnytimeOptions {
     /// found within them, and one saying that no valid plan was found.
     pub horizon: Option<usize>,
     /// The plan this robot is walking (the last call's), to start from: re-planning
-    /// every step or control cycle, the rest of the last plan is usually still the best
-    /// known, and the planner then spends its budget shortening it where it would look
-    /// for a first plan again (and may pick another way round each time). The rest is
-    /// taken from the footstep of the start's side nearest the start, when within
-    /// [`PREVIOUS_PLAN_DISTANCE`] and [`PREVIOUS_PLAN_ANGLE`] of it (where the robot
-    /// stepped a little off the plan); the start replaces that footstep. The rest is
-    /// offered after the first roll-outs, as it is when still valid, else re-optimized
-    /// onto the target and clear of the obstacles (a target or obstacles that moved)
-    /// with the same steps, or completed with more (source `previous-plan`, with
-    /// `+repaired` or `+completed`): it is kept when shorter than the best of them, and
-    /// the rounds go on from the best. `None` (default), or no footstep near the start:
-    /// planned afresh. (Walking a scene step by step, re-planning after every step:
-    /// `anytime_probe replan`, docs/results.md.)
+    /// every step or control cycle, planned afresh each time the planner may take
+    /// another way round the same wall from one step to the next. The rest of the last
+    /// plan is taken from the footstep of the start's side nearest the start, when
+    /// within [`PREVIOUS_PLAN_DISTANCE`] and [`PREVIOUS_PLAN_ANGLE`] of it (where the
+    /// robot stepped a little off the plan); the start replaces that footstep. The rest
+    /// is offered after the first roll-outs, as it is when still valid (its steps
+    /// clipped into the step set), else re-optimized onto the target and clear of the
+    /// obstacles (a target or obstacles that moved) with the same steps, or completed
+    /// with more (sources `previous-plan`, `previous-plan+repaired`,
+    /// `previous-plan+completed`; a rest of more than [`REPAIR_MAX_STEPS`] only as it
+    /// is, one past `max_steps` not at all). It is kept when strictly shorter than the
+    /// best of the first roll-outs' plans, and the rounds go on from the best. `None`
+    /// (default), or no footstep near the start: planned afresh. (Walking scenes step
+    /// by step: `anytime_probe replan`, docs/results.md.)
     pub previous: Option<Vec<Footstep>>,
 }
 
@@ -248,6 +248,12 @@ pub const PREVIOUS_PLAN_DISTANCE: Real = 0.1;
 
 /// How far the start's heading may be from that footstep's, rad (20°).
 pub const PREVIOUS_PLAN_ANGLE: Real = 0.35;
+
+/// The rest of a previous plan longer than this many steps is taken only as it is, not
+/// re-optimized when it no longer fits ([`AnytimeOptions::previous`]): the solve over a
+/// whole chain costs the cube of its steps (the deep cups' 60–80-step rests are
+/// re-optimized within the default budget).
+pub const REPAIR_MAX_STEPS: usize = 120;
 
 /// Most footsteps of a previous plan ([`AnytimeOptions::previous`]).
 pub const MAX_PREVIOUS_FOOTSTEPS: usize = 100_000;
@@ -277,9 +283,13 @@ pub struct AnytimePlan {
     /// Time spent.
     pub elapsed: Duration,
     /// Which method produced the returned plan: `rollout`, `guided-rollout`,
-    /// `perturbed-rollout`, `assistant-rollout` ([`Planner::with_assistant`]),
-    /// `lattice-search`, with `+tails` when a re-planned tail replaced its rest and
-    /// `+shortened` when the optimizer shortened it.
+    /// `body-guided-rollout`, `perturbed-rollout`, `assistant-rollout`
+    /// ([`Planner::with_assistant`]), `lattice-search`, `previous-plan`
+    /// ([`AnytimeOptions::previous`]), with `+completed` when the optimizer pulled a
+    /// roll-out that stopped short onto the target, `+repaired` when it re-optimized a
+    /// previous plan's rest, `+funnel` when the target's funnel joined it, `+tails` when
+    /// a re-planned tail replaced its rest and `+shortened` when the optimizer shortened
+    /// it; `none` when no plan is valid.
     pub source: String,
     /// Improvement rounds run.
     pub rounds: u32,
@@ -343,15 +353,10 @@ fn previous_rest(previous: &[Footstep], start: (Foot, Pose2)) -> Option<Vec<Foot
 
 /// Keeps a plan's first `h` steps ([`AnytimeOptions::horizon`]). The first footsteps of
 /// a valid plan are a valid horizon. Those of a failed attempt are not, whatever their
-/// own check says (they may lead into a trap): they keep the problems found within them
-/// and one more saying so.
-fn cut_to_horizon(
-    clip: &sim::StepClip,
-    robot: &RobotConfig,
-    scene: &Scene,
-    plan: &mut Plan,
-    h: usize,
-) {
+/// own check says (they may lead into a trap): they keep the attempt's problems that are
+/// not about a footstep past the cut (why no plan exists, or what was tried), and one
+/// more saying so.
+fn cut_to_horizon(plan: &mut Plan, h: usize) {
     if plan.footsteps.len() <= h + 1 {
         return;
     }
@@ -359,17 +364,23 @@ fn cut_to_horizon(
     plan.steps = h;
     plan.reached = false;
     if !plan.valid {
-        plan.problems = check_footsteps_with(
-            clip,
-            robot,
-            &plan.footsteps,
-            &scene.circles,
-            &scene.polygons,
-        );
+        plan.problems
+            .retain(|m| footstep_index(m).is_none_or(|i| i <= h));
         plan.problems.push(format!(
             "no valid plan to the target was found: these are the first {h} steps of a failed attempt"
         ));
     }
+}
+
+/// The footstep a checker's problem is about (`"footstep 7 (left) collides …"`,
+/// `"footstep 7: …"`), if any.
+fn footstep_index(problem: &str) -> Option<usize> {
+    problem
+        .strip_prefix("footstep ")?
+        .split(|c: char| !c.is_ascii_digit())
+        .next()?
+        .parse()
+        .ok()
 }
 
 /// The problem reported for a start proved trapped ([`certify::prove_first_step`]).
@@ -390,7 +401,10 @@ impl Planner {
     /// numbers, start or target inside an obstacle, target beyond `max_steps`, a
     /// horizon outside `1..=max_steps`).
     pub fn plan_anytime(&mut self, scene: &Scene, opts: &AnytimeOptions) -> Result<AnytimePlan> {
-        if let Some(h) = opts.horizon.filter(|&h| h == 0 || h > opts.max_steps) {
+        if let Some(h) = opts
+            .horizon
+            .filter(|&h| (h == 0 || h > opts.max_steps) && opts.max_steps > 0)
+        {
             return Err(crate::Error::InvalidInput(format!(
                 "horizon must be in 1..=max_steps ({}), got {h}",
                 opts.max_steps
@@ -401,7 +415,7 @@ impl Planner {
         }
         let mut a = self.plan_anytime_whole(scene, opts)?;
         if let Some(h) = opts.horizon {
-            cut_to_horizon(&self.clip, &self.robot, scene, &mut a.plan, h);
+            cut_to_horizon(&mut a.plan, h);
         }
         Ok(a)
     }
@@ -658,8 +672,10 @@ impl Planner {
         // steps or completed with more: after the first roll-outs, so that it wins only
         // when shorter than the best of them. (Offered first, it took the budget's
         // shortening from them: walking with 1 cm landing errors, FO +2.4 % and CLUTTER
-        // +1.4 % more steps than planning afresh every step; offered here, ±0.1 %.)
-        if let Some(rest) = warm_rest {
+        // +1.4 % more steps than planning afresh every step; offered here, within 0.2 %.)
+        // A rest past the step cap is not taken; one longer than REPAIR_MAX_STEPS only
+        // as it is (the whole-chain solve costs the cube of its steps).
+        if let Some(rest) = warm_rest.filter(|r| r.len() <= opts.max_steps + 1) {
             let sh = shortener(if best.is_some() {
                 deadline.get()
             } else {
@@ -668,6 +684,7 @@ impl Planner {
             let chain = Chain::of(&robot, &rest);
             let found = match sh.accept(&chain) {
                 Some(f) => Some((f, "previous-plan")),
+                None if rest.len() > REPAIR_MAX_STEPS + 1 => None,
                 None => match sh.solve(chain, false) {
                     Some(f) => Some((f, "previous-plan+repaired")),
                     None => sh.complete(&rest).map(|f| (f, "previous-plan+completed")),
@@ -1098,6 +1115,7 @@ impl Planner {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::env::sim;
     use crate::experiments::scenes::SceneKind;
     use crate::geom::{Circle, ConvexPolygon};
     use crate::model::Model;
@@ -1368,18 +1386,34 @@ mod tests {
             previous: Some(whole.footsteps.clone()),
             ..rounds(1)
         };
-        // The target 8 cm further and 3° turned: the rest no longer reaches it; if it
-        // wins, it was pulled onto it (and every plan passes a check of its own).
+        // The target 8 cm further and 3° turned: the rest no longer reaches it. From
+        // each footstep the plan is valid (by a check of its own), and where the rest
+        // wins it was pulled onto the target.
         let mut moved = s.clone();
         let t = moved.target.1;
         moved.target.1 = Pose2::new(t.x + 0.08, t.y, t.theta + 0.05);
-        moved.start = (whole.footsteps[4].foot, whole.footsteps[4].pose);
-        let a = p.plan_anytime(&moved, &with_previous).unwrap();
-        assert!(a.plan.valid && a.plan.reached, "{:?}", a.plan.problems);
-        assert!(a.source != "previous-plan", "{}", a.source);
-        assert_eq!(
-            super::super::check_scene_plan(&robot, &a.plan.footsteps, &moved),
-            Vec::<String>::new()
+        let mut repaired = 0;
+        for k in 1..whole.steps - 2 {
+            moved.start = (whole.footsteps[k].foot, whole.footsteps[k].pose);
+            let a = p.plan_anytime(&moved, &with_previous).unwrap();
+            assert!(a.plan.valid && a.plan.reached, "{k}: {:?}", a.plan.problems);
+            assert_eq!(
+                super::super::check_scene_plan(&robot, &a.plan.footsteps, &moved),
+                Vec::<String>::new()
+            );
+            if a.source.starts_with("previous-plan") {
+                assert!(
+                    a.source.starts_with("previous-plan+repaired")
+                        || a.source.starts_with("previous-plan+completed"),
+                    "{k}: {}",
+                    a.source
+                );
+                repaired += 1;
+            }
+        }
+        assert!(
+            repaired > 0,
+            "no re-optimized rest ever won: the test shows nothing"
         );
         // A start far from every footstep of the plan: planned afresh.
         let mut far = s.clone();
@@ -1387,34 +1421,23 @@ mod tests {
         let a = p.plan_anytime(&far, &with_previous).unwrap();
         assert!(!a.source.starts_with("previous-plan"), "{}", a.source);
         // Not a plan: named.
+        let mut refused = |bad: Vec<Footstep>| {
+            let o = AnytimeOptions {
+                previous: Some(bad),
+                ..rounds(1)
+            };
+            p.plan_anytime(&s, &o).unwrap_err().to_string()
+        };
         let mut bad = whole.footsteps.clone();
         bad[2].pose.x = f64::NAN;
-        let e = p
-            .plan_anytime(
-                &s,
-                &AnytimeOptions {
-                    previous: Some(bad),
-                    ..rounds(1)
-                },
-            )
-            .unwrap_err()
-            .to_string();
+        let e = refused(bad);
         assert!(
             e.contains("previous plan: footstep 2 must be finite"),
             "{e}"
         );
         let mut bad = whole.footsteps.clone();
         bad[3].foot = bad[2].foot;
-        let e = p
-            .plan_anytime(
-                &s,
-                &AnytimeOptions {
-                    previous: Some(bad),
-                    ..rounds(1)
-                },
-            )
-            .unwrap_err()
-            .to_string();
+        let e = refused(bad);
         assert!(e.contains("footsteps 2 and 3 are both"), "{e}");
     }
 
@@ -1473,20 +1496,16 @@ mod tests {
                 pose: Pose2::new(-1.2 + 0.06 * k as Real, y, 0.0),
             });
         }
-        let problems = check_footsteps_with(&clip, &robot, &footsteps, &s.circles, &s.polygons);
-        let index = |m: &str| -> Option<usize> {
-            m.strip_prefix("footstep ")?
-                .split(|c: char| !c.is_ascii_digit())
-                .next()?
-                .parse()
-                .ok()
-        };
+        let mut problems = check_footsteps_with(&clip, &robot, &footsteps, &s.circles, &s.polygons);
         let first_bad = problems
             .iter()
-            .filter_map(|m| index(m))
+            .filter_map(|m| footstep_index(m))
             .min()
             .expect("the walk meets the wall");
         assert!(first_bad > 2, "{problems:?}");
+        // The attempt's own word on the scene stays whatever the cut.
+        let why = "the start and the target look walled off from each other";
+        problems.push(why.into());
         let attempt = Plan {
             steps: footsteps.len() - 1,
             footsteps,
@@ -1495,15 +1514,27 @@ mod tests {
             problems,
         };
         let mut cut = attempt.clone();
-        cut_to_horizon(&clip, &robot, &s, &mut cut, 2);
+        cut_to_horizon(&mut cut, 2);
         assert_eq!(cut.footsteps[..], attempt.footsteps[..3]);
         assert!(!cut.valid && !cut.reached);
-        assert_eq!(cut.problems.len(), 1, "{:?}", cut.problems);
-        assert!(cut.problems[0].contains("first 2 steps of a failed attempt"));
-        // Cut past the first bad footstep, its problem stays.
+        assert_eq!(cut.problems.len(), 2, "{:?}", cut.problems);
+        assert_eq!(cut.problems[0], why);
+        assert!(cut.problems[1].contains("first 2 steps of a failed attempt"));
+        // Cut past the first bad footstep, its problem stays, and none past the cut.
         let mut cut = attempt.clone();
-        cut_to_horizon(&clip, &robot, &s, &mut cut, first_bad);
-        assert!(cut.problems.iter().any(|m| index(m) == Some(first_bad)));
+        cut_to_horizon(&mut cut, first_bad);
+        assert!(cut
+            .problems
+            .iter()
+            .any(|m| footstep_index(m) == Some(first_bad)));
+        assert!(cut
+            .problems
+            .iter()
+            .all(|m| footstep_index(m).is_none_or(|i| i <= first_bad)));
+        assert!(attempt
+            .problems
+            .iter()
+            .any(|m| footstep_index(m).is_some_and(|i| i > first_bad)));
     }
 
     /// From inside a cup of three thin boxes (`scripts/u-traps.py`, kind "inside",

@@ -198,10 +198,11 @@ pub struct FsnAnytimeOptions {
     /// The plan the robot is walking (the last call's footsteps), to start from;
     /// `n_previous` footsteps at `previous`, NULL and 0 (default) for none. The rest of
     /// it from the footstep nearest the start (within 0.1 m and 20°, the start's side)
-    /// is offered first: as it is when still valid, else re-optimized onto the target
-    /// (source `previous-plan`, `+repaired`, `+completed`); the roll-outs follow as
-    /// without it. Re-planning every step, the planner then spends its budget shortening
-    /// the plan instead of finding one again. Read during the call only.
+    /// is offered after the first roll-outs: as it is when still valid, else
+    /// re-optimized onto the target (source `previous-plan`, `+repaired`, `+completed`),
+    /// and kept when strictly shorter than their plans. Re-planning every step, the
+    /// planner then keeps to one way round the obstacles instead of changing it from
+    /// one step to the next. Read during the call only.
     pub previous: *const FsnFootstep,
     /// Footsteps at `previous`, at most 100000.
     pub n_previous: usize,
@@ -224,8 +225,9 @@ pub struct FsnAnytimeResult {
     /// Problems found by the check ([`fsn_planner_problem`] reads them).
     pub n_problems: usize,
     /// Which method produced the plan: `rollout`, `guided-rollout`, `perturbed-rollout`,
-    /// `assistant-rollout`, `body-guided-rollout` or `lattice-search`, followed by
-    /// `+completed` (finished by the solver), `+funnel` (joined to the target's funnel),
+    /// `assistant-rollout`, `body-guided-rollout`, `lattice-search` or `previous-plan`
+    /// (the options' `previous`), followed by `+completed` (finished by the solver),
+    /// `+repaired` (a previous plan re-optimized), `+funnel` (joined to the target's funnel),
     /// `+tails` (its rest re-planned from its own footsteps) and `+shortened` (shortened
     /// by the optimizer) as they apply;
     /// `none` when no plan is valid. A NUL-terminated string owned by the planner, valid
@@ -1254,7 +1256,8 @@ fn ms(d: std::time::Duration) -> f64 {
 /// # Safety
 /// `planner` and `scene` must be live (the planner used by this thread only);
 /// `footsteps` must have room for `capacity` footsteps (NULL with 0 to query the size);
-/// `result` must be a valid pointer to write to.
+/// `result` must be a valid pointer to write to; `options` NULL or valid, its
+/// `previous` pointing to `n_previous` footsteps (NULL when 0).
 #[no_mangle]
 pub unsafe extern "C" fn fsn_plan_anytime(
     planner: *mut FsnPlanner,

@@ -1066,7 +1066,7 @@ impl PyPlanner {
     /// improvement rounds (the same plan on every machine). `horizon`: return only the
     /// plan's first H steps (the library's `AnytimeOptions::horizon`). `previous`: the
     /// `Plan` the robot is walking (the last call's), to start from: its rest from the
-    /// footstep nearest the start is kept when nothing shorter is found
+    /// footstep nearest the start is kept when shorter than the first roll-outs' plans
     /// (`AnytimeOptions::previous`).
     #[pyo3(signature = (start, target, obstacles = None, polygons = None, *, start_foot = "left", target_foot = "right", budget_ms = None, budget_rounds = None, max_steps = 200, seed = 0, allow_start_in_obstacle = false, clearance = 0.0, horizon = None, previous = None))]
     #[allow(clippy::too_many_arguments)]
