@@ -2,7 +2,8 @@
  * anytime planner of the default planner (embedded model + three-obstacle assistant),
  * through the C API: builds the scene piece by piece, plans with a rounds budget (the
  * same footsteps on every machine), re-plans the scene read back from its JSON text,
- * forecasts the scene's steps, and shows what bad input returns.
+ * walks the plan step by step re-planning from the plan being walked, forecasts the
+ * scene's steps, and shows what bad input returns.
  *
  * Build (after `cargo build -p footstepnet-c`):
  *   cc examples/c/scene_demo.c -Ibindings/c -Ltarget/debug -lfootstepnet_c \
@@ -94,7 +95,37 @@ int main(void) {
   printf("json_same %d\n", same);
   free(steps2);
   fsn_scene_free(again);
+
+  /* A robot's loop: take the plan's first step, then re-plan from where the foot landed
+   * with the plan being walked (options.previous), until the target foot is on the
+   * target. Given the plan, the planner keeps to its way round the wall (planned afresh
+   * every step it may change sides from one step to the next). A robot passes its
+   * measured footstep and FSN_BUDGET_TIME; a fixed buffer of 256 footsteps. */
+  static FsnFootstep walked[256], next[256];
+  size_t n_walked = r.n_footsteps < 256 ? r.n_footsteps : 256;
+  memcpy(walked, steps, n_walked * sizeof *steps);
   free(steps);
+  FsnAnytimeOptions walk = options;
+  size_t taken = 0;
+  int arrived = n_walked == 1;
+  while (!arrived && taken < 400) {
+    CHECK(fsn_scene_set_start(scene, walked[1])); /* the foot landed as planned */
+    taken++;
+    if (n_walked == 2) {
+      arrived = 1;
+      break;
+    }
+    walk.previous = walked;
+    walk.n_previous = n_walked;
+    FsnAnytimeResult rw;
+    CHECK(fsn_plan_anytime(planner, scene, &walk, next, 256, &rw));
+    if (!rw.valid) break;
+    memcpy(walked, next, rw.n_footsteps * sizeof *next);
+    n_walked = rw.n_footsteps;
+    arrived = n_walked == 1;
+  }
+  printf("walk steps %zu arrived %d\n", taken, arrived);
+  CHECK(fsn_scene_set_start(scene, start));
 
   /* Forecasts: the planner where the critic cannot see (walls, polygons), the critic in a
    * scene with one circle. */

@@ -591,6 +591,12 @@ fn c_scene_example_plans_like_the_library() {
         )
     );
     assert_eq!(line(&text, "json_same"), "1");
+    // Walked step by step from the plan being walked: never longer than the first plan.
+    let walk: Vec<&str> = line(&text, "walk").split(' ').collect();
+    assert_eq!(walk[0], "steps");
+    assert_eq!(walk[2..], ["arrived", "1"], "{text}");
+    let taken: usize = walk[1].parse().unwrap();
+    assert!(taken > 5 && taken <= a.plan.steps, "{text}");
     // Polygons and a wall: the planner forecasts; one circle: the critic, as the library.
     let w: Vec<&str> = line(&text, "forecast_scene").split(' ').collect();
     assert_eq!(w[1..], ["method", "1", "in_range", "1"], "{text}");
