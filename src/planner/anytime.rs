@@ -133,6 +133,15 @@ pub(crate) const ROLLOUT_CAP_STRIDES: Real = 3.0;
 /// See [`ROLLOUT_CAP_STRIDES`].
 pub(crate) const ROLLOUT_CAP_TURNS: usize = 60;
 
+/// The body-wide guides (stage 2b: tried only when no other roll-out gave a valid plan)
+/// grow the obstacles by these multiples of the biped's half width, the next only when
+/// the roll-outs along the last gave nothing valid. Round a thin wall's end (a start
+/// inside a cup, its way out back through the mouth and round a side) the first hugs the
+/// end too tightly for the feet to turn round it, and the plan came from the lattice
+/// search after 60–110 ms; with the growth doubled, body-guided roll-outs in 9–16 ms
+/// (U traps, seed 6, scenes 91 and 127; growths of 1.5 and 2.5 times did as well).
+pub(crate) const BODY_GUIDE_WIDENINGS: [Real; 2] = [1.0, 2.0];
+
 /// See [`STALL_STEPS`], m.
 pub(crate) const STALL_PROGRESS: Real = 0.02;
 
@@ -726,9 +735,14 @@ impl Planner {
         // end at half a foot's width; the carrots then pull the feet into it). The way
         // round with the obstacles grown by half the biped's narrowest width: guided
         // roll-outs along it, now and in the rounds below (cheap: before the funnel).
-        let mut body_path: Option<(Vec<crate::geom::Vec2>, usize)> = None;
-        if best.is_none() && scene.obstacle_count() > 0 {
-            if let Some(p) = guide_round(super::guide::body_half_width(&robot, clip.geometry())) {
+        // When those fail too, the same with the growth doubled (BODY_GUIDE_WIDENINGS).
+        let mut body_paths: Vec<(Vec<crate::geom::Vec2>, usize)> = Vec::new();
+        for &k in &BODY_GUIDE_WIDENINGS {
+            if best.is_some() || scene.obstacle_count() == 0 {
+                break;
+            }
+            let grown = k * super::guide::body_half_width(&robot, clip.geometry());
+            if let Some(p) = guide_round(grown) {
                 let c = way_cap(path_length(&p), (ROLLOUT_CAP_STRIDES, ROLLOUT_CAP_TURNS));
                 let mut cands = Vec::with_capacity(2);
                 for &l in &carrots[..2] {
@@ -741,7 +755,7 @@ impl Planner {
                     }
                     offer(f, v, tag, &mut best, &mut fallback);
                 }
-                body_path = Some((p, c));
+                body_paths.push((p, c));
             }
         }
 
@@ -788,7 +802,8 @@ impl Planner {
                 let (f, r) = self.guided_rollout(&req, None, 0.0, c, dl, Some(&mut rng));
                 cands.push((f, r, "perturbed-rollout"));
             }
-            if let (true, Some((p, bc))) = (best.is_none() && rounds % 2 == 1, &body_path) {
+            let body_path = body_paths.get((rounds as usize / 2) % body_paths.len().max(1));
+            if let (true, Some((p, bc))) = (best.is_none() && rounds % 2 == 1, body_path) {
                 let l = carrots[rounds as usize % carrots.len()];
                 let (f, r) = self.guided_rollout(&req, Some(p), l, *bc, dl, Some(&mut rng));
                 cands.push((f, r, "body-guided-rollout"));
@@ -1535,6 +1550,33 @@ mod tests {
             .problems
             .iter()
             .any(|m| footstep_index(m).is_some_and(|i| i > first_bad)));
+    }
+
+    /// From inside a cup of three thin boxes, beside its side (`scripts/u-traps.py`,
+    /// kind "inside", seed 6, scene 91), the way out is back through the mouth and round
+    /// the side's thin end: the body-wide guide hugs that end too tightly for the feet,
+    /// and the plan came from the lattice search (88 steps, 55–110 ms); the guide grown
+    /// twice as much takes a roll-out round it.
+    #[test]
+    fn a_start_beside_a_cup_side_walks_round_its_end() {
+        let mut p = Planner::embedded().unwrap();
+        let s = Scene::from_json(
+            r#"{"start": {"foot": "right", "pose": [-0.9367, -1.30375, -1.83494]},
+            "target": {"foot": "right", "pose": [-0.79613, -4.02213, -0.31089]},
+            "polygons": [
+              [[-0.99587, -0.40495], [-1.16546, -1.60658], [-1.20021, -1.60167], [-1.03062, -0.40005]],
+              [[0.07234, -0.55571], [-0.09725, -1.75734], [-0.13200, -1.75243], [0.03759, -0.55081]],
+              [[-1.19531, -1.56692], [-0.09235, -1.72259], [-0.09725, -1.75734], [-1.20021, -1.60167]]]}"#,
+        )
+        .unwrap();
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(2),
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        assert!(a.plan.valid, "{:?}", a.plan.problems);
+        assert!(a.source.starts_with("body-guided-rollout"), "{}", a.source);
+        assert!(a.plan.steps < 85, "{} steps", a.plan.steps);
     }
 
     /// From inside a cup of three thin boxes (`scripts/u-traps.py`, kind "inside",
