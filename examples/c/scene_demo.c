@@ -101,8 +101,12 @@ int main(void) {
    * target. Given the plan, the planner keeps to its way round the wall (planned afresh
    * every step it may change sides from one step to the next). A robot passes its
    * measured footstep and FSN_BUDGET_TIME; a fixed buffer of 256 footsteps. */
-  static FsnFootstep walked[256], next[256];
-  size_t n_walked = r.n_footsteps < 256 ? r.n_footsteps : 256;
+  static FsnFootstep walked[256], next[256]; /* max_steps (200) + 1 footsteps fit */
+  if (!r.valid || r.n_footsteps > 256) {
+    fprintf(stderr, "no valid plan to walk\n");
+    return 1;
+  }
+  size_t n_walked = r.n_footsteps;
   memcpy(walked, steps, n_walked * sizeof *steps);
   free(steps);
   FsnAnytimeOptions walk = options;

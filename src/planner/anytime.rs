@@ -134,12 +134,13 @@ pub(crate) const ROLLOUT_CAP_STRIDES: Real = 3.0;
 pub(crate) const ROLLOUT_CAP_TURNS: usize = 60;
 
 /// The body-wide guides (stage 2b: tried only when no other roll-out gave a valid plan)
-/// grow the obstacles by these multiples of the biped's half width, the next only when
-/// the roll-outs along the last gave nothing valid. Round a thin wall's end (a start
-/// inside a cup, its way out back through the mouth and round a side) the first hugs the
-/// end too tightly for the feet to turn round it, and the plan came from the lattice
-/// search after 60–110 ms; with the growth doubled, body-guided roll-outs in 9–16 ms
-/// (U traps, seed 6, scenes 91 and 127; growths of 1.5 and 2.5 times did as well).
+/// grow the obstacles by these multiples of the biped's half width, the next only while
+/// no plan is valid yet (and not when the last found no way at all); the rounds then
+/// alternate between them. Round a thin wall's end (a start inside a cup, its way out
+/// back through the mouth and round a side) the first hugs the end too tightly for the
+/// feet to turn round it, and the plan came from the lattice search after 55–110 ms;
+/// with the growth doubled, body-guided roll-outs in 9–17 ms (U traps, seed 6, scenes 91
+/// and 127; growths of 1.5 and 2.5 times did as well).
 pub(crate) const BODY_GUIDE_WIDENINGS: [Real; 2] = [1.0, 2.0];
 
 /// See [`STALL_STEPS`], m.
@@ -742,21 +743,23 @@ impl Planner {
                 break;
             }
             let grown = k * super::guide::body_half_width(&robot, clip.geometry());
-            if let Some(p) = guide_round(grown) {
-                let c = way_cap(path_length(&p), (ROLLOUT_CAP_STRIDES, ROLLOUT_CAP_TURNS));
-                let mut cands = Vec::with_capacity(2);
-                for &l in &carrots[..2] {
-                    let (f, r) = self.guided_rollout(&req, Some(&p), l, c, first_deadline, None);
-                    cands.push((f, r, "body-guided-rollout"));
-                }
-                for (v, f, tag) in rank(cands) {
-                    if !v {
-                        attempts.push((f.clone(), tag));
-                    }
-                    offer(f, v, tag, &mut best, &mut fallback);
-                }
-                body_paths.push((p, c));
+            let Some(p) = guide_round(grown) else {
+                // No way at this growth: none at a larger one either.
+                break;
+            };
+            let c = way_cap(path_length(&p), (ROLLOUT_CAP_STRIDES, ROLLOUT_CAP_TURNS));
+            let mut cands = Vec::with_capacity(2);
+            for &l in &carrots[..2] {
+                let (f, r) = self.guided_rollout(&req, Some(&p), l, c, first_deadline, None);
+                cands.push((f, r, "body-guided-rollout"));
             }
+            for (v, f, tag) in rank(cands) {
+                if !v {
+                    attempts.push((f.clone(), tag));
+                }
+                offer(f, v, tag, &mut best, &mut fallback);
+            }
+            body_paths.push((p, c));
         }
 
         // 2c. Still nothing valid: the target's funnel (footsteps a few steps before it,
@@ -1555,8 +1558,8 @@ mod tests {
     /// From inside a cup of three thin boxes, beside its side (`scripts/u-traps.py`,
     /// kind "inside", seed 6, scene 91), the way out is back through the mouth and round
     /// the side's thin end: the body-wide guide hugs that end too tightly for the feet,
-    /// and the plan came from the lattice search (88 steps, 55–110 ms); the guide grown
-    /// twice as much takes a roll-out round it.
+    /// and the plan came from the lattice search (88 steps raw, 82 shortened, after
+    /// 55–110 ms); the guide grown twice as much takes a roll-out round it.
     #[test]
     fn a_start_beside_a_cup_side_walks_round_its_end() {
         let mut p = Planner::embedded().unwrap();
