@@ -407,3 +407,24 @@ def test_forecast_scenes_plans_kick_spots_beside_the_ball():
     with pytest.raises(ValueError, match="circle 0") as e:
         p.forecast_scenes((0.0, 0.0, 0.0), [(1.0, 0.6, 0.0)], [(1.0, 0.0, -0.2)])
     assert "candidate" not in str(e.value)
+
+
+def test_re_planning_walks_on_from_the_previous_plan():
+    """From each footstep of a plan round a wall, with the plan given: never longer than
+    its rest, and where the planner alone plans a longer way from there, the rest comes
+    back (the library's `AnytimeOptions::previous`)."""
+    p = footstepnet.Planner()
+    s = footstepnet.generate_scene("WALL", 0, 0)
+    whole = p.plan_anytime(**s, budget_rounds=6)
+    assert whole.valid, whole.problems
+    kept = 0
+    for k in range(1, whole.steps - 1):
+        here = dict(s, start=tuple(whole.footsteps[k]), start_foot=whole.feet[k])
+        afresh = p.plan_anytime(**here, budget_rounds=1)
+        walked = p.plan_anytime(**here, budget_rounds=1, previous=whole)
+        assert walked.valid and walked.steps <= whole.steps - k, (k, walked.steps)
+        assert np.array_equal(walked.footsteps[0], whole.footsteps[k])
+        if afresh.steps > whole.steps - k:
+            assert walked.source.startswith("previous-plan"), (k, walked.source)
+            kept += 1
+    assert kept > 0, "the planner alone always did as well: the test shows nothing"
