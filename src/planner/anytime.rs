@@ -133,6 +133,17 @@ pub(crate) const ROLLOUT_CAP_STRIDES: Real = 3.0;
 /// See [`ROLLOUT_CAP_STRIDES`].
 pub(crate) const ROLLOUT_CAP_TURNS: usize = 60;
 
+/// The shortener keeps a plan's end within this share of the robot's tolerances when
+/// the plan it shortens ends outside its usual margin (a keyhole's landing, which the
+/// funnel finds within 99.9 % of them): it asked for an end within 95 %, which such a
+/// target may not have, and no plan ending there was ever shortened. Measured: a POLY
+/// scene's funnel plan (seed 1403, scene 27: 50 steps of circling before a keyhole by a
+/// triangle) 79 → 39 steps; NAO-like POLY seed 1405 scene 50 26 → 24; with rounds
+/// budgets the same plans as before on 100 scenes each of WALL, CLUTTER, POLY, FO,
+/// BORDER, NO (seed 1401) and NAO-like POLY (seed 1404), one NAO-like CLUTTER scene of
+/// 100 two steps shorter.
+pub(crate) const SHORTEN_END_TOLERANCE: Real = 0.999;
+
 /// The body-wide guides (stage 2b: tried only when no other roll-out gave a valid plan)
 /// grow the obstacles by these multiples of the biped's half width, the next only while
 /// no plan is valid yet (and not when the last found no way at all); the rounds then
@@ -393,6 +404,15 @@ fn footstep_index(problem: &str) -> Option<usize> {
         .ok()
 }
 
+/// A plan's end error as shares of the robot's distance and angle tolerances.
+fn end_error(robot: &RobotConfig, f: &[Footstep], target: Pose2) -> (Real, Real) {
+    let last = f[f.len() - 1].pose;
+    (
+        (last.position() - target.position()).norm() / robot.distance_tolerance,
+        crate::geom::wrap_angle(last.theta - target.theta).abs() / robot.angle_tolerance(),
+    )
+}
+
 /// The problem reported for a start proved trapped ([`certify::prove_first_step`]).
 fn trapped_start(scene: &Scene) -> String {
     format!(
@@ -507,6 +527,18 @@ impl Planner {
             deadline,
             goal_tolerance: 1.0,
         };
+        // A plan whose end is valid but outside GOAL_MARGIN of the tolerances (a keyhole's
+        // landing, found within 99.9 % of them) is shortened keeping an end as good as
+        // its own (SHORTEN_END_TOLERANCE).
+        let end_tolerance = |f: &[Footstep]| {
+            let (d, a) = end_error(&robot, f, scene.target.1);
+            let e = d.max(a);
+            if e > super::optimize::GOAL_MARGIN {
+                (e * (1.0 + 1e-9)).min(SHORTEN_END_TOLERANCE) / super::optimize::GOAL_MARGIN
+            } else {
+                1.0
+            }
+        };
         let mut best: Option<(Vec<Footstep>, String)> = None;
         let mut first_valid = None;
         // A plan past the step cap was found (and not taken).
@@ -561,7 +593,10 @@ impl Planner {
             if f.len() > bl {
                 return false;
             }
-            let sh = shortener(deadline.get());
+            let sh = Shortener {
+                goal_tolerance: end_tolerance(&f),
+                ..shortener(deadline.get())
+            };
             let mut cur = f;
             let mut tag = src.to_string();
             while !out_of_time() {
@@ -876,16 +911,19 @@ impl Planner {
         // POLISH_SHARE of the budget (and within it).
         if let Some((b, tag)) = best.as_mut() {
             let extended = scene.obstacle_count() > 0;
-            let polish = shortener(match opts.budget {
-                Budget::Time(d) => deadline.get().map(|end| {
-                    if extended {
-                        end
-                    } else {
-                        (Instant::now() + d.mul_f64(POLISH_SHARE)).min(end)
-                    }
-                }),
-                Budget::Rounds(_) => None,
-            });
+            let polish = Shortener {
+                goal_tolerance: end_tolerance(b),
+                ..shortener(match opts.budget {
+                    Budget::Time(d) => deadline.get().map(|end| {
+                        if extended {
+                            end
+                        } else {
+                            (Instant::now() + d.mul_f64(POLISH_SHARE)).min(end)
+                        }
+                    }),
+                    Budget::Rounds(_) => None,
+                })
+            };
             // The best plan came out of `offer`, whose hard cuts all failed on it (or
             // its time ran out): the first polish tries the soft cuts only.
             let mut hard = false;
@@ -1553,6 +1591,27 @@ mod tests {
             .problems
             .iter()
             .any(|m| footstep_index(m).is_some_and(|i| i > first_bad)));
+    }
+
+    /// A plan that ends in a keyhole (the funnel's landing, within 99.9 % of the
+    /// tolerances: a target beside a triangle, POLY seed 1403 scene 27) was never
+    /// shortened: the shortener asked for an end within 95 % of them, which that target
+    /// does not have. 79 steps (50 of them circling) before; it keeps its end now.
+    #[test]
+    fn a_plan_ending_in_a_keyhole_is_shortened() {
+        let mut p = Planner::embedded().unwrap();
+        let robot = p.robot().clone();
+        let s = crate::experiments::scenes::generate(SceneKind::Poly, &robot, 1403, 27);
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(2),
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(&s, &opts).unwrap();
+        assert!(a.plan.valid, "{:?}", a.plan.problems);
+        assert!(a.source.contains("+funnel"), "{}", a.source);
+        assert!(a.plan.steps < 60, "{} steps ({})", a.plan.steps, a.source);
+        let (d, t) = end_error(&robot, &a.plan.footsteps, s.target.1);
+        assert!(d.max(t) <= SHORTEN_END_TOLERANCE, "{d} {t}");
     }
 
     /// From inside a cup of three thin boxes, beside its side (`scripts/u-traps.py`,

@@ -42,7 +42,7 @@ const SUPPORT_NEAR: Real = 0.002;
 const FEAS_WEIGHT: Real = 30.0;
 
 /// Fraction of the distance and angle tolerances a shortened plan must reach within.
-const GOAL_MARGIN: Real = 0.95;
+pub(crate) const GOAL_MARGIN: Real = 0.95;
 
 /// A lower estimate of the steps from a footstep to the target: the larger of the
 /// straight strides and the turns left.
