@@ -721,11 +721,15 @@ impl Planner {
         // A rest past the step cap is not taken; one longer than REPAIR_MAX_STEPS only
         // as it is (the whole-chain solve costs the cube of its steps).
         if let Some(rest) = warm_rest.filter(|r| r.len() <= opts.max_steps + 1) {
-            let sh = shortener(if best.is_some() {
-                deadline.get()
-            } else {
-                first_deadline
-            });
+            // (A rest ending in a keyhole keeps its end: SHORTEN_END_TOLERANCE.)
+            let sh = Shortener {
+                goal_tolerance: end_tolerance(&rest),
+                ..shortener(if best.is_some() {
+                    deadline.get()
+                } else {
+                    first_deadline
+                })
+            };
             let chain = Chain::of(&robot, &rest);
             let found = match sh.accept(&chain) {
                 Some(f) => Some((f, "previous-plan")),
