@@ -1180,6 +1180,17 @@ mod tests {
     use crate::geom::{Circle, ConvexPolygon};
     use crate::model::Model;
 
+    /// The plan of `s` with a budget of `rounds` rounds, checked valid.
+    fn valid_plan(p: &mut Planner, s: &Scene, rounds: u32) -> AnytimePlan {
+        let opts = AnytimeOptions {
+            budget: Budget::Rounds(rounds),
+            ..AnytimeOptions::default()
+        };
+        let a = p.plan_anytime(s, &opts).unwrap();
+        assert!(a.plan.valid, "{:?}", a.plan.problems);
+        a
+    }
+
     fn wall_scene() -> Scene {
         let mut s = Scene::new(
             (Foot::Left, Pose2::new(-1.2, 0.1, 0.0)),
@@ -1606,12 +1617,7 @@ mod tests {
         let mut p = Planner::embedded().unwrap();
         let robot = p.robot().clone();
         let s = crate::experiments::scenes::generate(SceneKind::Poly, &robot, 1403, 27);
-        let opts = AnytimeOptions {
-            budget: Budget::Rounds(2),
-            ..AnytimeOptions::default()
-        };
-        let a = p.plan_anytime(&s, &opts).unwrap();
-        assert!(a.plan.valid, "{:?}", a.plan.problems);
+        let a = valid_plan(&mut p, &s, 2);
         assert!(a.source.contains("+funnel"), "{}", a.source);
         assert!(a.plan.steps < 60, "{} steps ({})", a.plan.steps, a.source);
         let (d, t) = end_error(&robot, &a.plan.footsteps, s.target.1);
@@ -1635,12 +1641,7 @@ mod tests {
               [[-1.19531, -1.56692], [-0.09235, -1.72259], [-0.09725, -1.75734], [-1.20021, -1.60167]]]}"#,
         )
         .unwrap();
-        let opts = AnytimeOptions {
-            budget: Budget::Rounds(2),
-            ..AnytimeOptions::default()
-        };
-        let a = p.plan_anytime(&s, &opts).unwrap();
-        assert!(a.plan.valid, "{:?}", a.plan.problems);
+        let a = valid_plan(&mut p, &s, 2);
         assert!(a.source.starts_with("body-guided-rollout"), "{}", a.source);
         assert!(a.plan.steps < 85, "{} steps", a.plan.steps);
     }
