@@ -136,9 +136,11 @@ pub(crate) const ROLLOUT_CAP_TURNS: usize = 60;
 /// The shortener keeps a plan's end within this share of the robot's tolerances when
 /// the plan it shortens ends outside its usual margin (a keyhole's landing, which the
 /// funnel finds within 99.9 % of them): it asked for an end within 95 %, which such a
-/// target may not have, and no plan ending there was ever shortened. Measured: a POLY
-/// scene's funnel plan (seed 1403, scene 27: 50 steps of circling before a keyhole by a
-/// triangle) 79 → 39 steps; NAO-like POLY seed 1405 scene 50 26 → 24; with rounds
+/// target may not have, and no plan ending there was ever shortened (such a plan is
+/// also cut over windows that keep its last steps, `Shortener::shorten`). Measured: a
+/// POLY scene's funnel plan (seed 1403, scene 27: 50 steps of circling before a keyhole
+/// by a triangle) 79 → 39 steps, 29 with the windows; CLUTTER seed 1404 scene 62 28 → 26
+/// (with the windows); NAO-like POLY seed 1405 scene 50 26 → 24; with rounds
 /// budgets the same plans as before on 100 scenes each of WALL, CLUTTER, POLY, FO,
 /// BORDER, NO (seed 1401) and NAO-like POLY (seed 1404), one NAO-like CLUTTER scene of
 /// 100 two steps shorter.
@@ -1611,7 +1613,8 @@ mod tests {
     /// A plan that ends in a keyhole (the funnel's landing, within 99.9 % of the
     /// tolerances: a target beside a triangle, POLY seed 1403 scene 27) was never
     /// shortened: the shortener asked for an end within 95 % of them, which that target
-    /// does not have. 79 steps (50 of them circling) before; it keeps its end now.
+    /// does not have. 79 steps (50 of them circling) before; it keeps its end now (39),
+    /// and cuts over windows before the keyhole shorten it further (29).
     #[test]
     fn a_plan_ending_in_a_keyhole_is_shortened() {
         let mut p = Planner::embedded().unwrap();
@@ -1619,7 +1622,7 @@ mod tests {
         let s = crate::experiments::scenes::generate(SceneKind::Poly, &robot, 1403, 27);
         let a = valid_plan(&mut p, &s, 2);
         assert!(a.source.contains("+funnel"), "{}", a.source);
-        assert!(a.plan.steps < 60, "{} steps ({})", a.plan.steps, a.source);
+        assert!(a.plan.steps < 35, "{} steps ({})", a.plan.steps, a.source);
         let (d, t) = end_error(&robot, &a.plan.footsteps, s.target.1);
         assert!(d.max(t) <= SHORTEN_END_TOLERANCE, "{d} {t}");
     }

@@ -723,17 +723,31 @@ impl Shortener<'_> {
             }
         }
         // A long plan: each cut over its window first (cheap), then as a short one.
-        let long = n > WINDOW_ABOVE;
-        let passes: &[(bool, bool, usize)] = &[
-            // (windowed, soft, cuts)
-            (true, false, usize::MAX),
-            (false, false, usize::MAX),
-            // A second, slower pass for the two likeliest cuts: feasibility as a penalty
-            // lets the steps slide along the set's boundary, which projecting after
-            // every iteration does not.
-            (true, true, 2),
-            (false, true, 2),
-        ];
+        // A plan ending in a keyhole (its end tolerance widened past the usual margin by
+        // the anytime planner) gets windows too, whatever its length, after the whole-plan
+        // cuts: a whole-plan solve may move its last steps out of the keyhole, where a
+        // window before them keeps them (keyhole plans of 28 and 39 steps: 26 and 29;
+        // windows first instead made a third, 32 steps, 34).
+        let keyhole = self.goal_tolerance > 1.0 && n <= WINDOW_ABOVE;
+        let long = n > WINDOW_ABOVE || keyhole;
+        // (windowed, soft, cuts). The soft passes, slower, for the two likeliest cuts:
+        // feasibility as a penalty lets the steps slide along the set's boundary, which
+        // projecting after every iteration does not.
+        let passes: &[(bool, bool, usize)] = if keyhole {
+            &[
+                (false, false, usize::MAX),
+                (false, true, 2),
+                (true, false, usize::MAX),
+                (true, true, 2),
+            ]
+        } else {
+            &[
+                (true, false, usize::MAX),
+                (false, false, usize::MAX),
+                (true, true, 2),
+                (false, true, 2),
+            ]
+        };
         for &(windowed, soft_pass, count) in passes {
             if windowed && !long || soft_pass && !soft || !soft_pass && !hard {
                 continue;
