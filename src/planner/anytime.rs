@@ -244,8 +244,9 @@ pub struct AnytimeOptions {
     /// target (a horizon does not shorten the search) and cuts the best plan it found:
     /// the cut plan is not `reached` (unless it has at most `H` steps), and is `valid`
     /// when the whole plan was (its first `H` footsteps are then feasible and clear). The
-    /// first `H` steps of a failed attempt are never valid: their problems are those
-    /// found within them, and one saying that no valid plan was found.
+    /// first `H` steps of a failed attempt are never valid: they keep the attempt's
+    /// problems except those about footsteps past the cut (so why no plan exists stays),
+    /// and one more saying that no valid plan was found.
     pub horizon: Option<usize>,
     /// The plan this robot is walking (the last call's), to start from: re-planning
     /// every step or control cycle, planned afresh each time the planner may take
